@@ -1,0 +1,19 @@
+"""The firmware configuration as data: param files, LPS anchor layouts, Crazyflie 2.1 constants.
+
+Read by the ground station (to configure drones) and by the simulator (to behave like them);
+the loaders here validate what they read and name the file and key on any error.
+"""
+
+from firmware_params.anchors import AnchorLayout, load_anchors, DEFAULT_ANCHORS
+from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.param_file import load_param_file, DEFAULT_FLIGHT_PARAMS
+
+__all__ = [
+    "AnchorLayout",
+    "ConfigError",
+    "DATA_DIR",
+    "DEFAULT_ANCHORS",
+    "DEFAULT_FLIGHT_PARAMS",
+    "load_anchors",
+    "load_param_file",
+]

@@ -1,0 +1,96 @@
+"""LPS anchor layouts: anchor ids and positions, loaded and checked for geometry that can locate a tag."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from firmware_params.errors import ConfigError, DATA_DIR
+
+DEFAULT_ANCHORS = DATA_DIR / "anchors" / "arena.yaml"
+LOCO_MODES = ("twr", "tdoa2", "tdoa3")
+MAX_ANCHOR_ID = 255
+
+
+@dataclass(frozen=True)
+class AnchorLayout:
+    """Anchor ids (K,) and positions (K, 3) in metres, plus the LPS mode they run."""
+
+    ids: np.ndarray
+    positions: np.ndarray
+    mode: str = "tdoa3"
+    source: str = "<memory>"
+
+    @property
+    def count(self) -> int:
+        return int(self.ids.shape[0])
+
+    def position_of(self, anchor_id: int) -> np.ndarray:
+        return self.positions[int(np.flatnonzero(self.ids == anchor_id)[0])]
+
+
+def load_anchors(path: str | Path | None = None) -> AnchorLayout:
+    """Read an anchor file (firmware_params/anchors/*.yaml) and check it can locate a tag in 3-D."""
+    path = Path(path) if path is not None else DEFAULT_ANCHORS
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(path, None, "anchor file not found") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, None, "expected a mapping with 'type', 'version', 'mode' and 'anchors'")
+    unknown = set(data) - {"type", "version", "mode", "anchors"}
+    if unknown:
+        raise ConfigError(path, sorted(unknown)[0], "unknown key (expected type, version, mode, anchors)")
+    if data.get("type") != "lps_anchor_layout":
+        raise ConfigError(path, "type", f"must be 'lps_anchor_layout', got {data.get('type')!r}")
+    if str(data.get("version")) != "1":
+        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    mode = data.get("mode", "tdoa3")
+    if mode not in LOCO_MODES:
+        raise ConfigError(path, "mode", f"must be one of {', '.join(LOCO_MODES)}, got {mode!r}")
+    anchors = data.get("anchors")
+    if not isinstance(anchors, dict) or not anchors:
+        raise ConfigError(path, "anchors", "must map anchor ids to [x, y, z] positions")
+    ids, positions = [], []
+    for key, value in anchors.items():
+        if isinstance(key, bool) or not isinstance(key, int) or not 0 <= key <= MAX_ANCHOR_ID:
+            raise ConfigError(path, f"anchors.{key}", f"anchor id must be an integer 0..{MAX_ANCHOR_ID}")
+        if (
+            not isinstance(value, list)
+            or len(value) != 3
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        ):
+            raise ConfigError(path, f"anchors.{key}", "position must be a list of three numbers [x, y, z] in metres")
+        if not all(math.isfinite(v) for v in value):
+            raise ConfigError(path, f"anchors.{key}", "position must be finite")
+        ids.append(key)
+        positions.append([float(v) for v in value])
+    layout = AnchorLayout(np.array(ids, dtype=int), np.array(positions, dtype=float), mode, str(path))
+    _check_geometry(layout, path)
+    return layout
+
+
+def _check_geometry(layout: AnchorLayout, path: Path) -> None:
+    """Refuse layouts that cannot give a 3-D fix: too few anchors, coincident or coplanar ones."""
+    needed = 4 if layout.mode == "twr" else 5
+    if layout.count < needed:
+        raise ConfigError(path, "anchors", f"{layout.mode} needs at least {needed} anchors for a 3-D fix, got {layout.count}")
+    if layout.mode == "tdoa2" and layout.count > 8:
+        raise ConfigError(path, "anchors", "tdoa2 supports at most 8 anchors (8 TDMA slots); use tdoa3")
+    if layout.mode == "twr" and layout.count > 8:
+        raise ConfigError(path, "anchors", "twr supports at most 8 anchors")
+    gaps = np.linalg.norm(layout.positions[:, None, :] - layout.positions[None, :, :], axis=-1)
+    np.fill_diagonal(gaps, np.inf)
+    if gaps.min() < 0.1:
+        i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
+        raise ConfigError(path, f"anchors.{layout.ids[j]}", f"lies within 0.1 m of anchor {layout.ids[i]}")
+    centred = layout.positions - layout.positions.mean(axis=0)
+    spread = np.linalg.svd(centred, compute_uv=False)
+    if spread[-1] < 0.1 * spread[0]:
+        raise ConfigError(path, "anchors", "anchors are (nearly) coplanar: no 3-D fix; raise or lower some of them")

@@ -1,0 +1,49 @@
+"""Parameter files in cflib's persistent-param YAML format (what cfclient exports)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import yaml
+
+from firmware_params.errors import ConfigError, DATA_DIR
+
+DEFAULT_FLIGHT_PARAMS = DATA_DIR / "flight.yaml"
+
+
+def load_param_file(path: str | Path | None = None) -> dict[str, float]:
+    """Read `group.name -> value` from a persistent_param_state file (stored value if stored, else default)."""
+    path = Path(path) if path is not None else DEFAULT_FLIGHT_PARAMS
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(path, None, "param file not found") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, None, "expected cflib's persistent-param format (type, version, params)")
+    if data.get("type") != "persistent_param_state":
+        raise ConfigError(path, "type", f"must be 'persistent_param_state', got {data.get('type')!r}")
+    if str(data.get("version")) != "1":
+        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    params = data.get("params") or {}
+    if not isinstance(params, dict):
+        raise ConfigError(path, "params", "must map 'group.name' to {is_stored, default_value, stored_value}")
+    values: dict[str, float] = {}
+    for name, entry in params.items():
+        if not isinstance(name, str) or name.count(".") != 1 or not all(name.split(".")):
+            raise ConfigError(path, f"params.{name}", "param names are 'group.name'")
+        if not isinstance(entry, dict) or set(entry) - {"is_stored", "default_value", "stored_value"}:
+            raise ConfigError(path, f"params.{name}", "expected {is_stored, default_value, stored_value}")
+        stored = entry.get("is_stored", False)
+        if not isinstance(stored, bool):
+            raise ConfigError(path, f"params.{name}.is_stored", "must be true or false")
+        key = "stored_value" if stored else "default_value"
+        value = entry.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(path, f"params.{name}.{key}", f"must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(path, f"params.{name}.{key}", "must be finite")
+        values[name] = value
+    return values
