@@ -1,0 +1,43 @@
+"""The mission file's [sim] table as a validated value: which agent model, seed, noise and faults."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class DroneLoss:
+    """Drone `agent` (0-based) loses its radio link ("link") or its battery ("power") at flight time t."""
+
+    agent: int
+    t: float
+    kind: str = "link"
+
+
+@dataclass(frozen=True)
+class FaultPlan:
+    """Injected faults (all off by default); times are seconds since the simulation started."""
+
+    setpoint_loss: float = 0.0
+    telemetry_loss: float = 0.0
+    latency_s: float = 0.0
+    lps_outlier_rate: float = 0.0
+    lps_outages: tuple[tuple[float, float], ...] = ()
+    drone_lost: tuple[DroneLoss, ...] = ()
+    battery_start_v: float | None = None
+
+    @property
+    def any(self) -> bool:
+        return self != FaultPlan()
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """How the simulated swarm behaves; `seed` seeds the one numpy Generator of the simulation."""
+
+    agent_model: str = "crazyflie"
+    seed: int = 1
+    position_noise_m: float = 0.0
+    lps_noise: bool = True
+    imu_noise: bool = True
+    faults: FaultPlan = field(default_factory=FaultPlan)
