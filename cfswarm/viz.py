@@ -17,6 +17,7 @@ from cfswarm import viz_paths as paths
 from cfswarm.tick import Event, Tick
 from cfswarm.viz_batch import SceneScales, TickBatch
 from cfswarm.viz_blueprint import swarm_blueprint
+from cfswarm.viz_record import record_scene, record_ticks
 from cfswarm.viz_scene import drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
 from firmware_params import AnchorLayout
 
@@ -228,8 +229,6 @@ class RerunViz:
 
 def render_record(table: pa.Table, target: str, mission: dict) -> None:
     """Render a flight record (one row per tick and agent) to the viewer or a .rrd, as the live flight was."""
-    from cfswarm.viz_record import record_scene, record_ticks
-
     scene = record_scene(table, mission)
     viz = RerunViz(target, **scene)
     with viz:

@@ -1,0 +1,108 @@
+"""Replaying a flight record into a .rrd gives the recording the live flight gave."""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pyarrow as pa
+import pytest
+
+from cfswarm import viz_paths as paths
+from cfswarm.mission import BUILTIN_DIR
+from cfswarm.record import Recorder, metadata, read
+from cfswarm.viz import RerunViz, render_record
+from cfswarm.viz_record import RecordLayoutError
+from rrd_contents import read_recording
+from synthetic_flight import synthetic_ticks, viz_arguments
+
+N_AGENTS = 3  # the source-seeking mission's swarm
+N_TICKS = 80
+
+
+@pytest.fixture(scope="module")
+def mission_raw():
+    return tomllib.loads((BUILTIN_DIR / "source-seeking.toml").read_text())
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return list(synthetic_ticks(N_AGENTS, N_TICKS, np.random.default_rng(3)))
+
+
+@pytest.fixture(scope="module")
+def table(flight, mission_raw, tmp_path_factory):
+    path = tmp_path_factory.mktemp("replay") / "flight.arrows"
+    recorder = Recorder(path, mission_raw, seed=3)
+    for tick in flight:
+        recorder.append(tick)
+    recorder.close()
+    return read(path)
+
+
+@pytest.fixture(scope="module")
+def live(flight, tmp_path_factory):
+    path = tmp_path_factory.mktemp("live") / "live.rrd"
+    with RerunViz(str(path), **(viz_arguments(N_AGENTS) | {"psi_ref": None})) as viz:
+        for tick in flight:
+            viz.log_tick(tick)
+    return read_recording(path)
+
+
+@pytest.fixture(scope="module")
+def replayed(table, tmp_path_factory):
+    path = tmp_path_factory.mktemp("replayed") / "replay.rrd"
+    render_record(table, str(path), metadata(table)["mission"])
+    return read_recording(path)
+
+
+def test_replay_has_the_entities_of_the_live_recording(live, replayed):
+    assert set(replayed) == set(live)
+
+
+def test_replay_has_one_sample_per_recorded_tick_for_every_drone(replayed):
+    for entity in (paths.DRONE_ESTIMATE, paths.DRONE_REFERENCE, paths.DRONE_TRUE, paths.PLOT_SPEED, paths.PLOT_BATTERY):
+        rows = replayed[entity].values(next(iter(replayed[entity].temporal)))
+        assert len(rows) == N_TICKS and all(len(row) == N_AGENTS for row in rows), entity
+
+
+def test_replay_shows_the_recorded_positions(live, replayed):
+    assert replayed[paths.DRONE_ESTIMATE].values("Points3D:positions") == live[paths.DRONE_ESTIMATE].values("Points3D:positions")
+
+
+def test_replay_shows_the_recorded_plots(live, replayed):
+    for entity in (paths.PLOT_SPEED, paths.PLOT_TRACKING_ERROR, paths.PLOT_DISTANCE_TO_SOURCE, paths.PLOT_LAMBDA2):
+        assert np.allclose(replayed[entity].values("Scalars:scalars"), live[entity].values("Scalars:scalars")), entity
+
+
+def test_replay_recomputes_links_from_the_mission_spacing(replayed, table, mission_raw):
+    r = mission_raw["flocking"].get("r", 1.2 * mission_raw["flocking"]["d"])
+    xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=-1).reshape(N_TICKS, N_AGENTS, 2)
+    gaps = np.linalg.norm(xy[:, :, None] - xy[:, None, :], axis=-1)
+    within = np.triu(gaps < r, 1).sum(axis=(1, 2))
+    links = [len(row) for row in replayed[paths.NEIGHBOUR_LINKS].values("LineStrips3D:strips")]
+    assert links == within.tolist()
+
+
+def test_replay_logs_the_recorded_events_with_their_levels(replayed):
+    events = replayed[paths.EVENTS]
+    texts = events.values("TextLog:text")
+    assert ["warning: geofence: speed limited"] not in texts
+    assert events.values("TextLog:level")[texts.index(["geofence: speed limited"])] == ["WARN"]
+
+
+def test_a_record_with_a_missing_drone_row_is_refused(table, tmp_path):
+    cut = table.slice(1)  # tick 0 loses drone 0
+    with pytest.raises(RecordLayoutError, match="every drone"):
+        render_record(cut, str(tmp_path / "cut.rrd"), metadata(table)["mission"])
+
+
+def test_a_record_without_a_required_column_is_refused(table, tmp_path):
+    trimmed = table.drop_columns(["ref_x"])
+    with pytest.raises(RecordLayoutError, match="ref_x"):
+        render_record(trimmed, str(tmp_path / "trim.rrd"), metadata(table)["mission"])
+
+
+def test_an_empty_record_is_refused(table, tmp_path):
+    with pytest.raises(RecordLayoutError, match="no rows"):
+        render_record(pa.Table.from_batches([], schema=table.schema), str(tmp_path / "e.rrd"), metadata(table)["mission"])
