@@ -22,7 +22,8 @@ from cfswarm.viz_scene import drone_colours, grid_triangles, heat_colours, level
 from firmware_params import AnchorLayout
 
 APPLICATION_ID = "cfswarm"
-TICKS_PER_BATCH = 25  # ticks buffered before one column send (0.5 s of flight at 50 Hz)
+LIVE_TICKS_PER_BATCH = 10  # ticks buffered before one column send to the viewer (0.2 s of flight at 50 Hz)
+FILE_TICKS_PER_BATCH = 50  # ticks buffered before one column send to a .rrd (1 s of flight at 50 Hz)
 GRADIENT_ARROW_M = 0.3  # drawn length of the steepest gradient in the arena (or of every unit direction)
 DRONE_RADIUS_M = 0.05
 REFERENCE_RADIUS_M = 0.025
@@ -61,12 +62,13 @@ class RerunViz:
         sources: np.ndarray | None,
         mission_name: str,
         simulated: bool,
-        ticks_per_batch: int = TICKS_PER_BATCH,
+        ticks_per_batch: int | None = None,
     ) -> None:
         """Open the sink and log the static scene.
 
         arena_min, arena_max: (3,) corners of the arena; field: an object with value(q (M, 3)) -> (M,)
-        and gradient(q) -> (M, 3), or None; sources: (K, 2) or (K, 3) source positions, or None.
+        and gradient(q) -> (M, 3), or None; sources: (K, 2) or (K, 3) source positions, or None;
+        ticks_per_batch: ticks gathered per send (default: short for the viewer, longer for a file).
         """
         if n_agents < 1:
             raise VizError(f"cannot visualize {n_agents} drones; the mission needs at least one agent")
@@ -82,8 +84,9 @@ class RerunViz:
             steepest = float(np.max(np.linalg.norm(floor.gradients, axis=-1)))
             scale = GRADIENT_ARROW_M / steepest if steepest > 0.0 else None
         scales = SceneScales(gradient_scale=scale, gradient_length_m=GRADIENT_ARROW_M, psi_ref=psi_ref, sources=self.sources)
+        if ticks_per_batch is None:
+            ticks_per_batch = LIVE_TICKS_PER_BATCH if target == "live" else FILE_TICKS_PER_BATCH
         self.batch = TickBatch(n_agents, ticks_per_batch, scales)
-        self.phase: str | None = None
         self.closed = False
 
         plots = [paths.PLOT_SPEED, paths.PLOT_TRACKING_ERROR]
@@ -194,15 +197,16 @@ class RerunViz:
                 rec.log(path, rr.SeriesLines(names=names, colors=colours), static=True)
 
     def log_tick(self, tick: Tick) -> None:
-        """Queue one control tick; every `ticks_per_batch` ticks the batch goes to Rerun column-wise."""
+        """Queue one control tick; every `ticks_per_batch` ticks the batch goes to Rerun column-wise.
+
+        The tick's own `events` are not logged here: the runner hands every event to `log_event`
+        as it happens (and also stores it on the next tick for the recorder).
+        """
         if tick.state.n_agents != self.n_agents:
             raise VizError(
                 f"tick at t={tick.t:.3f} s has {tick.state.n_agents} drones but the visualization was opened for "
                 f"{self.n_agents}; open a new one for a different swarm"
             )
-        if tick.phase != self.phase:
-            self.batch.add_event(Event(tick.t, "info", f"phase: {tick.phase}"))
-            self.phase = tick.phase
         self.batch.append(tick)
         if self.batch.full:
             self.batch.flush(self.recording)
@@ -233,4 +237,6 @@ def render_record(table: pa.Table, target: str, mission: dict) -> None:
     viz = RerunViz(target, **scene)
     with viz:
         for tick in record_ticks(table, mission):
+            for event in tick.events:
+                viz.log_event(event)
             viz.log_tick(tick)

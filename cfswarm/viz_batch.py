@@ -95,7 +95,6 @@ class TickBatch:
         weights = np.asarray(tick.adjacency)[self.upper]  # (P,)
         linked = np.flatnonzero(weights > 0.0)
         self.links.append((linked, weights[linked]))
-        self.events.extend(tick.events)
         self.size += 1
 
     def add_event(self, event: Event) -> None:
@@ -114,9 +113,11 @@ class TickBatch:
         positions = self.positions[:k]
         flat = positions.reshape(-1, 3)
 
+        every_tick = [rr.TimeColumn(paths.TIMELINE, duration=times)]  # shared by the entities logged every tick
+
         def send(entity: str, columns, rows: np.ndarray | None = None) -> None:
-            index = times if rows is None else times[rows]
-            rr.send_columns(entity, indexes=[rr.TimeColumn(paths.TIMELINE, duration=index)], columns=columns, recording=recording)
+            index = every_tick if rows is None else [rr.TimeColumn(paths.TIMELINE, duration=times[rows])]
+            rr.send_columns(entity, indexes=index, columns=columns, recording=recording)
 
         send(paths.DRONE_ESTIMATE, rr.Points3D.columns(positions=flat).partition(per_tick))
         send(paths.DRONE_REFERENCE, rr.Points3D.columns(positions=self.ref_position[:k].reshape(-1, 3)).partition(per_tick))

@@ -31,11 +31,19 @@ def viz_arguments(n_agents: int, *, simulated: bool = True, psi_ref: float | Non
     )
 
 
+def log_flight(viz, ticks) -> None:
+    """Feed ticks to a RerunViz as the mission runner does: each event to log_event, then the tick."""
+    for tick in ticks:
+        for event in tick.events:
+            viz.log_event(event)
+        viz.log_tick(tick)
+
+
 def synthetic_ticks(n_agents: int, n_ticks: int, rng: np.random.Generator, *, with_health: bool = True):
     """n_ticks Ticks of n_agents drones on a circle of 0.6 m round the source at 0.5 m, with noise from rng.
 
-    The phase is "takeoff" for the first fifth of the ticks and "flock" after; tick 10 carries a
-    warning event.
+    The phase is "takeoff" for the first fifth of the ticks and "flock" after; the ticks where a
+    phase starts carry its event, as the runner's do, and tick 10 carries a warning for drone 1.
     """
     angles = 2.0 * np.pi * np.arange(n_agents) / n_agents  # (N,)
     for k in range(n_ticks):
@@ -66,10 +74,15 @@ def synthetic_ticks(n_agents: int, n_ticks: int, rng: np.random.Generator, *, wi
                 latency_p95_s=np.full(n_agents, 0.01),
                 packet_loss=np.full(n_agents, 0.02),
             )
-        events = (Event(t, "warning", "geofence: speed limited", agent=0),) if k == 10 else ()
+        phase = "takeoff" if k < n_ticks // 5 else "flock"
+        events = ()
+        if k in (0, n_ticks // 5):
+            events = (Event(t, "info", f"phase {phase}"),)
+        if k == 10:
+            events = (Event(t, "warning", "geofence: speed limited", agent=1),)
         yield Tick(
             t=t,
-            phase="takeoff" if k < n_ticks // 5 else "flock",
+            phase=phase,
             state=state,
             references=References(reference, 0.18 * tangent, -0.3 * 0.18 * ring),
             gradient=true_gradient + rng.normal(0.0, 0.05, size=(n_agents, 3)),

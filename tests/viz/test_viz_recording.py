@@ -10,7 +10,7 @@ from cfswarm.tick import Event
 from cfswarm.viz import RerunViz, VizError
 from cfswarm.viz_batch import TRAIL_EVERY_TICKS, TRAIL_SAMPLES
 from rrd_contents import read_recording
-from synthetic_flight import synthetic_ticks, viz_arguments
+from synthetic_flight import log_flight, synthetic_ticks, viz_arguments
 
 N_AGENTS = 4
 N_TICKS = 120  # not a multiple of the batch size: the last, partial batch must arrive too
@@ -28,8 +28,7 @@ def record(path, ticks, **overrides):
     """Log the ticks into a .rrd at path and read it back."""
     arguments = viz_arguments(N_AGENTS) | overrides
     with RerunViz(str(path), **arguments) as viz:
-        for tick in ticks:
-            viz.log_tick(tick)
+        log_flight(viz, ticks)
     return read_recording(path)
 
 
@@ -115,18 +114,16 @@ def test_links_join_exactly_the_pairs_with_positive_adjacency(recording, flight)
         assert np.allclose(sorted(widths), sorted(upper[upper > 0] * max(widths) / upper.max()), rtol=1e-5)
 
 
-def test_events_carry_their_levels_and_phase_changes_are_logged(recording):
+def test_events_are_logged_once_each_with_their_levels(recording, flight):
     events = recording[paths.EVENTS]
     texts = events.values("TextLog:text")
-    levels = events.values("TextLog:level")
-    assert ["phase: takeoff"] in texts and ["phase: flock"] in texts
-    assert levels[texts.index(["cf0: geofence: speed limited"])] == ["WARN"]
+    assert texts == [["phase takeoff"], ["cf1: geofence: speed limited"], ["phase flock"]]
+    assert events.values("TextLog:level") == [["INFO"], ["WARN"], ["INFO"]]
 
 
 def test_logged_events_appear_at_their_time(tmp_path, flight):
     with RerunViz(str(tmp_path / "e.rrd"), **viz_arguments(N_AGENTS)) as viz:
-        for tick in flight[:30]:
-            viz.log_tick(tick)
+        log_flight(viz, flight[:30])
         viz.log_event(Event(0.5, "error", "drone 2 lost its link", agent=2))
     events = read_recording(tmp_path / "e.rrd")[paths.EVENTS]
     texts = events.values("TextLog:text")

@@ -14,7 +14,7 @@ from cfswarm.record import Recorder, metadata, read
 from cfswarm.viz import RerunViz, render_record
 from cfswarm.viz_record import RecordLayoutError
 from rrd_contents import read_recording
-from synthetic_flight import synthetic_ticks, viz_arguments
+from synthetic_flight import log_flight, synthetic_ticks, viz_arguments
 
 N_AGENTS = 3  # the source-seeking mission's swarm
 N_TICKS = 80
@@ -44,8 +44,7 @@ def table(flight, mission_raw, tmp_path_factory):
 def live(flight, tmp_path_factory):
     path = tmp_path_factory.mktemp("live") / "live.rrd"
     with RerunViz(str(path), **(viz_arguments(N_AGENTS) | {"psi_ref": None})) as viz:
-        for tick in flight:
-            viz.log_tick(tick)
+        log_flight(viz, flight)
     return read_recording(path)
 
 
@@ -84,11 +83,10 @@ def test_replay_recomputes_links_from_the_mission_spacing(replayed, table, missi
     assert links == within.tolist()
 
 
-def test_replay_logs_the_recorded_events_with_their_levels(replayed):
-    events = replayed[paths.EVENTS]
-    texts = events.values("TextLog:text")
-    assert ["warning: geofence: speed limited"] not in texts
-    assert events.values("TextLog:level")[texts.index(["geofence: speed limited"])] == ["WARN"]
+def test_replay_logs_the_recorded_events_as_the_live_flight_did(live, replayed):
+    for component in ("TextLog:text", "TextLog:level"):
+        assert replayed[paths.EVENTS].values(component) == live[paths.EVENTS].values(component)
+    assert replayed[paths.EVENTS].sorted_times().tolist() == live[paths.EVENTS].sorted_times().tolist()
 
 
 def test_a_record_with_a_missing_drone_row_is_refused(table, tmp_path):
