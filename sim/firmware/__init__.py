@@ -1,0 +1,67 @@
+"""The emulated Crazyflie firmware (2026.08, CRTP protocol 12): one service per CRTP port over a simulated swarm.
+
+`EmulatedFirmware` wires the services of N drones to one CrazyflieSwarm: `receive()` answers a
+datagram from the ground station, `log_packets()` gives the log data due at the current sim time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim.firmware.commander import GenericCommanderService, LegacyCommanderService
+from sim.firmware.high_level_commander import HighLevelCommanderService
+from sim.firmware.link import LinkService
+from sim.firmware.localization import LocalizationService
+from sim.firmware.log import LogService
+from sim.firmware.mem import MemService
+from sim.firmware.param import ParamService
+from sim.firmware.platform import PlatformService
+from sim.firmware.router import Router
+from sim.firmware.supervisor import SupervisorService
+from sim.firmware.toc import LogToc, ParamToc
+
+MILLISECONDS = 1000.0
+
+
+class EmulatedFirmware:
+    """The firmware of every drone of a swarm; one instance per fleet, all state indexed by drone."""
+
+    def __init__(self, swarm: object, n_drones: int):
+        self.swarm = swarm
+        self.n_drones = n_drones
+        self.log_toc = LogToc()
+        self.param_toc = ParamToc.from_store(swarm.params)
+        self.log = LogService(self.log_toc, n_drones)
+        self.param = ParamService(self.param_toc, swarm.params)
+        services = (
+            LinkService(),
+            PlatformService(swarm),
+            self.log,
+            self.param,
+            MemService(swarm),
+            GenericCommanderService(swarm),
+            LegacyCommanderService(swarm),
+            HighLevelCommanderService(swarm),
+            LocalizationService(swarm),
+            SupervisorService(swarm),
+        )
+        self.router = Router(services, n_drones)
+
+    def receive(self, drone: int, datagram: bytes) -> list[bytes]:
+        """Reply datagrams to one datagram sent to drone `drone`."""
+        return self.router.route(drone, datagram)
+
+    def log_packets(self) -> list[tuple[int, bytes]]:
+        """(drone, datagram) log data due at the swarm's current time, for drones whose link is up."""
+        now_ms = float(self.swarm.t) * MILLISECONDS
+        due = self.log.next_due_ms <= now_ms
+        if not due.any():
+            self.log.now_ms = now_ms
+            return []
+        stored = self.log_toc.sample(self.swarm)
+        return self.log.due_packets(now_ms, stored, np.asarray(self.swarm.link_up, dtype=bool))
+
+    @property
+    def dropped(self) -> np.ndarray:
+        """(N,) datagrams each drone dropped as malformed or unexpected."""
+        return self.router.dropped

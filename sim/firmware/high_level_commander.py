@@ -1,0 +1,111 @@
+"""High-level commander service, CRTP port 8: takeoff, land, stop and go-to through the simulated planner.
+
+Every command is answered `[cmd, req[1], req[2], ret]`, ret being the planner's return code
+(0, or EBUSY while the supervisor blocks it); group masks follow `hlCommander.groupmask`.
+"""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+
+from sim.firmware import crtp
+
+CHANNEL_COMMAND = 0
+
+CMD_SET_GROUP_MASK = 0
+CMD_TAKEOFF = 1
+CMD_LAND = 2
+CMD_STOP = 3
+CMD_GO_TO = 4
+CMD_START_TRAJECTORY = 5
+CMD_DEFINE_TRAJECTORY = 6
+CMD_TAKEOFF_2 = 7
+CMD_LAND_2 = 8
+CMD_TAKEOFF_WITH_VELOCITY = 9
+CMD_LAND_WITH_VELOCITY = 10
+CMD_SPIRAL = 11
+CMD_GO_TO_2 = 12
+CMD_START_TRAJECTORY_2 = 13
+
+ALL_GROUPS = 0
+GROUP_MASK_PARAM = "hlCommander.groupmask"
+
+TAKEOFF_LAND_V1 = struct.Struct("<Bff")  # group, height, duration
+TAKEOFF_LAND_2 = struct.Struct("<Bff?f")  # group, height, yaw, use current yaw, duration
+WITH_VELOCITY = struct.Struct("<Bf?f?f")  # group, height, height is relative, yaw, use current yaw, velocity
+GO_TO_V1 = struct.Struct("<BBfffff")  # group, relative, x, y, z, yaw, duration
+GO_TO_2 = struct.Struct("<BBBfffff")  # group, relative, linear, x, y, z, yaw, duration
+
+
+class HighLevelCommanderService:
+    """Forwards high-level commands to the simulated planner of one drone at a time."""
+
+    port = crtp.PORT_SETPOINT_HL
+
+    def __init__(self, swarm: object):
+        self.swarm = swarm
+
+    def _in_group(self, drone: int, group: int) -> bool:
+        return group == ALL_GROUPS or bool(group & int(self.swarm.params.get(drone, GROUP_MASK_PARAM)))
+
+    def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        if channel != CHANNEL_COMMAND:
+            raise crtp.MalformedPacket(f"high-level commander channel {channel} is not used")
+        if not payload:
+            raise crtp.MalformedPacket("high-level command without a command byte")
+        ret = self._execute(drone, payload[0], payload[1:])
+        echo = (payload[1:3] + b"\0\0")[:2]
+        return [crtp.frame(crtp.PORT_SETPOINT_HL, CHANNEL_COMMAND, bytes((payload[0],)) + echo + bytes((ret & 0xFF,)))]
+
+    def _execute(self, drone: int, command: int, body: bytes) -> int:
+        swarm = self.swarm
+        if command == CMD_SET_GROUP_MASK:
+            crtp.require_length(body, 1, what="set group mask")
+            swarm.params.set(drone, GROUP_MASK_PARAM, body[0])
+            return 0
+        if command in (CMD_TAKEOFF, CMD_LAND):
+            crtp.require_length(body, TAKEOFF_LAND_V1.size, what="takeoff/land")
+            group, height, duration = TAKEOFF_LAND_V1.unpack(body)
+            if not self._in_group(drone, group):
+                return 0
+            call = swarm.hl_takeoff if command == CMD_TAKEOFF else swarm.hl_land
+            return int(call(drone, height, 0.0, True, duration))
+        if command in (CMD_TAKEOFF_2, CMD_LAND_2):
+            crtp.require_length(body, TAKEOFF_LAND_2.size, what="takeoff/land")
+            group, height, yaw, use_current_yaw, duration = TAKEOFF_LAND_2.unpack(body)
+            if not self._in_group(drone, group):
+                return 0
+            call = swarm.hl_takeoff if command == CMD_TAKEOFF_2 else swarm.hl_land
+            return int(call(drone, height, yaw, use_current_yaw, duration))
+        if command in (CMD_TAKEOFF_WITH_VELOCITY, CMD_LAND_WITH_VELOCITY):
+            crtp.require_length(body, WITH_VELOCITY.size, what="takeoff/land with velocity")
+            group, height, relative, yaw, use_current_yaw, velocity = WITH_VELOCITY.unpack(body)
+            if not self._in_group(drone, group):
+                return 0
+            current_z = float(np.asarray(swarm.est_position)[drone, 2])
+            target = current_z + height if relative else height
+            if not velocity > 0.0:
+                return crtp.EINVAL
+            call = swarm.hl_takeoff if command == CMD_TAKEOFF_WITH_VELOCITY else swarm.hl_land
+            return int(call(drone, target, yaw, use_current_yaw, abs(target - current_z) / velocity))
+        if command == CMD_STOP:
+            crtp.require_length(body, 1, what="stop")
+            return int(swarm.hl_stop(drone)) if self._in_group(drone, body[0]) else 0
+        if command == CMD_GO_TO:
+            crtp.require_length(body, GO_TO_V1.size, what="go-to")
+            group, relative, x, y, z, yaw, duration = GO_TO_V1.unpack(body)
+            if not self._in_group(drone, group):
+                return 0
+            return int(swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), False))
+        if command == CMD_GO_TO_2:
+            crtp.require_length(body, GO_TO_2.size, what="go-to")
+            group, relative, linear, x, y, z, yaw, duration = GO_TO_2.unpack(body)
+            if not self._in_group(drone, group):
+                return 0
+            return int(swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), bool(linear)))
+        if command in (CMD_START_TRAJECTORY, CMD_DEFINE_TRAJECTORY, CMD_SPIRAL, CMD_START_TRAJECTORY_2):
+            # Trajectories need the TRAJ memory and spirals a planner segment the sim does not model.
+            return crtp.ENOEXEC
+        raise crtp.MalformedPacket(f"unknown high-level command {command}")

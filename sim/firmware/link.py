@@ -1,0 +1,28 @@
+"""Link service, CRTP port 15: source string, echo (cflib's latency ping), sink, null packets and the UDP scan probe."""
+
+from __future__ import annotations
+
+from sim.firmware import crtp
+
+CHANNEL_ECHO = 0
+CHANNEL_SOURCE = 1
+CHANNEL_SINK = 2
+CHANNEL_NULL = 3
+
+SOURCE_STRING = b"Bitcraze Crazyflie"  # crtpservice.c: strcpy into a zero-filled 30-byte reply
+
+
+class LinkService:
+    """Answers 15/0 echo unchanged, 15/1 with the 30-byte source string, and a bare scan probe with a null packet."""
+
+    port = crtp.PORT_LINK
+
+    def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        if channel == CHANNEL_ECHO:
+            return [crtp.frame(crtp.PORT_LINK, CHANNEL_ECHO, payload)]
+        if channel == CHANNEL_SOURCE:
+            return [crtp.frame(crtp.PORT_LINK, CHANNEL_SOURCE, SOURCE_STRING.ljust(crtp.MAX_PAYLOAD, b"\0"))]
+        if channel == CHANNEL_NULL and not payload:
+            # cflib's UDP scan sends a lone 0xFF and accepts any reply; the firmware itself drops null packets.
+            return [crtp.frame(crtp.PORT_LINK, CHANNEL_NULL, b"")]
+        return []  # sink and non-empty null packets are dropped, as in the firmware

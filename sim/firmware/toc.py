@@ -1,0 +1,345 @@
+"""The TOC registry: every log variable and parameter the emulated firmware exposes, with ids, types and CRC.
+
+Both tables of contents live here so a reader finds every name in one place. The log TOC
+maps each firmware name to the simulated swarm's array that feeds it, scaled to the unit
+and stored type the firmware uses; the param TOC is built from the simulated drone's
+ParamStore specs (sim/params.py, data from firmware_params/).
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+TOC_NAME_LIMIT = 24  # len(group) + len(name): a TOC item reply must fit in 30 bytes
+
+# Log type codes (log.h) -> (struct format, numpy dtype)
+LOG_TYPES: dict[int, tuple[str, str]] = {
+    1: ("B", "u1"),
+    2: ("H", "<u2"),
+    3: ("I", "<u4"),
+    4: ("b", "i1"),
+    5: ("h", "<i2"),
+    6: ("i", "<i4"),
+    7: ("f", "<f4"),
+    8: ("e", "<f2"),
+}
+LOG_UINT8, LOG_UINT16, LOG_UINT32, LOG_INT8, LOG_INT16, LOG_INT32, LOG_FLOAT, LOG_FP16 = range(1, 9)
+LOG_GROUP_START = 0x81  # LOG_GROUP | LOG_START, only hashed into the CRC
+LOG_GROUP_STOP = 0x80
+
+# Param type codes (param.h, low nibble) -> struct format
+PARAM_TYPES: dict[int, str] = {
+    0x08: "B", 0x09: "H", 0x0A: "I", 0x0B: "Q",
+    0x00: "b", 0x01: "h", 0x02: "i", 0x03: "q",
+    0x05: "e", 0x06: "f", 0x07: "d",
+}
+PARAM_EXTENDED = 0x10
+PARAM_READONLY = 0x40
+PARAM_GROUP_START = 0x81
+PARAM_GROUP_STOP = 0x80
+EXTENDED_PERSISTENT = 0x01
+
+STANDARD_GRAVITY = 9.81  # m/s^2 per g, the factor the firmware uses to log accelerations in mm/s^2
+MILLI = 1000.0
+
+TOC_ITEM = 0x02  # TOC command byte "get item" (v2, u16 id)
+
+
+class TocError(ValueError):
+    """A name or type that the firmware could not have in its TOC (too long, unknown type code)."""
+
+
+def _range_of(fmt: str) -> tuple[float, float] | None:
+    """Representable range of an integer struct format, None for floating formats."""
+    if fmt in "efd":
+        return None
+    bits = struct.calcsize(fmt) * 8
+    if fmt.isupper():
+        return 0.0, float(2**bits - 1)
+    return float(-(2 ** (bits - 1))), float(2 ** (bits - 1) - 1)
+
+
+def convert_to(values: np.ndarray, fmt: str) -> np.ndarray:
+    """Values cast to a struct format as the firmware's C casts do: integers truncate and saturate, fp16 saturates.
+
+    Non-finite values become 0 for integer types (the sim must never crash on a NaN estimate).
+    """
+    values = np.asarray(values, dtype=float)
+    limits = _range_of(fmt)
+    if limits is None:
+        if fmt == "e":
+            return np.clip(values, -65504.0, 65504.0)
+        return values
+    finite = np.where(np.isfinite(values), values, 0.0)
+    return np.clip(np.trunc(finite), *limits)
+
+
+def _check_name(group: str, name: str) -> None:
+    if len(group) + len(name) > TOC_NAME_LIMIT or not group or not name:
+        raise TocError(f"TOC name {group}.{name} is longer than the firmware's {TOC_NAME_LIMIT} characters")
+
+
+def toc_crc(entries: Sequence[tuple[int, str]]) -> int:
+    """Chained CRC-32 over (previous crc LE, type byte, name) per entry, group markers included (log.c/param_logic.c).
+
+    It depends on names and types only, never on values, so cflib's cache key is stable across writes.
+    """
+    crc = 0
+    for type_byte, name in entries:
+        crc = zlib.crc32(struct.pack("<I", crc) + bytes((type_byte,)) + name.encode("ascii"))
+    return crc
+
+
+def _grouped_crc(items: Sequence[tuple[str, str, int]], start: int, stop: int) -> int:
+    """CRC of (group, name, type) items with start/stop markers around each run of one group."""
+    entries: list[tuple[int, str]] = []
+    current = None
+    for group, name, type_byte in items:
+        if group != current:
+            if current is not None:
+                entries.append((stop, ""))
+            entries.append((start, group))
+            current = group
+        entries.append((type_byte, name))
+    if current is not None:
+        entries.append((stop, ""))
+    return toc_crc(entries)
+
+
+def toc_item_reply(ident: int, type_byte: int, group: str, name: str) -> bytes:
+    """TOC item payload `02 id_lo id_hi type group\\0 name\\0`, no padding after the last NUL (cflib drops the last byte)."""
+    return struct.pack("<BHB", TOC_ITEM, ident, type_byte) + group.encode("ascii") + b"\0" + name.encode("ascii") + b"\0"
+
+
+# ---------------------------------------------------------------- log TOC
+
+
+@dataclass(frozen=True)
+class LogVariable:
+    """One log TOC entry: its firmware name, stored type, and how to read it from the swarm.
+
+    source(swarm) returns an (N,) array in the stored unit (already scaled), before the type cast.
+    """
+
+    group: str
+    name: str
+    type_code: int
+    source: Callable[[object], np.ndarray]
+
+    @property
+    def complete_name(self) -> str:
+        return f"{self.group}.{self.name}"
+
+
+def _column(array: str, column: int, scale: float = 1.0) -> Callable[[object], np.ndarray]:
+    def read(swarm: object) -> np.ndarray:
+        return np.asarray(getattr(swarm, array), dtype=float)[:, column] * scale
+
+    return read
+
+
+def _vector(array: str, scale: float = 1.0) -> Callable[[object], np.ndarray]:
+    def read(swarm: object) -> np.ndarray:
+        return np.asarray(getattr(swarm, array), dtype=float) * scale
+
+    return read
+
+
+def compress_quaternions(quaternions_xyzw: np.ndarray) -> np.ndarray:
+    """(N, 4) unit quaternions [x, y, z, w] -> (N,) uint32 in the firmware's quatcompress.h format.
+
+    Bits 31..30 hold the index of the largest component; the other three follow MSB first in
+    ascending index, each a sign bit (relative to the largest) and a 9-bit magnitude.
+    """
+    q = np.asarray(quaternions_xyzw, dtype=float)
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    largest = np.argmax(np.abs(q), axis=1)
+    largest_negative = q[np.arange(q.shape[0]), largest] < 0
+    packed = largest.astype(np.uint64)
+    for index in range(4):
+        others = largest != index
+        negative = (q[:, index] < 0) ^ largest_negative
+        magnitude = np.rint(511.0 * np.abs(q[:, index]) * np.sqrt(2.0)).astype(np.uint64)
+        field = (negative.astype(np.uint64) << np.uint64(9)) | np.minimum(magnitude, np.uint64(511))
+        packed = np.where(others, (packed << np.uint64(10)) | field, packed)
+    return packed.astype(np.uint32)
+
+
+def decompress_quaternions(compressed: np.ndarray) -> np.ndarray:
+    """(N,) uint32 compressed quaternions -> (N, 4) [x, y, z, w]; the largest component comes out positive."""
+    comp = np.asarray(compressed, dtype=np.uint64).reshape(-1)
+    largest = (comp >> np.uint64(30)).astype(int)
+    q = np.zeros((comp.shape[0], 4))
+    remaining = comp.copy()
+    for index in range(3, -1, -1):
+        others = largest != index
+        magnitude = (remaining & np.uint64(511)).astype(float)
+        negative = ((remaining >> np.uint64(9)) & np.uint64(1)).astype(bool)
+        value = magnitude / 511.0 / np.sqrt(2.0)
+        q[:, index] = np.where(others, np.where(negative, -value, value), 0.0)
+        remaining = np.where(others, remaining >> np.uint64(10), remaining)
+    rows = np.arange(comp.shape[0])
+    q[rows, largest] = np.sqrt(np.clip(1.0 - np.sum(q**2, axis=1), 0.0, 1.0))
+    return q
+
+
+def _negated_pitch(swarm: object) -> np.ndarray:
+    return -np.asarray(swarm.est_rpy_deg, dtype=float)[:, 1]
+
+
+def _compressed_quaternion(swarm: object) -> np.ndarray:
+    return compress_quaternions(np.asarray(swarm.est_quaternion, dtype=float)).astype(float)
+
+
+def _body_rates_mrad(axis: int) -> Callable[[object], np.ndarray]:
+    def read(swarm: object) -> np.ndarray:
+        return np.deg2rad(np.asarray(swarm.gyro_deg, dtype=float)[:, axis]) * MILLI
+
+    return read
+
+
+def _battery_millivolts(swarm: object) -> np.ndarray:
+    return np.asarray(swarm.vbat, dtype=float) * MILLI
+
+
+def _link_connected(swarm: object) -> np.ndarray:
+    return np.asarray(swarm.link_up, dtype=float)
+
+
+def _log_variables() -> tuple[LogVariable, ...]:
+    """The log TOC in firmware order: names from stabilizer.c, estimator_kalman.c, pm, supervisor, locodeck."""
+    variables: list[LogVariable] = []
+    add = variables.append
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("stateEstimate", axis, LOG_FLOAT, _column("est_position", k)))
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("stateEstimate", f"v{axis}", LOG_FLOAT, _column("est_velocity", k)))
+    for k, axis in enumerate("xyz"):  # the firmware logs acceleration in g
+        add(LogVariable("stateEstimate", f"a{axis}", LOG_FLOAT, _column("est_acceleration", k, 1.0 / STANDARD_GRAVITY)))
+    add(LogVariable("stateEstimate", "roll", LOG_FLOAT, _column("est_rpy_deg", 0)))
+    add(LogVariable("stateEstimate", "pitch", LOG_FLOAT, _negated_pitch))  # legacy CF2 sign
+    add(LogVariable("stateEstimate", "yaw", LOG_FLOAT, _column("est_rpy_deg", 2)))
+    for k, axis in enumerate("xyzw"):
+        add(LogVariable("stateEstimate", f"q{axis}", LOG_FLOAT, _column("est_quaternion", k)))
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("stateEstimateZ", axis, LOG_INT16, _column("est_position", k, MILLI)))
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("stateEstimateZ", f"v{axis}", LOG_INT16, _column("est_velocity", k, MILLI)))
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("stateEstimateZ", f"a{axis}", LOG_INT16, _column("est_acceleration", k, MILLI)))
+    add(LogVariable("stateEstimateZ", "quat", LOG_UINT32, _compressed_quaternion))
+    for k, axis in enumerate(("rateRoll", "ratePitch", "rateYaw")):
+        add(LogVariable("stateEstimateZ", axis, LOG_INT16, _body_rates_mrad(k)))
+    for k, axis in enumerate("XYZ"):
+        add(LogVariable("kalman", f"varP{axis}", LOG_FLOAT, _column("kalman_variance", k)))
+    add(LogVariable("stabilizer", "roll", LOG_FLOAT, _column("est_rpy_deg", 0)))
+    add(LogVariable("stabilizer", "pitch", LOG_FLOAT, _negated_pitch))
+    add(LogVariable("stabilizer", "yaw", LOG_FLOAT, _column("est_rpy_deg", 2)))
+    add(LogVariable("stabilizer", "thrust", LOG_FLOAT, _vector("thrust_cmd")))
+    for k in range(4):
+        add(LogVariable("motor", f"m{k + 1}", LOG_UINT16, _column("motor_cmd", k)))
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("gyro", axis, LOG_FLOAT, _column("gyro_deg", k)))
+    for k, axis in enumerate("xyz"):
+        add(LogVariable("acc", axis, LOG_FLOAT, _column("acc_g", k)))
+    add(LogVariable("pm", "vbat", LOG_FLOAT, _vector("vbat")))
+    add(LogVariable("pm", "vbatMV", LOG_UINT16, _battery_millivolts))
+    add(LogVariable("supervisor", "info", LOG_UINT16, _vector("supervisor_info")))
+    add(LogVariable("loco", "mode", LOG_UINT8, _vector("loco_mode")))
+    add(LogVariable("radio", "isConnected", LOG_UINT8, _link_connected))
+    return tuple(variables)
+
+
+class LogToc:
+    """The log TOC: ids are indices into `variables`; sample() reads every variable for every drone at once."""
+
+    def __init__(self, variables: Sequence[LogVariable] | None = None):
+        self.variables = tuple(variables) if variables is not None else _log_variables()
+        for variable in self.variables:
+            _check_name(variable.group, variable.name)
+            if variable.type_code not in LOG_TYPES:
+                raise TocError(f"log variable {variable.complete_name} has unknown type code {variable.type_code}")
+        self.crc = _grouped_crc(
+            [(v.group, v.name, v.type_code) for v in self.variables], LOG_GROUP_START, LOG_GROUP_STOP
+        )
+        self.items = tuple(
+            toc_item_reply(i, v.type_code, v.group, v.name) for i, v in enumerate(self.variables)
+        )
+        self.ids = {v.complete_name: i for i, v in enumerate(self.variables)}
+
+    def __len__(self) -> int:
+        return len(self.variables)
+
+    def sample(self, swarm: object) -> np.ndarray:
+        """(N, V) every log variable of every drone, in its stored unit and cast to its stored type."""
+        columns = [convert_to(v.source(swarm), LOG_TYPES[v.type_code][0]) for v in self.variables]
+        return np.stack(columns, axis=1)
+
+
+# ---------------------------------------------------------------- param TOC
+
+
+@dataclass(frozen=True)
+class ParamEntry:
+    """One param TOC entry: firmware name, TOC type byte (with extended/read-only bits) and struct format."""
+
+    group: str
+    name: str
+    type_byte: int
+    persistent: bool
+    readonly: bool
+
+    @property
+    def complete_name(self) -> str:
+        return f"{self.group}.{self.name}"
+
+    @property
+    def fmt(self) -> str:
+        return "<" + PARAM_TYPES[self.type_byte & 0x0F]
+
+    @property
+    def size(self) -> int:
+        return struct.calcsize(self.fmt)
+
+    @property
+    def is_float(self) -> bool:
+        return self.fmt[-1] in "efd"
+
+
+class ParamToc:
+    """The param TOC built from a ParamStore: names in store order, type bytes from each spec."""
+
+    def __init__(self, entries: Sequence[ParamEntry]):
+        self.entries = tuple(entries)
+        for entry in self.entries:
+            _check_name(entry.group, entry.name)
+            if entry.type_byte & 0x0F not in PARAM_TYPES:
+                raise TocError(f"param {entry.complete_name} has unknown type code {entry.type_byte:#04x}")
+        self.crc = _grouped_crc(
+            [(e.group, e.name, e.type_byte) for e in self.entries], PARAM_GROUP_START, PARAM_GROUP_STOP
+        )
+        self.items = tuple(toc_item_reply(i, e.type_byte, e.group, e.name) for i, e in enumerate(self.entries))
+        self.ids = {e.complete_name: i for i, e in enumerate(self.entries)}
+
+    def __len__(self) -> int:
+        return len(self.entries)
+
+    @classmethod
+    def from_store(cls, store: object) -> "ParamToc":
+        """Param TOC of a sim ParamStore: type code per spec, 0x10 when persistent, 0x40 when read-only."""
+        entries = []
+        for complete_name in store.names():
+            spec = store.spec(complete_name)
+            group, name = complete_name.split(".", 1)
+            type_byte = int(spec.type_code) & 0x0F
+            if spec.persistent:
+                type_byte |= PARAM_EXTENDED
+            if spec.readonly:
+                type_byte |= PARAM_READONLY
+            entries.append(ParamEntry(group, name, type_byte, bool(spec.persistent), bool(spec.readonly)))
+        return cls(entries)

@@ -1,0 +1,266 @@
+"""Emulated Crazyflies on UDP: one socket per simulated drone at 127.0.0.1:(base_port + i), the swarm in real time.
+
+`serve()` builds the swarm and its firmware and returns a `Server` (start/stop, context
+manager) whose one thread answers cflib's datagrams, steps the simulation to wall-clock time
+and sends the log blocks that fall due. `main(argv)` is `cfswarm sim serve`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import logging
+import selectors
+import socket
+import threading
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from cfswarm.sim_config import SimConfig
+from firmware_params import AnchorLayout, load_anchors
+from sim.firmware import EmulatedFirmware
+
+logger = logging.getLogger(__name__)
+
+DEFAULT_BASE_PORT = 19850
+DEFAULT_HOST = "127.0.0.1"
+STEP_S = 0.01  # the sim advances in 10 ms steps: the log period unit, and the firmware's position-loop rate
+MAX_STEP_S = 0.05  # beyond this the sim has fallen behind wall time; it slips instead of bursting
+DRAIN_LIMIT = 64  # datagrams read from one socket before the others get their turn
+STOP_WAIT_S = 5.0
+DEFAULT_SPACING_M = 0.5  # default start grid when no mission gives starts
+
+
+class ServeError(RuntimeError):
+    """The emulated drones could not be served (a port in use, a bad agent count)."""
+
+
+def default_starts(n_agents: int) -> np.ndarray:
+    """(N, 3) resting positions on the floor: a grid 0.5 m apart from (0.5, 0.5), rows of four."""
+    index = np.arange(n_agents)
+    return np.stack(
+        [DEFAULT_SPACING_M * (1 + index % 4), DEFAULT_SPACING_M * (1 + index // 4), np.zeros(n_agents)], axis=1
+    )
+
+
+class Server:
+    """N emulated Crazyflies behind UDP sockets, served by one thread that also runs the sim in real time."""
+
+    def __init__(self, swarm: object, n_agents: int, base_port: int = DEFAULT_BASE_PORT, host: str = DEFAULT_HOST):
+        self.swarm = swarm
+        self.n_agents = n_agents
+        self.host = host
+        self.base_port = base_port
+        self.firmware = EmulatedFirmware(swarm, n_agents)
+        self.clients: list[tuple[str, int] | None] = [None] * n_agents  # last address each drone heard from
+        self.received = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams received
+        self.sent = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams sent
+        self.link_down_drops = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams lost to a simulated dead link
+        self.send_errors = np.zeros(n_agents, dtype=np.int64)
+        self.slips = 0  # times the sim fell behind wall time and skipped ahead
+        self.lock = threading.Lock()  # held while the serving thread touches the swarm
+        self._sockets: list[socket.socket] = []
+        self._selector: selectors.DefaultSelector | None = None
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._failure: BaseException | None = None
+
+    @property
+    def uris(self) -> list[str]:
+        """cflib URIs of the drones, in agent order."""
+        return [f"udp://{self.host}:{self.base_port + i}" for i in range(self.n_agents)]
+
+    @property
+    def dropped(self) -> np.ndarray:
+        """(N,) datagrams each drone dropped as malformed or unexpected."""
+        return self.firmware.dropped.copy()
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def start(self) -> "Server":
+        """Bind every drone's socket (all or none) and start serving; raises ServeError if a port is taken."""
+        if self._thread is not None:
+            return self
+        selector = selectors.DefaultSelector()
+        try:
+            for i in range(self.n_agents):
+                sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                self._sockets.append(sock)
+                sock.bind((self.host, self.base_port + i))
+                sock.setblocking(False)
+                selector.register(sock, selectors.EVENT_READ, i)
+        except OSError as exc:
+            selector.close()
+            self._close_sockets()
+            raise ServeError(
+                f"cannot bind UDP {self.host}:{self.base_port + len(self._sockets) - 1} ({exc.strerror}); "
+                "another `cfswarm sim serve` may be running: stop it or pick another --base-port"
+            ) from None
+        self._selector = selector
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._serve, name="cfswarm-sim-serve", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """Stop serving and release the ports; safe to call twice."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(STOP_WAIT_S)
+            self._thread = None
+        if self._selector is not None:
+            self._selector.close()
+            self._selector = None
+        self._close_sockets()
+
+    def _close_sockets(self) -> None:
+        for sock in self._sockets:
+            sock.close()
+        self._sockets = []
+
+    def __enter__(self) -> "Server":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    def wait(self, timeout_s: float | None = None) -> None:
+        """Block until the server stops (Ctrl-C in `cfswarm sim serve`); re-raises a failure of the serving thread."""
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        while self.running and (deadline is None or time.monotonic() < deadline):
+            self._stop.wait(0.2)
+        if self._failure is not None:
+            raise ServeError(f"the simulated swarm stopped: {self._failure}") from self._failure
+
+    # ---------------------------------------------------------------- the serving thread
+
+    def _serve(self) -> None:
+        try:
+            self._loop()
+        except Exception as exc:  # a sim failure must stop the drones visibly, not leave a silent port
+            logger.exception("emulated firmware stopped")
+            self._failure = exc
+            self._stop.set()
+
+    def _loop(self) -> None:
+        wall_start = time.monotonic()
+        sim_start = float(self.swarm.t)
+        next_step = wall_start + STEP_S
+        while not self._stop.is_set():
+            timeout = max(0.0, next_step - time.monotonic())
+            for key, _ in self._selector.select(timeout):
+                self._drain(key.fileobj, key.data)
+            now = time.monotonic()
+            if now < next_step:
+                continue
+            with self.lock:
+                behind = sim_start + (now - wall_start) - float(self.swarm.t)
+                if behind > MAX_STEP_S:
+                    self.slips += 1
+                    sim_start -= behind - STEP_S
+                    behind = STEP_S
+                if behind > 0:
+                    self.swarm.step(behind)
+                packets = self.firmware.log_packets()
+            for drone, datagram in packets:
+                self._send(drone, datagram)
+            next_step += STEP_S
+            if next_step < now:
+                next_step = now + STEP_S
+
+    def _drain(self, sock: socket.socket, drone: int) -> None:
+        link_up = self.swarm.link_up
+        for _ in range(DRAIN_LIMIT):
+            try:
+                datagram, address = sock.recvfrom(64)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError as exc:
+                if exc.errno in (errno.ECONNREFUSED, errno.ECONNRESET):
+                    continue  # an ICMP error left by a client that went away
+                raise
+            self.received[drone] += 1
+            if not link_up[drone]:
+                self.link_down_drops[drone] += 1
+                continue
+            self.clients[drone] = address
+            with self.lock:
+                replies = self.firmware.receive(drone, datagram)
+            for reply in replies:
+                self._send(drone, reply)
+
+    def _send(self, drone: int, datagram: bytes) -> None:
+        address = self.clients[drone]
+        if address is None:
+            return
+        try:
+            self._sockets[drone].sendto(datagram, address)
+            self.sent[drone] += 1
+        except OSError:
+            self.send_errors[drone] += 1
+
+
+def serve(
+    n_agents: int,
+    base_port: int = DEFAULT_BASE_PORT,
+    mission_starts: np.ndarray | None = None,
+    config: SimConfig | None = None,
+    host: str = DEFAULT_HOST,
+    anchors: AnchorLayout | None = None,
+) -> Server:
+    """A Server of n_agents emulated Crazyflies (not started); mission_starts: (N, 3) resting positions or None."""
+    from sim.swarm import CrazyflieSwarm
+
+    if n_agents < 1:
+        raise ServeError(f"--agents must be at least 1, got {n_agents}")
+    if base_port < 1 or base_port + n_agents - 1 > 65535:
+        raise ServeError(f"ports {base_port}..{base_port + n_agents - 1} are not valid UDP ports; pick another --base-port")
+    config = config if config is not None else SimConfig()
+    starts = default_starts(n_agents) if mission_starts is None else np.asarray(mission_starts, dtype=float)
+    if starts.shape != (n_agents, 3):
+        raise ServeError(f"the mission has {starts.shape[0]} start positions for {n_agents} agents; make --agents match")
+    anchors = anchors if anchors is not None else load_anchors()
+    swarm = CrazyflieSwarm(
+        n_agents,
+        starts,
+        np.random.default_rng(config.seed),
+        anchors,
+        config.faults,
+        config.lps_noise,
+        config.imu_noise,
+    )
+    return Server(swarm, n_agents, base_port, host)
+
+
+def main(argv: Sequence[str] | None = None, mission_starts: np.ndarray | None = None, config: SimConfig | None = None) -> int:
+    """`cfswarm sim serve --agents N [--base-port P] [--host H]`: serve until Ctrl-C; the exit code.
+
+    The CLI resolves --mission FILE (cfswarm's mission loader is not imported by sim) and
+    passes its starts (N, 3) and SimConfig here.
+    """
+    parser = argparse.ArgumentParser(prog="cfswarm sim serve", description="Serve emulated Crazyflies over UDP for cflib")
+    parser.add_argument("--agents", type=int, required=mission_starts is None, default=None)
+    parser.add_argument("--base-port", type=int, default=DEFAULT_BASE_PORT)
+    parser.add_argument("--host", default=DEFAULT_HOST, help="address to bind (default 127.0.0.1, loopback only)")
+    args = parser.parse_args(argv)
+    n_agents = args.agents if args.agents is not None else int(np.asarray(mission_starts).shape[0])
+    try:
+        server = serve(n_agents, args.base_port, mission_starts, config, args.host).start()
+    except ServeError as exc:
+        print(f"error: {exc}")
+        return 2
+    print(f"serving {n_agents} emulated Crazyflie(s): {', '.join(server.uris)}  (Ctrl-C to stop)", flush=True)
+    try:
+        server.wait()
+    except KeyboardInterrupt:
+        pass
+    except ServeError as exc:
+        print(f"error: {exc}")
+        return 1
+    finally:
+        server.stop()
+    return 0
