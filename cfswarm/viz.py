@@ -19,7 +19,7 @@ from cfswarm.viz_batch import SceneScales, TickBatch
 from cfswarm.viz_blueprint import swarm_blueprint
 from cfswarm.viz_record import record_scene, record_ticks
 from cfswarm.viz_scene import drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
-from firmware_params import AnchorLayout
+from firmware_params import AnchorLayout, load_crazyflie_constants
 
 APPLICATION_ID = "cfswarm"
 LIVE_TICKS_PER_BATCH = 10  # ticks buffered before one column send to the viewer (0.2 s of flight at 50 Hz)
@@ -83,7 +83,13 @@ class RerunViz:
         if floor is not None:
             steepest = float(np.max(np.linalg.norm(floor.gradients, axis=-1)))
             scale = GRADIENT_ARROW_M / steepest if steepest > 0.0 else None
-        scales = SceneScales(gradient_scale=scale, gradient_length_m=GRADIENT_ARROW_M, psi_ref=psi_ref, sources=self.sources)
+        scales = SceneScales(
+            gradient_scale=scale,
+            gradient_length_m=GRADIENT_ARROW_M,
+            psi_ref=psi_ref,
+            sources=self.sources,
+            gravity_mps2=load_crazyflie_constants().gravity_mps2,
+        )
         if ticks_per_batch is None:
             ticks_per_batch = LIVE_TICKS_PER_BATCH if target == "live" else FILE_TICKS_PER_BATCH
         self.batch = TickBatch(n_agents, ticks_per_batch, scales)

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import rerun as rr
-from scipy.constants import g as STANDARD_GRAVITY
 
 from cfswarm import viz_paths as paths
 from cfswarm.tick import Event, Tick
@@ -26,12 +25,13 @@ LEVELS = {"info": "INFO", "warning": "WARN", "error": "ERROR"}
 
 @dataclass(frozen=True)
 class SceneScales:
-    """Per-recording display scales: gradient arrow length per unit gradient (m per field unit / m)."""
+    """Per-recording display scales: gradient arrow length per unit gradient (m per field unit / m), gravity."""
 
     gradient_scale: float | None  # None: draw gradients as unit directions of fixed length
     gradient_length_m: float
     psi_ref: float | None
     sources: np.ndarray | None  # (K, 2) horizontal or (K, 3) spatial source positions
+    gravity_mps2: float  # tilts the drawn body frames (firmware_params/crazyflie_2_1.yaml)
 
 
 class TickBatch:
@@ -132,7 +132,7 @@ class TickBatch:
             paths.DRONE_VELOCITY,
             rr.Arrows3D.columns(origins=flat, vectors=self.velocities[:k].reshape(-1, 3)).partition(per_tick),
         )
-        axes = body_axes(self.ref_acceleration[:k]) * BODY_AXIS_M  # (K, N, 3 axes, 3)
+        axes = body_axes(self.ref_acceleration[:k], self.scales.gravity_mps2) * BODY_AXIS_M  # (K, N, 3 axes, 3)
         send(
             paths.DRONE_BODY_FRAME,
             rr.Arrows3D.columns(origins=np.repeat(flat, 3, axis=0), vectors=axes.reshape(-1, 3)).partition(3 * per_tick),
@@ -230,14 +230,14 @@ class TickBatch:
 
 
 
-def body_axes(acceleration: np.ndarray) -> np.ndarray:
+def body_axes(acceleration: np.ndarray, gravity_mps2: float) -> np.ndarray:
     """Body-frame axes (..., 3 axes, 3) of drones tracking the reference acceleration (..., 3) at yaw 0.
 
     A quadrotor points its thrust axis along a + g e_z (differential flatness); with the yaw the
     full-state setpoints command (0), x_b is the world x axis tilted into the plane normal to z_b.
     The ground station receives no attitude, so this is the commanded attitude, not a measured one.
     """
-    thrust = acceleration + np.array([0.0, 0.0, STANDARD_GRAVITY])
+    thrust = acceleration + np.array([0.0, 0.0, gravity_mps2])
     z_body = thrust / np.linalg.norm(thrust, axis=-1, keepdims=True)
     y_body = np.cross(z_body, np.array([1.0, 0.0, 0.0]))
     y_body /= np.linalg.norm(y_body, axis=-1, keepdims=True)
