@@ -1,0 +1,134 @@
+"""The unicycle's physical constants, scheduling range and loop-shaping weights, read from firmware_params/lpv/."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from firmware_params import ConfigError, DATA_DIR
+
+DEFAULT_UNICYCLE_FILE = DATA_DIR / "lpv" / "unicycle.yaml"
+
+
+@dataclass(frozen=True)
+class UnicycleConstants:
+    """Mass m (kg), yaw inertia I_z (kg m^2) and handle-point distance d (m) of the dynamic unicycle (3.1)-(3.2)."""
+
+    mass_kg: float
+    yaw_inertia_kg_m2: float
+    handle_distance_m: float
+
+
+@dataclass(frozen=True)
+class FirstOrderWeight:
+    """A first-order shaping filter, (a s + b)/(s + c) in continuous time or (b0 + b1 z^-1)/(1 + a1 z^-1) in discrete time."""
+
+    numerator: tuple[float, float]  # (a, b) or (b0, b1)
+    denominator: tuple[float, float]  # (1, c) or (1, a1)
+    discrete: bool
+
+
+@dataclass(frozen=True)
+class UnicycleDesign:
+    """Everything the unicycle's LPV tracking-loop synthesis needs, with the thesis's reported gammas."""
+
+    constants: UnicycleConstants
+    rho_min: float
+    rho_max: float
+    rate_bound: float
+    grid_points: int
+    x_basis_degree: int
+    y_basis_degree: int
+    gamma_backoff: float
+    ct_thesis_gamma: float
+    w_s: FirstOrderWeight
+    w_ks: FirstOrderWeight
+    dt_thesis_gamma: float
+    sample_time_s: float
+    w_t: FirstOrderWeight
+    w_ut: FirstOrderWeight
+    source: str
+
+
+def _number(table: dict, key: str, source: Path, where: str, positive: bool = False) -> float:
+    value = table.get(key) if isinstance(table, dict) else None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(source, f"{where}.{key}", f"must be a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise ConfigError(source, f"{where}.{key}", f"must be positive, got {value!r}")
+    return float(value)
+
+
+def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
+    """Read and check the unicycle design file (default firmware_params/lpv/unicycle.yaml)."""
+    path = Path(path) if path is not None else DEFAULT_UNICYCLE_FILE
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(path, None, "unicycle design file not found") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, None, f"not valid YAML ({exc})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, None, "expected tables unicycle, scheduling, continuous_time, discrete_time")
+    for table in ("unicycle", "scheduling", "continuous_time", "discrete_time"):
+        if not isinstance(data.get(table), dict):
+            raise ConfigError(path, table, "missing table")
+    uni, sched, ct, dt = data["unicycle"], data["scheduling"], data["continuous_time"], data["discrete_time"]
+    constants = UnicycleConstants(
+        mass_kg=_number(uni, "mass_kg", path, "unicycle", positive=True),
+        yaw_inertia_kg_m2=_number(uni, "yaw_inertia_kg_m2", path, "unicycle", positive=True),
+        handle_distance_m=_number(uni, "handle_distance_m", path, "unicycle", positive=True),
+    )
+    rho_min = _number(sched, "rho_min", path, "scheduling")
+    rho_max = _number(sched, "rho_max", path, "scheduling")
+    if rho_max <= rho_min:
+        raise ConfigError(path, "scheduling.rho_max", f"must exceed rho_min ({rho_min})")
+    grid_points = sched.get("grid_points")
+    if isinstance(grid_points, bool) or not isinstance(grid_points, int) or grid_points < 2:
+        raise ConfigError(path, "scheduling.grid_points", f"must be an integer >= 2, got {grid_points!r}")
+    degrees = {}
+    for key in ("x_basis_degree", "y_basis_degree"):
+        degree = sched.get(key)
+        if isinstance(degree, bool) or not isinstance(degree, int) or degree < 0:
+            raise ConfigError(path, f"scheduling.{key}", f"must be an integer >= 0, got {degree!r}")
+        degrees[key] = degree
+    backoff = _number(sched, "gamma_backoff", path, "scheduling")
+    if backoff < 1.0:
+        raise ConfigError(path, "scheduling.gamma_backoff", f"must be >= 1, got {backoff}")
+
+    def ct_weight(key: str) -> FirstOrderWeight:
+        table = ct.get(key)
+        where = f"continuous_time.{key}"
+        a, b = _number(table, "a", path, where), _number(table, "b", path, where)
+        c = _number(table, "c", path, where, positive=True)
+        return FirstOrderWeight((a, b), (1.0, c), discrete=False)
+
+    def dt_weight(key: str) -> FirstOrderWeight:
+        table = dt.get(key)
+        where = f"discrete_time.{key}"
+        b0, b1, a1 = (_number(table, k, path, where) for k in ("b0", "b1", "a1"))
+        if abs(a1) >= 1.0:
+            raise ConfigError(path, f"{where}.a1", f"the filter pole -a1 must lie inside the unit circle, got {a1}")
+        return FirstOrderWeight((b0, b1), (1.0, a1), discrete=True)
+
+    return UnicycleDesign(
+        constants=constants,
+        rho_min=rho_min,
+        rho_max=rho_max,
+        rate_bound=_number(sched, "rate_bound", path, "scheduling", positive=True),
+        grid_points=grid_points,
+        x_basis_degree=degrees["x_basis_degree"],
+        y_basis_degree=degrees["y_basis_degree"],
+        gamma_backoff=backoff,
+        ct_thesis_gamma=_number(ct, "thesis_gamma", path, "continuous_time", positive=True),
+        w_s=ct_weight("w_s"),
+        w_ks=ct_weight("w_ks"),
+        dt_thesis_gamma=_number(dt, "thesis_gamma", path, "discrete_time", positive=True),
+        sample_time_s=_number(dt, "sample_time_s", path, "discrete_time", positive=True),
+        w_t=dt_weight("w_t"),
+        w_ut=dt_weight("w_ut"),
+        source=str(path),
+    )
