@@ -2,7 +2,8 @@
 
 Replay goes through exactly the logging code a live flight uses: the record's rows become Tick
 objects again. The record does not store the sigma-adjacency, so it is recomputed from the
-recorded positions with the mission's flocking parameters (5.6), as the filter computed it.
+recorded positions with the mission's flocking parameters (5.6), as the filter computed it, in
+the flock phase (the only one in which the filter runs).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.tick import Event, Tick
 from firmware_params import load_anchors
 
+FLOCK_PHASE = "flock"  # the only phase in which the flocking filter runs and the interaction graph exists
 REQUIRED_COLUMNS = (
     "t", "agent", "phase", "x", "y", "z", "vx", "vy", "vz", "ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz",
     "ref_ax", "ref_ay", "ref_az", "psi", "grad_x", "grad_y", "grad_z", "true_grad_x", "true_grad_y", "true_grad_z",
@@ -95,12 +97,13 @@ def record_ticks(table: pa.Table, mission: dict) -> Iterator[Tick]:
         health = None
         if not np.isnan(battery[k]).all():
             health = LinkHealth(battery_v=battery[k], link_ok=link_ok[k], latency_p95_s=latency[k], packet_loss=loss[k])
-        index = np.flatnonzero(valid[k])
-        pairs = neighbour_pairs(positions[k, index, :m], potential.r)  # (P, 2) among valid agents
-        weights = potential.adjacency(positions[k, index[pairs[:, 1]], :m] - positions[k, index[pairs[:, 0]], :m])
         adjacency = np.zeros((n, n))
-        adjacency[index[pairs[:, 0]], index[pairs[:, 1]]] = weights
-        adjacency[index[pairs[:, 1]], index[pairs[:, 0]]] = weights
+        if phases[k] == FLOCK_PHASE:
+            index = np.flatnonzero(valid[k])
+            pairs = neighbour_pairs(positions[k, index, :m], potential.r)  # (P, 2) among valid agents
+            weights = potential.adjacency(positions[k, index[pairs[:, 1]], :m] - positions[k, index[pairs[:, 0]], :m])
+            adjacency[index[pairs[:, 0]], index[pairs[:, 1]]] = weights
+            adjacency[index[pairs[:, 1]], index[pairs[:, 0]]] = weights
         yield Tick(
             t=float(t[k]), phase=str(phases[k]), state=state, references=References(ref_p[k], ref_v[k], ref_a[k]),
             gradient=gradient[k], true_gradient=true_gradient[k], adjacency=adjacency, lambda2=float(lambda2[k]),

@@ -14,6 +14,7 @@ ARENA_MAX = np.array([4.0, 3.0, 2.5])
 SOURCE = np.array([2.0, 1.5])
 FIELD = QuadraticField(center=SOURCE, weights=np.array([1.0, 2.0]))  # the flight experiment's field
 RATE_HZ = 50.0
+RING_RADIUS_M = 0.35  # three drones on it sit d = 0.6 m apart, the mission spacing
 
 
 def viz_arguments(n_agents: int, *, simulated: bool = True, psi_ref: float | None = 1.0) -> dict:
@@ -40,7 +41,7 @@ def log_flight(viz, ticks) -> None:
 
 
 def synthetic_ticks(n_agents: int, n_ticks: int, rng: np.random.Generator, *, with_health: bool = True):
-    """n_ticks Ticks of n_agents drones on a circle of 0.6 m round the source at 0.5 m, with noise from rng.
+    """n_ticks Ticks of n_agents drones circling the source at 0.5 m (radius RING_RADIUS_M), noise from rng.
 
     The phase is "takeoff" for the first fifth of the ticks and "flock" after; the ticks where a
     phase starts carry its event, as the runner's do, and tick 10 carries a warning for drone 1.
@@ -52,9 +53,9 @@ def synthetic_ticks(n_agents: int, n_ticks: int, rng: np.random.Generator, *, wi
         centre = np.array([SOURCE[0], SOURCE[1], 0.5])
         ring = np.stack([np.cos(phase_angle), np.sin(phase_angle), np.zeros(n_agents)], axis=-1)  # (N, 3)
         tangent = np.stack([-np.sin(phase_angle), np.cos(phase_angle), np.zeros(n_agents)], axis=-1)
-        reference = centre + 0.6 * ring
+        reference = centre + RING_RADIUS_M * ring
         positions = reference + rng.normal(0.0, 0.01, size=(n_agents, 3))
-        velocities = 0.18 * tangent + rng.normal(0.0, 0.01, size=(n_agents, 3))
+        velocities = 0.3 * RING_RADIUS_M * tangent + rng.normal(0.0, 0.01, size=(n_agents, 3))
         gaps = np.linalg.norm(positions[:, None, :] - positions[None, :, :], axis=-1)  # (N, N)
         adjacency = np.where((gaps > 0.0) & (gaps < 1.2), 1.0 - gaps / 1.2, 0.0)
         true_gradient = FIELD.gradient(positions)
@@ -84,7 +85,7 @@ def synthetic_ticks(n_agents: int, n_ticks: int, rng: np.random.Generator, *, wi
             t=t,
             phase=phase,
             state=state,
-            references=References(reference, 0.18 * tangent, -0.3 * 0.18 * ring),
+            references=References(reference, 0.3 * RING_RADIUS_M * tangent, -0.09 * RING_RADIUS_M * ring),
             gradient=true_gradient + rng.normal(0.0, 0.05, size=(n_agents, 3)),
             true_gradient=true_gradient,
             adjacency=adjacency,

@@ -74,12 +74,14 @@ def test_replay_shows_the_recorded_plots(live, replayed):
         assert np.allclose(replayed[entity].values("Scalars:scalars"), live[entity].values("Scalars:scalars")), entity
 
 
-def test_replay_recomputes_links_from_the_mission_spacing(replayed, table, mission_raw):
-    r = mission_raw["flocking"].get("r", 1.2 * mission_raw["flocking"]["d"])
+def test_replay_recomputes_links_from_the_mission_range_in_the_flock_phase(replayed, table, mission_raw):
+    r = mission_raw["flocking"]["r"]
     xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=-1).reshape(N_TICKS, N_AGENTS, 2)
     gaps = np.linalg.norm(xy[:, :, None] - xy[:, None, :], axis=-1)
-    within = np.triu(gaps < r, 1).sum(axis=(1, 2))
+    flocking = table.column("phase").to_numpy(zero_copy_only=False).reshape(N_TICKS, N_AGENTS)[:, 0] == "flock"
+    within = np.triu(gaps < r, 1).sum(axis=(1, 2)) * flocking
     links = [len(row) for row in replayed[paths.NEIGHBOUR_LINKS].values("LineStrips3D:strips")]
+    assert within.sum() > 0
     assert links == within.tolist()
 
 
