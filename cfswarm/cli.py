@@ -1,0 +1,205 @@
+"""The `cfswarm` command: fly missions (simulated or real), serve emulated drones, replay records.
+
+Exit codes: 0 success, 1 flight aborted or check failed, 2 bad input (nothing flew), 130 Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import importlib.util
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from cfswarm import __version__
+from cfswarm.mission import AGENT_MODELS, MissionError, builtin_missions, load_mission
+from firmware_params import ConfigError
+
+EXIT_OK, EXIT_ABORTED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+DEFAULT_RECORD_DIR = Path("flights")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cfswarm",
+        description="Ground station and SIL bridge for Crazyflie 2.1 swarms: scalar-field flocking "
+                    "(source seeking, level tracking and monitoring) on simulated or real drones.",
+        epilog="Start with: cfswarm fly --sim --fast   (the thesis's 3-drone source-seeking experiment)",
+    )
+    parser.add_argument("--version", action="version", version=f"cfswarm {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    fly = commands.add_parser(
+        "fly", help="fly a mission on the simulated swarm (--sim) or on drones (--uris)",
+        description="Fly a mission: connect, configure, preflight, take off, flock, land. The flight is "
+                    "recorded; Ctrl-C lands every drone, a second Ctrl-C emergency-stops them.")
+    target = fly.add_mutually_exclusive_group(required=True)
+    target.add_argument("--sim", action="store_true", help="fly the in-process simulated swarm")
+    target.add_argument("--uris", metavar="URI,URI,...",
+                        help="cflib URIs, one per agent in mission order: radio://0/80/2M/E7E7E7E701, usb://0, "
+                             "serial://..., or udp://127.0.0.1:19850 for emulated drones (cfswarm sim serve)")
+    fly.add_argument("--mission", default="source-seeking", metavar="NAME|FILE",
+                     help=f"built-in mission ({', '.join(builtin_missions())}) or a TOML file (default: source-seeking)")
+    fly.add_argument("--seed", type=int, help="override the mission's [sim] seed")
+    fly.add_argument("--fast", action="store_true", help="simulate as fast as the machine allows (default: real time)")
+    fly.add_argument("--duration", type=float, metavar="S", help="override the flocking duration in seconds")
+    fly.add_argument("--agent-model", choices=AGENT_MODELS, help="override the mission's [sim] agent_model")
+    fly.add_argument("--record", metavar="PATH", help="flight record (.arrows); default flights/<mission>-<time>.arrows")
+    fly.add_argument("--viz", default="none", metavar="live|PATH.rrd|none",
+                     help="watch live in the Rerun viewer, save a .rrd recording, or none (default)")
+    fly.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
+                     help="seconds to wait for every drone to connect (default 10)")
+    fly.add_argument("--quiet", action="store_true", help="print only the summary")
+    fly.set_defaults(func=command_fly)
+
+    sim = commands.add_parser("sim", help="emulated Crazyflies for cflib and cfclient")
+    sim_commands = sim.add_subparsers(dest="sim_command", required=True, metavar="SUBCOMMAND")
+    serve = sim_commands.add_parser(
+        "serve", help="serve N emulated Crazyflies over UDP on 127.0.0.1",
+        description="Serve emulated Crazyflie 2.1 drones (firmware 2026.08, CRTP 12) over UDP, one port per drone, "
+                    "running the simulation in real time. Connect with cflib or cfswarm fly --uris udp://127.0.0.1:PORT.")
+    serve.add_argument("--agents", type=int, help="number of drones (default: the mission's)")
+    serve.add_argument("--base-port", type=int, default=19850, help="UDP port of drone 0; drone i at base+i (default 19850)")
+    serve.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, loopback only)")
+    serve.add_argument("--mission", metavar="NAME|FILE", help="take start positions and [sim] settings from a mission")
+    serve.add_argument("--seed", type=int, help="override the mission's [sim] seed")
+    serve.set_defaults(func=command_sim_serve)
+
+    replay = commands.add_parser(
+        "replay", help="summarise, check or render a flight record",
+        description="Without flags print the flight's summary. --check re-runs the flocking layer on the recorded "
+                    "states and fails on the first reference that differs. --viz renders the flight in Rerun.")
+    replay.add_argument("record", metavar="PATH", help="flight record (.arrows)")
+    replay.add_argument("--check", action="store_true", help="recompute every reference and compare bit for bit")
+    replay.add_argument("--viz", metavar="live|PATH.rrd", help="render the record in the Rerun viewer or to a file")
+    replay.set_defaults(func=command_replay)
+
+    if importlib.util.find_spec("cfswarm.lpv.cli") is not None:
+        from cfswarm.lpv import cli as lpv_cli
+
+        lpv_cli.add_parser(commands)
+        lpv_cli.add_certify_parser(commands)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (MissionError, ConfigError) as exc:
+        print(f"error: {exc}\nnothing flew.", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _load(args: argparse.Namespace):
+    mission = load_mission(args.mission)
+    return mission.with_overrides(seed=args.seed, duration_s=args.duration, agent_model=args.agent_model)
+
+
+def command_fly(args: argparse.Namespace) -> int:
+    from cfswarm.runner import MissionRunner
+    from cfswarm.summary import flight_summary
+    from cfswarm.record import Recorder
+
+    mission = _load(args)
+    if args.uris:
+        uris = [uri.strip() for uri in args.uris.split(",") if uri.strip()]
+        if len(uris) != mission.n_agents:
+            raise MissionError("--uris", None, f"{len(uris)} URIs for a mission of {mission.n_agents} agents")
+        if len(set(uris)) != len(uris):
+            raise MissionError("--uris", None, "duplicate URI: every drone needs its own")
+    record_path = Path(args.record) if args.record else _default_record_path(mission.name)
+    viz = _open_viz(args.viz, mission)
+    transport = _open_transport(args, mission)
+    recorder = Recorder(record_path, mission.raw, mission.sim.seed,
+                        {"transport": "sim" if args.sim else "cflib", "agent_model": mission.sim.agent_model if args.sim else "crazyflie"})
+    try:
+        result = MissionRunner(mission, transport, recorder, viz, None if args.quiet else sys.stderr,
+                               args.connect_timeout).run()
+    finally:
+        recorder.close()
+        transport.close()
+        if viz is not None:
+            viz.close()
+    print(flight_summary(result))
+    if args.viz not in (None, "none", "live"):
+        print(f"visualization: {args.viz}  (open with: rerun {args.viz})")
+    if result.abort_reason == "Ctrl-C from the pilot":
+        return EXIT_INTERRUPTED
+    return EXIT_OK if result.completed else EXIT_ABORTED
+
+
+def _default_record_path(name: str) -> Path:
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return DEFAULT_RECORD_DIR / f"{name}-{stamp}.arrows"
+
+
+def _open_transport(args: argparse.Namespace, mission):
+    if args.sim:
+        import sim
+        from firmware_params import load_anchors
+
+        return sim.open_sim_transport(mission.sim, mission.starts, load_anchors(mission.anchors_file), realtime=not args.fast)
+    from cfswarm.cflib_transport import CflibTransport
+
+    uris = [uri.strip() for uri in args.uris.split(",") if uri.strip()]
+    return CflibTransport(uris, connect_timeout_s=args.connect_timeout, rate_hz=mission.rate_hz)
+
+
+def _open_viz(target: str | None, mission):
+    if target in (None, "none"):
+        return None
+    if target != "live" and not target.endswith(".rrd"):
+        raise MissionError("--viz", None, f"expected live, a path ending in .rrd, or none; got {target!r}")
+    from cfswarm.viz import RerunViz
+    from firmware_params import load_anchors
+
+    psi_ref = mission.psi_ref
+    return RerunViz(target, n_agents=mission.n_agents, arena_min=mission.arena_min, arena_max=mission.arena_max,
+                    anchors=load_anchors(mission.anchors_file), field=mission.field, psi_ref=psi_ref,
+                    sources=_sources3(mission), mission_name=mission.name, simulated=True)
+
+
+def _sources3(mission) -> np.ndarray:
+    sources = mission.field.sources()
+    lifted = np.zeros((sources.shape[0], 3))
+    lifted[:, : sources.shape[1]] = sources
+    if sources.shape[1] == 2:
+        lifted[:, 2] = mission.takeoff_height_m
+    return lifted
+
+
+def command_sim_serve(args: argparse.Namespace) -> int:
+    from sim import serve as serve_module
+
+    starts = config = None
+    if args.mission:
+        mission = load_mission(args.mission)
+        if args.seed is not None:
+            mission = mission.with_overrides(seed=args.seed)
+        starts, config = mission.starts, mission.sim
+        if args.agents is not None and args.agents != mission.n_agents:
+            raise MissionError(args.mission, "agents", f"the mission has {mission.n_agents} agents, --agents says {args.agents}")
+    argv = ["--base-port", str(args.base_port), "--host", args.host]
+    if args.agents is not None:
+        argv += ["--agents", str(args.agents)]
+    elif starts is None:
+        raise MissionError("cfswarm sim serve", "--agents", "give --agents N or --mission NAME|FILE")
+    return serve_module.main(argv, starts, config)
+
+
+def command_replay(args: argparse.Namespace) -> int:
+    from cfswarm.replay import replay_command
+
+    return replay_command(args.record, check=args.check, viz=args.viz)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

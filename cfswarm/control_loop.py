@@ -1,0 +1,51 @@
+"""One flocking control tick, shared by the live runner and by replay: filter, then safety.
+
+Given the measured state (psi filled in) and link health, it returns the references to send.
+Replay feeds it recorded inputs and must get the recorded references back bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cfswarm.flocking_filter import FilterOutput, FlockingFilter
+from cfswarm.mission import Mission
+from cfswarm.safety import SafetySupervisor, SafetyVerdict
+from cfswarm.swarm_state import LinkHealth, SwarmState
+
+
+@dataclass(frozen=True)
+class ControlStep:
+    """The outcome of one tick: the filter's output and the safety verdict (whose references are sent)."""
+
+    output: FilterOutput
+    verdict: SafetyVerdict
+
+
+class ControlLoop:
+    """Flocking filter + safety supervisor for one mission; arrays over agents throughout."""
+
+    def __init__(self, mission: Mission):
+        self.mission = mission
+        self.dt = 1.0 / mission.rate_hz
+        self.filter = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
+        self.safety = SafetySupervisor(mission.safety, mission.arena_min, mission.arena_max, mission.min_agents)
+
+    def start(self, state: SwarmState) -> None:
+        """Begin flocking from the drones' measured state."""
+        self.filter.reset(state)
+
+    def step(self, state: SwarmState, health: LinkHealth | None) -> ControlStep:
+        """References for this tick from the measured state (with psi) and health."""
+        active = self.safety.active_mask(state, health)
+        masked = SwarmState(state.t, state.positions, state.velocities, active, state.psi, state.true_positions, state.age)
+        output = self.filter.step(self.dt, masked)
+        verdict = self.safety.check(state.t, output.references, state, health, active)
+        return ControlStep(output, verdict)
+
+
+def field_sensor_rng(seed: int) -> np.random.Generator:
+    """The ground station's own generator for field-measurement noise, independent of the simulator's."""
+    return np.random.default_rng(np.random.SeedSequence([seed, 0x5F1E1D]))

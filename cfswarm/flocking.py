@@ -1,0 +1,87 @@
+"""Olfati-Saber flocking primitives: sigma-norm (5.5), bump (5.7), adjacency (5.6), pairwise action (5.3)-(5.4).
+
+All functions take arrays of pair differences z: (P, m) and return per-pair values, so one
+call covers every interacting pair of the swarm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def sigma_norm(z: np.ndarray, epsilon: float) -> np.ndarray:
+    """||z||_sigma = (sqrt(1 + eps ||z||^2) - 1) / eps (5.5), over the last axis; smooth at 0 unlike ||z||."""
+    return (np.sqrt(1.0 + epsilon * np.sum(z * z, axis=-1)) - 1.0) / epsilon
+
+
+def sigma_norm_of_scalar(distance: float | np.ndarray, epsilon: float) -> float | np.ndarray:
+    """The sigma-norm of a vector of the given Euclidean length (used for ||d||_sigma and ||r||_sigma)."""
+    return (np.sqrt(1.0 + epsilon * np.square(distance)) - 1.0) / epsilon
+
+
+def sigma_gradient(z: np.ndarray, epsilon: float) -> np.ndarray:
+    """d||z||_sigma / dz = z / sqrt(1 + eps ||z||^2), the 'sigma-epsilon' direction n_ij of the pairwise force."""
+    return z / np.sqrt(1.0 + epsilon * np.sum(z * z, axis=-1, keepdims=True))
+
+
+def bump(s: np.ndarray, h: float) -> np.ndarray:
+    """rho_h(s) (5.7): 1 on [0, h), a half-cosine down to 0 on [h, 1], 0 beyond; C^1 smooth."""
+    s = np.asarray(s, dtype=float)
+    inner = 0.5 * (1.0 + np.cos(np.pi * (s - h) / (1.0 - h)))
+    return np.where(s < h, 1.0, np.where(s <= 1.0, inner, 0.0)) * (s >= 0.0)
+
+
+def sigma1(z: np.ndarray) -> np.ndarray:
+    """The uneven sigmoid z / sqrt(1 + z^2) of the action function."""
+    return z / np.sqrt(1.0 + z * z)
+
+
+@dataclass(frozen=True)
+class PairPotential:
+    """The pairwise potential psi_alpha of (5.4) through its action phi_alpha = d psi_alpha / d s.
+
+    phi_alpha(s) = rho_h(s / r_s) * phi(s - d_s), phi(z) = ((a + b) sigma1(z + c0) + (a - b)) / 2,
+    c0 = |a - b| / sqrt(4ab): zero at s = d_s (the desired spacing), repulsive below, attractive
+    up to r_s and cut off beyond. With d = r the attractive part vanishes: purely repulsive (Fig. 5.2).
+    """
+
+    d: float
+    r: float
+    epsilon: float
+    h: float
+    a: float
+    b: float
+
+    @property
+    def d_sigma(self) -> float:
+        return float(sigma_norm_of_scalar(self.d, self.epsilon))
+
+    @property
+    def r_sigma(self) -> float:
+        return float(sigma_norm_of_scalar(self.r, self.epsilon))
+
+    def action(self, s: np.ndarray) -> np.ndarray:
+        """phi_alpha(s) for sigma-distances s (P,): negative = repulsion, positive = attraction."""
+        c0 = abs(self.a - self.b) / np.sqrt(4.0 * self.a * self.b)
+        phi = 0.5 * ((self.a + self.b) * sigma1(s - self.d_sigma + c0) + (self.a - self.b))
+        return bump(s / self.r_sigma, self.h) * phi
+
+    def adjacency(self, z: np.ndarray) -> np.ndarray:
+        """a_ij = rho_h(||q_j - q_i||_sigma / ||r||_sigma) (5.6) for pair differences z (P, m)."""
+        return bump(sigma_norm(z, self.epsilon) / self.r_sigma, self.h)
+
+    def force(self, z: np.ndarray) -> np.ndarray:
+        """-grad_{q_i} psi_alpha(||q_j - q_i||_sigma) = phi_alpha(s) n_ij for z = q_j - q_i (P, m)."""
+        s = sigma_norm(z, self.epsilon)
+        return self.action(s)[:, None] * sigma_gradient(z, self.epsilon)
+
+    def potential(self, s: np.ndarray, samples: int = 2048) -> np.ndarray:
+        """psi_alpha(s) = integral of phi_alpha from d_s (where it is zero) to s; for plots and tests."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        grid = np.linspace(0.0, max(float(s.max()), self.r_sigma) * 1.05, samples)
+        phi = self.action(grid)
+        cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (phi[1:] + phi[:-1]) * np.diff(grid))])
+        at_d = np.interp(self.d_sigma, grid, cumulative)
+        return np.interp(s, grid, cumulative) - at_d

@@ -1,0 +1,174 @@
+"""The virtual layer (5.27): a flocking filter that integrates its own (q, p) from the drones' measured (x, v).
+
+Each tick: p_dot = -grad V(x) - (L(x) + c I) v + u_gamma(x, v) (5.3)/(5.27), with the
+navigational term from the mission's gamma-agent law on the field gradient (true or estimated
+from neighbours, Algorithms 2/3). The filter's (q, p, p_dot) are the drones' position, velocity
+and acceleration references. Everything is arrays over agents.
+
+Navigation modes:
+- "per_agent" (default): every agent applies the mission law to its own gradient estimate at its
+  own measured position (Algorithm 2/3 step 3). This is what the flight experiment does and
+  needs no central knowledge of the field, so it also runs with estimated gradients.
+- "shared": one virtual gamma-agent (5.8) integrated by the ground station, followed through
+  the dynamic navigational feedback (5.10); with estimated gradients it uses the flock's mean
+  estimate, i.e. the estimate at the flock's centroid to first order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cfswarm.estimation import estimate_field
+from cfswarm.fields import ScalarField
+from cfswarm.flocking import PairPotential
+from cfswarm.graph import neighbour_pairs, scatter_sum
+from cfswarm.navigation import GammaAgent, MissionLaw
+from cfswarm.swarm_state import References, SwarmState
+
+NAVIGATION_MODES = ("per_agent", "shared")
+GRADIENT_MODES = ("estimated", "true")
+HESSIAN_MODES = ("identity", "estimated", "true")
+
+
+@dataclass(frozen=True)
+class FlockingParams:
+    """Gains of (5.3): pair potential, damping c, navigational c1/c2, ranges, and what the navigation may know."""
+
+    potential: PairPotential
+    c: float
+    c1: float
+    c2: float
+    comm_range: float
+    dimension: int
+    gradient: str = "estimated"
+    hessian: str = "identity"
+    navigation: str = "per_agent"
+    max_speed: float = np.inf
+
+
+@dataclass(frozen=True)
+class FilterOutput:
+    """What one filter step produced: references, the gradient used (N, 3, of Psi itself) and the alpha pairs."""
+
+    references: References
+    gradient: np.ndarray
+    pairs: np.ndarray
+    adjacency: np.ndarray
+    gradient_ok: np.ndarray
+
+
+class FlockingFilter:
+    """The two-layer flocking filter of (5.27) for N agents in m = 2 (planar, at `height`) or 3 dimensions."""
+
+    def __init__(self, params: FlockingParams, law: MissionLaw, field: ScalarField, height: float):
+        self.params = params
+        self.law = law
+        self.field = field
+        self.height = height
+        self.q: np.ndarray | None = None  # (N, m)
+        self.p: np.ndarray | None = None  # (N, m)
+        self.gamma: GammaAgent | None = None
+
+    @property
+    def dimension(self) -> int:
+        return self.params.dimension
+
+    def reset(self, state: SwarmState) -> None:
+        """Start the virtual layer where the drones are: q = x, p = v; the gamma-agent at their centroid."""
+        m = self.dimension
+        self.q = state.positions[:, :m].astype(float).copy()
+        self.p = state.velocities[:, :m].astype(float).copy()
+        self.p[~state.valid] = 0.0
+        centre = self.q[state.valid].mean(axis=0) if state.valid.any() else self.q.mean(axis=0)
+        self.gamma = GammaAgent(centre.copy(), np.zeros(m))
+
+    def step(self, dt: float, state: SwarmState) -> FilterOutput:
+        """One tick of (5.27) from the measured state (psi filled in); returns the references for every agent."""
+        if self.q is None:
+            self.reset(state)
+        m = self.dimension
+        n = state.n_agents
+        valid = state.valid
+        index = np.flatnonzero(valid)
+        x = state.positions[index, :m]
+        v = state.velocities[index, :m]
+        k = index.size
+        pot = self.params.potential
+
+        pairs = neighbour_pairs(x, pot.r)
+        diff = x[pairs[:, 1]] - x[pairs[:, 0]]
+        force = pot.force(diff)
+        weights = pot.adjacency(diff)
+        alignment = weights[:, None] * (v[pairs[:, 1]] - v[pairs[:, 0]])
+        pair_term = force + alignment
+        u = scatter_sum(pairs[:, 0], pair_term, k) - scatter_sum(pairs[:, 1], pair_term, k)
+        u -= self.params.c * v
+
+        sign = self.field.sign
+        gradient, hessian, gradient_ok = self._field_knowledge(x, sign * state.psi[index])
+        if self.params.navigation == "per_agent":
+            u += self.law.acceleration(sign * state.psi[index], gradient, hessian, v)
+        else:
+            u_r = self.gamma.step(
+                dt, self.law, float(np.mean(sign * state.psi[index])), gradient.mean(axis=0), hessian.mean(axis=0)
+            )
+            u += self.params.c1 * (self.gamma.position - x) + self.params.c2 * (self.gamma.velocity - v) + u_r
+
+        p_old = self.p[index]
+        p_new = p_old + dt * u
+        speed = np.linalg.norm(p_new, axis=1, keepdims=True)
+        p_new *= np.minimum(1.0, self.params.max_speed / np.maximum(speed, 1e-12))
+        self.p[index] = p_new
+        self.q[index] += dt * p_new
+        self.p[~valid] = 0.0
+
+        acceleration = np.zeros((n, m))
+        acceleration[index] = (p_new - p_old) / dt
+        gradient_full = np.zeros((n, 3))
+        gradient_full[index, :m] = sign * gradient
+        ok_full = np.zeros(n, dtype=bool)
+        ok_full[index] = gradient_ok
+        return FilterOutput(self._references(acceleration), gradient_full, index[pairs], weights, ok_full)
+
+    def _field_knowledge(self, x: np.ndarray, signed_psi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Gradient (K, m), Hessian (K, m, m) of the signed field at the agents, and where they are genuine."""
+        m = self.dimension
+        k = x.shape[0]
+        sign = self.field.sign
+        points = self._points3(x)
+        if self.params.gradient == "true":
+            gradient = sign * self.field.gradient(points)[:, :m]
+            gradient_ok = np.ones(k, dtype=bool)
+            estimate = None
+        else:
+            comm_pairs = neighbour_pairs(x, self.params.comm_range)
+            estimate = estimate_field(x, signed_psi, comm_pairs, hessian=self.params.hessian == "estimated")
+            gradient, gradient_ok = estimate.gradient, estimate.gradient_ok
+        if self.params.hessian == "true":
+            hessian = sign * self.field.hessian(points)[:, :m, :m]
+        elif self.params.hessian == "estimated" and estimate is not None:
+            hessian = estimate.hessian
+        else:
+            hessian = np.broadcast_to(np.eye(m), (k, m, m))
+        return gradient, hessian, gradient_ok
+
+    def _points3(self, x: np.ndarray) -> np.ndarray:
+        """Lift planar positions (K, 2) to 3-D at the flight height for field evaluation."""
+        if x.shape[1] == 3:
+            return x
+        return np.column_stack([x, np.full(x.shape[0], self.height)])
+
+    def _references(self, acceleration: np.ndarray) -> References:
+        """Full-state references (N, 3): planar missions fly at `height` with zero vertical motion."""
+        n, m = self.q.shape
+        position = np.zeros((n, 3))
+        velocity = np.zeros((n, 3))
+        accel = np.zeros((n, 3))
+        position[:, :m] = self.q
+        velocity[:, :m] = self.p
+        accel[:, :m] = acceleration
+        if m == 2:
+            position[:, 2] = self.height
+        return References(position, velocity, accel)

@@ -1,0 +1,87 @@
+"""The swarm's interaction graph: neighbour pairs within a range (cKDTree), sigma-adjacency, Laplacian, lambda_2."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+from scipy.spatial import cKDTree
+
+DENSE_EIGEN_LIMIT = 400
+
+
+def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
+    """Index pairs (P, 2) with i < j of agents within `radius` of each other (5.2); positions (N, m).
+
+    radius = inf means everyone hears everyone (the flight experiment's broadcast).
+    """
+    n = positions.shape[0]
+    if n < 2:
+        return np.zeros((0, 2), dtype=np.intp)
+    if not np.isfinite(radius):
+        i, j = np.triu_indices(n, k=1)
+        return np.stack([i, j], axis=1).astype(np.intp)
+    return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
+
+
+def scatter_sum(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
+    """Sum rows of values (P, ...) into n bins by index (P,): out[k] = sum of values[index == k]."""
+    flat = values.reshape(values.shape[0], int(np.prod(values.shape[1:])))
+    out = np.empty((n, flat.shape[1]))
+    for column in range(flat.shape[1]):
+        out[:, column] = np.bincount(index, weights=flat[:, column], minlength=n)
+    return out.reshape((n,) + values.shape[1:])
+
+
+def adjacency_matrix(n: int, pairs: np.ndarray, weights: np.ndarray) -> np.ndarray | scipy.sparse.csr_matrix:
+    """Symmetric adjacency (N, N) from pairs (P, 2) and weights a_ij (P,): dense for small swarms, sparse beyond."""
+    if n <= DENSE_EIGEN_LIMIT:
+        dense = np.zeros((n, n))
+        dense[pairs[:, 0], pairs[:, 1]] = weights
+        dense[pairs[:, 1], pairs[:, 0]] = weights
+        return dense
+    rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
+    cols = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    data = np.concatenate([weights, weights])
+    return scipy.sparse.csr_matrix((data, (rows, cols)), shape=(n, n))
+
+
+def laplacian(adjacency: np.ndarray | scipy.sparse.spmatrix) -> np.ndarray | scipy.sparse.csr_matrix:
+    """L = D - A of a weighted undirected graph (dense in, dense out; sparse in, sparse out)."""
+    degree = np.asarray(adjacency.sum(axis=1)).ravel()
+    if isinstance(adjacency, np.ndarray):
+        return np.diag(degree) - adjacency
+    return (scipy.sparse.diags(degree) - adjacency).tocsr()
+
+
+def _extreme_eigenvalues(adjacency: np.ndarray | scipy.sparse.spmatrix) -> tuple[float, float]:
+    """(lambda_2, lambda_max) of the Laplacian."""
+    lap = laplacian(adjacency)
+    if isinstance(lap, np.ndarray):
+        values = np.linalg.eigvalsh(lap)
+        return float(values[1]), float(values[-1])
+    low = scipy.sparse.linalg.eigsh(lap, k=2, sigma=-1e-3, which="LM", return_eigenvectors=False)
+    high = scipy.sparse.linalg.eigsh(lap, k=1, which="LA", return_eigenvectors=False)
+    return float(np.sort(low)[1]), float(high[0])
+
+
+def algebraic_connectivity(adjacency: np.ndarray | scipy.sparse.spmatrix) -> float:
+    """lambda_2 of the Laplacian: > 0 exactly when the interaction graph is connected."""
+    return 0.0 if adjacency.shape[0] < 2 else _extreme_eigenvalues(adjacency)[0]
+
+
+def laplacian_norm(adjacency: np.ndarray | scipy.sparse.spmatrix) -> float:
+    """||L||_2, the largest Laplacian eigenvalue (enters Theorem 5.1's bound)."""
+    return 0.0 if adjacency.shape[0] < 2 else _extreme_eigenvalues(adjacency)[1]
+
+
+def min_separation(positions: np.ndarray) -> float:
+    """Smallest distance between any two agents (positions (N, m)); inf for fewer than two."""
+    n = positions.shape[0]
+    if n < 2:
+        return float("inf")
+    if n <= DENSE_EIGEN_LIMIT:
+        i, j = np.triu_indices(n, k=1)
+        return float(np.sqrt(np.min(np.sum((positions[i] - positions[j]) ** 2, axis=1))))
+    distances, _ = cKDTree(positions).query(positions, k=2)
+    return float(distances[:, 1].min())

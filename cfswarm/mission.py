@@ -1,0 +1,438 @@
+"""Mission files (TOML): parsed and validated before anything connects.
+
+Every problem is a MissionError naming the file and the key (`flocking.r`, `agents[2].start`);
+the CLI turns it into exit code 2 and nothing flies. Built-in missions ship in cfswarm/missions/.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cfswarm.estimation import minimum_neighbours
+from cfswarm.fields import GaussianField, QuadraticField, ScalarField, SumField
+from cfswarm.flocking import PairPotential
+from cfswarm.flocking_filter import GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, FlockingParams
+from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
+from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
+from firmware_params import DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, ConfigError
+
+BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
+AGENT_MODELS = ("crazyflie", "point_mass", "unicycle")
+URI_SCHEMES = ("radio://", "usb://", "serial://", "udp://", "debug://")
+
+
+class MissionError(ConfigError):
+    """A mission file that cannot fly: names the file, the key and what is wrong."""
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Limits the ground station enforces every tick (geofence, spacing, speed, staleness, battery)."""
+
+    min_separation_m: float = 0.25
+    max_speed_mps: float = 0.5
+    max_accel_mps2: float = 2.0
+    geofence_margin_m: float = 0.1
+    min_battery_v: float = 3.3
+    stale_timeout_s: float = 0.5
+    preflight_battery_v: float = 3.7
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A validated mission: everything the runner, the transports and the recorder need."""
+
+    name: str
+    source: str
+    kind: str
+    duration_s: float
+    rate_hz: float
+    takeoff_height_m: float
+    takeoff_duration_s: float
+    takeoff_hold_s: float
+    land_duration_s: float
+    dimension: int
+    field: ScalarField
+    law: MissionLaw
+    flocking: FlockingParams
+    arena_min: np.ndarray
+    arena_max: np.ndarray
+    safety: SafetyLimits
+    sim: SimConfig
+    starts: np.ndarray  # (N, 3) resting positions on the floor
+    uris: tuple[str | None, ...]
+    params_file: Path
+    anchors_file: Path
+    base_dir: Path | None = None
+    raw: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def n_agents(self) -> int:
+        return int(self.starts.shape[0])
+
+    @property
+    def min_agents(self) -> int:
+        """Agents the mission needs in flight: enough neighbours for the estimator, and at least one."""
+        if self.flocking.gradient != "estimated":
+            return 1
+        return minimum_neighbours(self.dimension, False) + 1
+
+    @property
+    def psi_ref(self) -> float | None:
+        return None if self.kind == SOURCE_SEEKING else self.law.psi_ref * self.field.sign
+
+    def with_overrides(self, *, seed: int | None = None, duration_s: float | None = None,
+                       agent_model: str | None = None) -> "Mission":
+        """The same mission with CLI overrides of the seed, the flocking duration or the agent model (validated)."""
+        raw = _deep_copy(self.raw)
+        if seed is not None:
+            raw.setdefault("sim", {})["seed"] = seed
+        if duration_s is not None:
+            raw.setdefault("mission", {})["duration_s"] = duration_s
+        if agent_model is not None:
+            raw.setdefault("sim", {})["agent_model"] = agent_model
+        return parse_mission(raw, self.source, self.name, self.base_dir)
+
+
+def _deep_copy(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _deep_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_deep_copy(v) for v in value]
+    return value
+
+
+def builtin_missions() -> list[str]:
+    """Names of the missions shipped with cfswarm (files in cfswarm/missions/)."""
+    return sorted(path.stem for path in BUILTIN_DIR.glob("*.toml"))
+
+
+def load_mission(name_or_path: str | Path) -> Mission:
+    """Load a built-in mission by name or a TOML file by path, validated."""
+    path = Path(name_or_path)
+    if not path.suffix and not path.exists() and (BUILTIN_DIR / f"{path.name}.toml").exists():
+        path = BUILTIN_DIR / f"{path.name}.toml"
+    if not path.exists():
+        raise MissionError(
+            name_or_path, None, f"no such mission file or built-in mission (built-in: {', '.join(builtin_missions())})"
+        )
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise MissionError(path, None, f"not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise MissionError(path, None, "not a text file (expected TOML)") from None
+    return parse_mission(raw, str(path), path.stem, path.parent)
+
+
+class _Section:
+    """Typed access to one table of the mission file that remembers which keys were read."""
+
+    def __init__(self, source: str, prefix: str, table: Any, allowed: set[str]):
+        self.source = source
+        self.prefix = prefix
+        if not isinstance(table, dict):
+            raise MissionError(source, prefix, "must be a table")
+        unknown = sorted(set(table) - allowed)
+        if unknown:
+            raise MissionError(source, self.key(unknown[0]), f"unknown key (allowed: {', '.join(sorted(allowed))})")
+        self.table = table
+
+    def key(self, name: str) -> str:
+        return f"{self.prefix}.{name}" if self.prefix else name
+
+    def error(self, name: str, problem: str) -> MissionError:
+        return MissionError(self.source, self.key(name), problem)
+
+    def number(self, name: str, default: float | None = None, *, low: float | None = None, high: float | None = None,
+               positive: bool = False, integer: bool = False) -> float:
+        if name not in self.table:
+            if default is None:
+                raise self.error(name, "is required")
+            return default
+        value = self.table[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(name, f"must be a number, got {type(value).__name__} {value!r}")
+        if integer and not isinstance(value, int):
+            raise self.error(name, f"must be an integer, got {value!r}")
+        if not math.isfinite(value):
+            raise self.error(name, f"must be finite, got {value!r}")
+        if positive and value <= 0:
+            raise self.error(name, f"must be > 0, got {value!r}")
+        if low is not None and value < low:
+            raise self.error(name, f"must be >= {low}, got {value!r}")
+        if high is not None and value > high:
+            raise self.error(name, f"must be <= {high}, got {value!r}")
+        return value
+
+    def optional_number(self, name: str, **limits: Any) -> float | None:
+        return self.number(name, **limits) if name in self.table else None
+
+    def choice(self, name: str, choices: tuple[Any, ...], default: Any = None) -> Any:
+        if name not in self.table:
+            if default is None:
+                raise self.error(name, f"is required (one of {', '.join(map(str, choices))})")
+            return default
+        value = self.table[name]
+        if isinstance(value, bool) or value not in choices:
+            raise self.error(name, f"must be one of {', '.join(map(repr, choices))}, got {value!r}")
+        return value
+
+    def boolean(self, name: str, default: bool) -> bool:
+        value = self.table.get(name, default)
+        if not isinstance(value, bool):
+            raise self.error(name, f"must be true or false, got {value!r}")
+        return value
+
+    def vector(self, name: str, lengths: tuple[int, ...], default: list[float] | None = None) -> np.ndarray:
+        if name not in self.table:
+            if default is None:
+                raise self.error(name, "is required")
+            return np.array(default, dtype=float)
+        value = self.table[name]
+        if not isinstance(value, list) or len(value) not in lengths:
+            raise self.error(name, f"must be a list of {' or '.join(map(str, lengths))} numbers, got {value!r}")
+        for item in value:
+            if isinstance(item, bool) or not isinstance(item, (int, float)):
+                raise self.error(name, f"must contain numbers only, got {item!r}")
+            if not math.isfinite(item):
+                raise self.error(name, f"must be finite, got {item!r}")
+        return np.array(value, dtype=float)
+
+    def string(self, name: str, default: str | None = None) -> str | None:
+        value = self.table.get(name, default)
+        if value is not None and not isinstance(value, str):
+            raise self.error(name, f"must be a string, got {value!r}")
+        return value
+
+
+def _sub(source: str, raw: dict, name: str, allowed: set[str]) -> _Section:
+    return _Section(source, name, raw.get(name, {}), allowed)
+
+
+def _field_term(section: _Section, kind: str) -> QuadraticField | GaussianField:
+    center = section.vector("center", (2, 3))
+    weights = section.vector("weights", (2, 3), [1.0] * center.size)
+    if weights.size != center.size:
+        raise section.error("weights", f"must have as many entries as center ({center.size})")
+    if np.any(weights <= 0):
+        raise section.error("weights", "must be > 0 (the field must have an isolated source)")
+    if kind == "quadratic":
+        return QuadraticField(center, weights, section.number("offset", 0.0))
+    amplitude = section.number("amplitude", 1.0, positive=True)
+    return GaussianField(center, weights, amplitude)
+
+
+def _parse_field(source: str, raw: dict, arena_min: np.ndarray, arena_max: np.ndarray, height: float) -> ScalarField:
+    term_keys = {"kind", "center", "weights", "amplitude", "offset"}
+    sec = _sub(source, raw, "field", term_keys | {"sense", "noise_snr_db", "terms"})
+    kind = sec.choice("kind", ("quadratic", "gaussian", "sum"))
+    if kind == "sum":
+        terms_raw = sec.table.get("terms")
+        if not isinstance(terms_raw, list) or not terms_raw:
+            raise sec.error("terms", "a 'sum' field needs one or more [[field.terms]] tables")
+        for extra in ("center", "weights", "amplitude", "offset"):
+            if extra in sec.table:
+                raise sec.error(extra, "belongs in the [[field.terms]] tables of a 'sum' field")
+        terms = []
+        for index, term in enumerate(terms_raw):
+            term_sec = _Section(source, f"field.terms[{index}]", term, term_keys)
+            terms.append(_field_term(term_sec, term_sec.choice("kind", ("quadratic", "gaussian"))))
+        shape: QuadraticField | GaussianField | SumField = SumField(tuple(terms))
+    else:
+        if "terms" in sec.table:
+            raise sec.error("terms", "only a 'sum' field has terms")
+        shape = _field_term(sec, kind)
+    default_sense = "max" if kind in ("gaussian", "sum") else "min"
+    sense = sec.choice("sense", ("min", "max"), default_sense)
+    snr = sec.optional_number("noise_snr_db")
+    grid = np.stack(np.meshgrid(np.linspace(arena_min[0], arena_max[0], 41), np.linspace(arena_min[1], arena_max[1], 41)), -1)
+    points = np.column_stack([grid.reshape(-1, 2), np.full(41 * 41, height)])
+    power = float(np.mean(shape.value(points) ** 2))
+    return ScalarField(shape, sense, snr, power if power > 0 else 1.0)
+
+
+def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> Mission:
+    """Validate a parsed TOML document into a Mission; raises MissionError naming the key."""
+    top = _Section(source, "", raw, {"mission", "field", "flocking", "arena", "safety", "sim", "agents", "firmware"})
+    del top
+    msec = _sub(source, raw, "mission", {
+        "name", "description", "kind", "duration_s", "rate_hz", "takeoff_height_m", "takeoff_duration_s",
+        "takeoff_hold_s", "land_duration_s", "dimension", "gradient", "hessian", "psi_ref", "speed", "navigation",
+    })
+    kind = msec.choice("kind", MISSION_KINDS)
+    duration = msec.number("duration_s", 60.0, positive=True, high=3600.0)
+    rate = msec.number("rate_hz", 50.0, low=1.0, high=500.0)
+    height = msec.number("takeoff_height_m", 0.5, low=0.1, high=10.0)
+    takeoff_duration = msec.number("takeoff_duration_s", 3.0, positive=True, high=60.0)
+    hold = msec.number("takeoff_hold_s", 20.0, low=takeoff_duration, high=600.0)
+    land_duration = msec.number("land_duration_s", 3.0, positive=True, high=60.0)
+    dimension = msec.choice("dimension", (2, 3), 2)
+    gradient_mode = msec.choice("gradient", GRADIENT_MODES, "estimated")
+    hessian_mode = msec.choice("hessian", HESSIAN_MODES, "identity")
+    navigation = msec.choice("navigation", NAVIGATION_MODES, "per_agent")
+    if hessian_mode == "estimated" and gradient_mode != "estimated":
+        raise msec.error("hessian", "'estimated' needs mission.gradient = 'estimated' (both come from one fit)")
+    psi_ref = msec.optional_number("psi_ref")
+    speed = msec.number("speed", 0.0, low=0.0, high=5.0)
+    if kind != SOURCE_SEEKING and psi_ref is None:
+        raise msec.error("psi_ref", f"is required for a {kind} mission")
+    if kind == LEVEL_MONITORING and speed <= 0:
+        raise msec.error("speed", "a level_monitoring mission needs speed > 0 (the required speed alpha along the curve)")
+
+    asec = _sub(source, raw, "arena", {"min", "max"})
+    arena_min = asec.vector("min", (3,), [0.0, 0.0, 0.0])
+    arena_max = asec.vector("max", (3,), [4.0, 3.0, 2.5])
+    if np.any(arena_max - arena_min <= 0.2):
+        raise asec.error("max", "must exceed arena.min by more than 0.2 m on every axis")
+    if height >= arena_max[2]:
+        raise msec.error("takeoff_height_m", f"must be below the arena ceiling ({arena_max[2]} m)")
+
+    field_ = _parse_field(source, raw, arena_min, arena_max, height)
+
+    fsec = _sub(source, raw, "flocking", {"d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range"})
+    d = fsec.number("d", positive=True)
+    r = fsec.number("r", 1.2 * d, positive=True)
+    if r < d:
+        raise fsec.error("r", f"the interaction range r ({r}) must be >= the spacing d ({d})")
+    epsilon = fsec.number("epsilon", 0.1, positive=True)
+    h = fsec.number("h", 0.2, low=0.0)
+    if h >= 1.0:
+        raise fsec.error("h", f"the bump parameter must lie in (0, 1), got {h}")
+    a = fsec.number("a", 5.0, positive=True)
+    b = fsec.number("b", a, positive=True)
+    if b < a:
+        raise fsec.error("b", f"the action function needs 0 < a <= b, got a={a}, b={b}")
+    comm = fsec.optional_number("comm_range", positive=True)
+    flocking = FlockingParams(
+        potential=PairPotential(d, r, epsilon, h, a, b),
+        c=fsec.number("c", 1.0, low=0.0),
+        c1=fsec.number("c1", 1.0, low=0.0),
+        c2=fsec.number("c2", 1.0, low=0.0),
+        comm_range=comm if comm is not None else math.inf,
+        dimension=dimension,
+        gradient=gradient_mode,
+        hessian=hessian_mode,
+        navigation=navigation,
+    )
+    law = MissionLaw(kind, fsec.number("mu", 1.0, positive=True), fsec.number("beta", 1.0, low=0.0),
+                     field_.sign * (psi_ref or 0.0), speed)
+
+    ssec = _sub(source, raw, "safety", set(SafetyLimits.__dataclass_fields__))
+    defaults = SafetyLimits()
+    safety = SafetyLimits(**{
+        key: ssec.number(key, getattr(defaults, key), positive=key != "geofence_margin_m", low=0.0)
+        for key in SafetyLimits.__dataclass_fields__
+    })
+    if safety.min_separation_m >= d:
+        raise ssec.error("min_separation_m", f"must be below the flocking spacing d ({d} m), got {safety.min_separation_m}")
+    if 2 * safety.geofence_margin_m >= float(np.min(arena_max[:2] - arena_min[:2])):
+        raise ssec.error("geofence_margin_m", "leaves no room inside the arena")
+    flocking = FlockingParams(**{**flocking.__dict__, "max_speed": safety.max_speed_mps})
+
+    sim = _parse_sim(source, raw)
+
+    agents_raw = raw.get("agents")
+    if not isinstance(agents_raw, list) or not agents_raw:
+        raise MissionError(source, "agents", "a mission needs one or more [[agents]] tables with a start position")
+    starts, uris = [], []
+    for index, agent in enumerate(agents_raw):
+        sec = _Section(source, f"agents[{index}]", agent, {"start", "uri"})
+        start = sec.vector("start", (2, 3))
+        if start.size == 2:
+            start = np.append(start, arena_min[2])
+        inner_min = arena_min + np.array([safety.geofence_margin_m, safety.geofence_margin_m, 0.0])
+        inner_max = arena_max - np.array([safety.geofence_margin_m, safety.geofence_margin_m, 0.0])
+        if np.any(start < inner_min) or np.any(start > inner_max):
+            raise sec.error("start", f"{start.tolist()} lies outside the arena {arena_min.tolist()}..{arena_max.tolist()} "
+                                     f"(less its {safety.geofence_margin_m} m geofence margin)")
+        uri = sec.string("uri")
+        if uri is not None and not uri.startswith(URI_SCHEMES):
+            raise sec.error("uri", f"must start with one of {', '.join(URI_SCHEMES)}, got {uri!r}")
+        if uri is not None and uri in uris:
+            raise sec.error("uri", f"duplicate agent: {uri} is also agents[{uris.index(uri)}]")
+        starts.append(start)
+        uris.append(uri)
+    starts_arr = np.array(starts)
+    gaps = np.linalg.norm(starts_arr[:, None, :2] - starts_arr[None, :, :2], axis=-1)
+    np.fill_diagonal(gaps, np.inf)
+    if gaps.size and gaps.min() < safety.min_separation_m:
+        i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
+        raise MissionError(source, f"agents[{max(i, j)}].start",
+                           f"within {gaps.min():.2f} m of agents[{min(i, j)}] (min_separation_m {safety.min_separation_m})")
+    n = len(starts)
+    if gradient_mode == "estimated":
+        needed = minimum_neighbours(dimension, hessian_mode == "estimated")
+        if hessian_mode == "identity" and n - 1 < needed or hessian_mode == "estimated" and n - 1 < minimum_neighbours(dimension, False):
+            raise MissionError(source, "agents", f"{n} agents are too few to estimate the gradient in {dimension}-D "
+                                                 f"(each needs >= {minimum_neighbours(dimension, False)} neighbours); "
+                                                 "add agents or set mission.gradient = 'true'")
+    wsec = _sub(source, raw, "firmware", {"params", "anchors"})
+    params_file = _resolve(wsec, "params", DEFAULT_FLIGHT_PARAMS, base_dir)
+    anchors_file = _resolve(wsec, "anchors", DEFAULT_ANCHORS, base_dir)
+    title = msec.string("name", name) or name
+    return Mission(title, source, kind, duration, rate, height, takeoff_duration, hold, land_duration, dimension,
+                   field_, law, flocking, arena_min, arena_max, safety, sim, starts_arr, tuple(uris),
+                   params_file, anchors_file, base_dir, raw)
+
+
+def _resolve(section: _Section, name: str, default: Path, base_dir: Path | None) -> Path:
+    value = section.string(name)
+    if value is None:
+        return default
+    path = Path(value)
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    if not path.exists():
+        raise section.error(name, f"file {path} does not exist")
+    return path
+
+
+def _parse_sim(source: str, raw: dict) -> SimConfig:
+    sec = _sub(source, raw, "sim", {"agent_model", "seed", "position_noise_m", "lps_noise", "imu_noise", "faults"})
+    faults_sec = _Section(source, "sim.faults", sec.table.get("faults", {}), {
+        "setpoint_loss", "telemetry_loss", "latency_s", "lps_outlier_rate", "lps_outages", "drone_lost", "battery_start_v"})
+    outages = []
+    raw_outages = faults_sec.table.get("lps_outages", [])
+    if not isinstance(raw_outages, list):
+        raise faults_sec.error("lps_outages", "must be a list of [start_s, end_s] windows")
+    for index, window in enumerate(raw_outages):
+        if (not isinstance(window, list) or len(window) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in window)
+                or not 0 <= window[0] < window[1]):
+            raise faults_sec.error(f"lps_outages[{index}]", f"must be [start_s, end_s] with 0 <= start < end, got {window!r}")
+        outages.append((float(window[0]), float(window[1])))
+    losses = []
+    raw_losses = faults_sec.table.get("drone_lost", [])
+    if not isinstance(raw_losses, list):
+        raise faults_sec.error("drone_lost", "must be a list of {agent, t, kind} tables ([[sim.faults.drone_lost]])")
+    agents = raw.get("agents") if isinstance(raw.get("agents"), list) else []
+    for index, loss in enumerate(raw_losses):
+        lsec = _Section(source, f"sim.faults.drone_lost[{index}]", loss, {"agent", "t", "kind"})
+        agent = int(lsec.number("agent", integer=True, low=0))
+        if agent >= len(agents):
+            raise lsec.error("agent", f"no agent {agent}: the mission has {len(agents)} agents (0-based)")
+        losses.append(DroneLoss(agent, lsec.number("t", low=0.0), lsec.choice("kind", ("link", "power"), "link")))
+    faults = FaultPlan(
+        setpoint_loss=faults_sec.number("setpoint_loss", 0.0, low=0.0, high=1.0),
+        telemetry_loss=faults_sec.number("telemetry_loss", 0.0, low=0.0, high=1.0),
+        latency_s=faults_sec.number("latency_s", 0.0, low=0.0, high=1.0),
+        lps_outlier_rate=faults_sec.number("lps_outlier_rate", 0.0, low=0.0, high=1.0),
+        lps_outages=tuple(outages),
+        drone_lost=tuple(losses),
+        battery_start_v=faults_sec.optional_number("battery_start_v", low=2.5, high=4.4),
+    )
+    return SimConfig(
+        agent_model=sec.choice("agent_model", AGENT_MODELS, "crazyflie"),
+        seed=int(sec.number("seed", 1, integer=True, low=0)),
+        position_noise_m=sec.number("position_noise_m", 0.0, low=0.0, high=1.0),
+        lps_noise=sec.boolean("lps_noise", True),
+        imu_noise=sec.boolean("imu_noise", True),
+        faults=faults,
+    )

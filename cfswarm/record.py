@@ -1,0 +1,150 @@
+"""Flight records: an Arrow IPC stream (.arrows), one row per (tick, agent), written incrementally.
+
+A batch is flushed at least every second of flight time, so a killed process leaves a record
+readable up to its last batch. The schema metadata holds the mission (JSON), the seed and the
+package version; `read(path)` returns everything that reached the disk.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+
+from cfswarm import __version__
+from cfswarm.tick import Tick
+
+VECTOR_COLUMNS = {
+    "": ("x", "y", "z"),
+    "v": ("vx", "vy", "vz"),
+    "ref_": ("ref_x", "ref_y", "ref_z"),
+    "ref_v": ("ref_vx", "ref_vy", "ref_vz"),
+    "ref_a": ("ref_ax", "ref_ay", "ref_az"),
+    "grad_": ("grad_x", "grad_y", "grad_z"),
+    "true_grad_": ("true_grad_x", "true_grad_y", "true_grad_z"),
+    "true_": ("true_x", "true_y", "true_z"),
+}
+FLOAT_COLUMNS = [name for names in VECTOR_COLUMNS.values() for name in names] + [
+    "psi", "age", "vbat", "latency_s", "loss", "lambda2", "min_separation"]
+SCHEMA = pa.schema(
+    [("t", pa.float64()), ("agent", pa.int32()), ("phase", pa.string())]
+    + [(name, pa.float64()) for name in FLOAT_COLUMNS]
+    + [("valid", pa.bool_()), ("link_ok", pa.bool_()), ("event", pa.string())]
+)
+
+
+class RecordError(RuntimeError):
+    """A flight record that cannot be read or written."""
+
+
+class Recorder:
+    """Appends ticks to an Arrow IPC stream and flushes a batch every `flush_every_s` of flight time."""
+
+    def __init__(self, path: str | Path, mission_raw: dict, seed: int, extra: dict[str, str] | None = None,
+                 flush_every_s: float = 1.0):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        metadata = {"mission": json.dumps(mission_raw, sort_keys=True), "seed": str(seed), "cfswarm_version": __version__}
+        metadata.update(extra or {})
+        self.schema = SCHEMA.with_metadata(metadata)
+        self._sink = pa.OSFile(str(self.path), "wb")
+        self._writer = pa.ipc.new_stream(self._sink, self.schema)
+        self._pending: list[dict[str, np.ndarray]] = []
+        self._last_flush_t: float | None = None
+        self.flush_every_s = flush_every_s
+        self.rows = 0
+
+    def append(self, tick: Tick) -> None:
+        """Buffer one tick (N rows); flush when a second of flight time has gathered."""
+        self._pending.append(tick_columns(tick))
+        if self._last_flush_t is None:
+            self._last_flush_t = tick.t
+        if tick.t - self._last_flush_t >= self.flush_every_s:
+            self.flush()
+            self._last_flush_t = tick.t
+
+    def flush(self) -> None:
+        if not self._pending:
+            return
+        columns = {name: np.concatenate([chunk[name] for chunk in self._pending]) for name in self._pending[0]}
+        batch = pa.RecordBatch.from_pydict(columns, schema=self.schema)
+        self._writer.write_batch(batch)
+        self._sink.flush()
+        self.rows += batch.num_rows
+        self._pending.clear()
+
+    def close(self) -> None:
+        if self._writer is None:
+            return
+        self.flush()
+        self._writer.close()
+        self._sink.close()
+        self._writer = None
+
+
+def tick_columns(tick: Tick) -> dict[str, np.ndarray]:
+    """The N rows of one tick as column arrays (the record's schema)."""
+    state, refs = tick.state, tick.references
+    n = state.n_agents
+    nan3 = np.full((n, 3), np.nan)
+    vectors = {
+        "": state.positions, "v": state.velocities, "ref_": refs.position, "ref_v": refs.velocity,
+        "ref_a": refs.acceleration, "grad_": tick.gradient, "true_grad_": tick.true_gradient,
+        "true_": state.true_positions if state.true_positions is not None else nan3,
+    }
+    columns: dict[str, np.ndarray] = {
+        "t": np.full(n, tick.t), "agent": np.arange(n, dtype=np.int32), "phase": np.full(n, tick.phase, dtype=object)}
+    for prefix, names in VECTOR_COLUMNS.items():
+        for axis, name in enumerate(names):
+            columns[name] = np.asarray(vectors[prefix][:, axis], dtype=float)
+    health = tick.health
+    columns["psi"] = state.psi if state.psi is not None else np.full(n, np.nan)
+    columns["age"] = state.age if state.age is not None else np.zeros(n)
+    columns["vbat"] = health.battery_v if health is not None else np.full(n, np.nan)
+    columns["latency_s"] = health.latency_p95_s if health is not None and health.latency_p95_s.size else np.full(n, np.nan)
+    columns["loss"] = health.packet_loss if health is not None and health.packet_loss.size else np.full(n, np.nan)
+    columns["lambda2"] = np.full(n, tick.lambda2)
+    columns["min_separation"] = np.full(n, tick.min_separation)
+    columns["valid"] = state.valid.astype(bool)
+    columns["link_ok"] = health.link_ok.astype(bool) if health is not None else np.ones(n, dtype=bool)
+    events = np.full(n, "", dtype=object)
+    for event in tick.events:
+        row = event.agent if event.agent is not None and 0 <= event.agent < n else 0
+        line = f"{event.level}: {event.text}"
+        events[row] = f"{events[row]}\n{line}" if events[row] else line
+    columns["event"] = events
+    return columns
+
+
+def read(path: str | Path) -> pa.Table:
+    """Every complete batch of a flight record (a record cut short by a killed process reads up to its last batch)."""
+    path = Path(path)
+    if not path.exists():
+        raise RecordError(f"{path}: no such flight record")
+    batches = []
+    try:
+        reader = pa.ipc.open_stream(pa.memory_map(str(path), "r"))
+    except pa.ArrowInvalid as exc:
+        raise RecordError(f"{path}: not a cfswarm flight record (Arrow IPC stream): {exc}") from None
+    schema = reader.schema
+    while True:
+        try:
+            batches.append(reader.read_next_batch())
+        except StopIteration:
+            break
+        except (pa.ArrowInvalid, OSError):
+            break
+    return pa.Table.from_batches(batches, schema=schema)
+
+
+def metadata(table: pa.Table) -> dict[str, object]:
+    """The record's metadata: mission (dict), seed (int), cfswarm_version and any extra keys."""
+    raw = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+    if "mission" not in raw:
+        raise RecordError("flight record has no mission in its metadata")
+    out: dict[str, object] = dict(raw)
+    out["mission"] = json.loads(raw["mission"])
+    out["seed"] = int(raw.get("seed", "0"))
+    return out

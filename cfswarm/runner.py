@@ -1,0 +1,308 @@
+"""The mission runner: connect -> configure -> preflight -> takeoff -> flock -> land -> done.
+
+Whatever happens after takeoff (an exception, a failed check, a lost link, Ctrl-C) every drone
+still flying is landed; a second Ctrl-C, or a landing that itself fails, emergency-stops. Every
+tick is recorded, with the phase, and shown to the visualization when one is attached.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from typing import Protocol, TextIO
+
+import numpy as np
+
+from cfswarm.control_loop import ControlLoop, field_sensor_rng
+from cfswarm.graph import adjacency_matrix, algebraic_connectivity, min_separation
+from cfswarm.mission import Mission
+from cfswarm.navigation import SOURCE_SEEKING
+from cfswarm.record import Recorder
+from cfswarm.safety import SafetyAbort
+from cfswarm.swarm_state import LinkHealth, References, SwarmState
+from cfswarm.tick import Event, Tick
+from cfswarm.transport import Transport
+from firmware_params import load_anchors, load_param_file
+
+PHASES = ("connect", "configure", "preflight", "takeoff", "flock", "land", "done")
+CONVERGENCE_TIMEOUT_S = 15.0
+LAND_MARGIN_S = 4.0
+PROGRESS_EVERY_S = 5.0
+
+
+class TickSink(Protocol):
+    """Anything that consumes ticks: the recorder, the visualization."""
+
+    def log_tick(self, tick: Tick) -> None: ...
+
+    def log_event(self, event: Event) -> None: ...
+
+
+@dataclass
+class FlightResult:
+    """The outcome of one flight, for the summary and for tests."""
+
+    mission: Mission
+    completed: bool
+    abort_reason: str | None
+    final_positions: np.ndarray  # (N, 3) measured at the end of the flock phase
+    final_true_positions: np.ndarray | None
+    final_speed: np.ndarray  # (N,)
+    final_psi: np.ndarray  # (N,)
+    min_separation_m: float
+    min_true_separation_m: float
+    final_lambda2: float
+    flock_time_s: float
+    landed: np.ndarray
+    events: list[Event] = field(default_factory=list)
+    record_path: str | None = None
+
+    def distance_to_source(self) -> np.ndarray:
+        """Horizontal (2-D) or full distance of each drone to the nearest source of the field."""
+        m = self.mission.dimension
+        sources = self.mission.field.sources()
+        m_src = min(m, sources.shape[1])
+        diff = self.final_positions[:, None, :m_src] - sources[None, :, :m_src]
+        return np.linalg.norm(diff, axis=-1).min(axis=1)
+
+
+class MissionRunner:
+    """Flies one mission on one transport, recording every tick."""
+
+    def __init__(self, mission: Mission, transport: Transport, recorder: Recorder | None = None,
+                 viz: TickSink | None = None, out: TextIO | None = sys.stderr, connect_timeout_s: float = 10.0):
+        self.mission = mission
+        self.transport = transport
+        self.recorder = recorder
+        self.viz = viz
+        self.out = out
+        self.connect_timeout_s = connect_timeout_s
+        self.loop = ControlLoop(mission)
+        self.rng = field_sensor_rng(mission.sim.seed)
+        self.dt = 1.0 / mission.rate_hz
+        self.phase = "connect"
+        self.events: list[Event] = []
+        self.pending_events: list[Event] = []
+        self.min_sep = np.inf
+        self.min_true_sep = np.inf
+        self.last_lambda2 = 0.0
+        self.flock_state: SwarmState | None = None
+        self.flock_time = 0.0
+        self.airborne = False
+        self._t = 0.0
+        n = mission.n_agents
+        self.hold = References.hold(np.column_stack([mission.starts[:, :2], np.full(n, mission.takeoff_height_m)]))
+
+    def run(self) -> FlightResult:
+        """Fly the mission to the end, or land on the first failure; never leaves a drone in the air."""
+        abort: str | None = None
+        completed = False
+        try:
+            self._connect_and_configure()
+            self._preflight()
+            self._takeoff()
+            self._flock()
+            completed = True
+        except KeyboardInterrupt:
+            abort = "Ctrl-C from the pilot"
+        except SafetyAbort as exc:
+            abort = str(exc)
+        except Exception as exc:  # any failure of a backend or of the code lands the swarm, then is reported
+            abort = f"{type(exc).__name__}: {exc}"
+        if abort is not None:
+            self._event("error", f"abort: {abort}")
+        landed = self._land_everything()
+        self._set_phase("done")
+        self._record_tick(self._safe_state(), self.hold, None)
+        return self._result(completed and abort is None, abort, landed)
+
+    def _say(self, text: str) -> None:
+        if self.out is not None:
+            print(text, file=self.out, flush=True)
+
+    def _event(self, level: str, text: str, agent: int | None = None) -> None:
+        event = Event(self.transport_time(), level, text, agent)
+        self.events.append(event)
+        self.pending_events.append(event)
+        if self.viz is not None:
+            self.viz.log_event(event)
+        if level != "info" or text.startswith("phase"):
+            self._say(f"[{event.t:7.2f} s] {level}: {text}")
+
+    def transport_time(self) -> float:
+        """Flight time of the latest measured state."""
+        return self._t
+
+    def _set_phase(self, phase: str) -> None:
+        self.phase = phase
+        self._event("info", f"phase {phase}")
+
+    def _safe_state(self) -> SwarmState:
+        try:
+            return self._measure()
+        except Exception:  # the link may be gone at the very end; the record still closes cleanly
+            n = self.mission.n_agents
+            nan = np.full((n, 3), np.nan)
+            return SwarmState(self.transport_time(), nan, nan, np.zeros(n, dtype=bool), np.full(n, np.nan))
+
+    def _measure(self) -> SwarmState:
+        """The transport's state with psi measured at each drone by the ground station's field sensor."""
+        state = self.transport.states()
+        self._t = state.t
+        psi = self.mission.field.measure(np.nan_to_num(state.positions), self.rng)
+        psi = np.where(state.valid, psi, np.nan)
+        return state.with_psi(psi)
+
+    def _connect_and_configure(self) -> None:
+        self._set_phase("connect")
+        self.transport.connect(self.connect_timeout_s)
+        self._record_tick(self._measure(), self.hold, None)
+        self._set_phase("configure")
+        params = load_param_file(self.mission.params_file)
+        anchors = load_anchors(self.mission.anchors_file)
+        self.transport.configure(params, anchors)
+        self._record_tick(self._measure(), self.hold, None)
+
+    def _preflight(self) -> None:
+        self._set_phase("preflight")
+        waited = 0.0
+        while True:
+            converged = self.transport.estimator_converged()
+            if converged.all() or waited >= CONVERGENCE_TIMEOUT_S:
+                break
+            self.transport.advance(0.1)
+            waited += 0.1
+        state = self._measure()
+        health = self.transport.health()
+        self._record_tick(state, self.hold, health)
+        problems = self.loop.safety.preflight(state, health, converged)
+        if problems:
+            raise SafetyAbort("preflight failed: " + "; ".join(problems))
+
+    def _takeoff(self) -> None:
+        self._set_phase("takeoff")
+        m = self.mission
+        self.transport.takeoff(m.takeoff_height_m, m.takeoff_duration_s)
+        self.airborne = True
+        end = self.transport_time() + m.takeoff_hold_s
+        while self.transport_time() < end - 1e-9:
+            self.transport.advance(self.dt)
+            state = self._measure()
+            health = self.transport.health()
+            self._check_takeoff(state, health)
+            self._record_tick(state, self.hold, health)
+
+    def _check_takeoff(self, state: SwarmState, health: LinkHealth) -> None:
+        active = self.loop.safety.active_mask(state, health)
+        for i in np.flatnonzero(self.loop.safety.newly_lost):
+            self._event("error", f"drone {i} lost during takeoff", int(i))
+        if active.sum() < self.mission.min_agents:
+            raise SafetyAbort(f"only {int(active.sum())} drones left during takeoff, the mission needs {self.mission.min_agents}")
+
+    def _flock(self) -> None:
+        self._set_phase("flock")
+        m = self.mission
+        state = self._measure()
+        self.loop.start(state)
+        start = state.t
+        next_progress = start + PROGRESS_EVERY_S
+        steps = int(round(m.duration_s * m.rate_hz))
+        for _ in range(steps):
+            health = self.transport.health()
+            step = self.loop.step(state, health)
+            verdict = step.verdict
+            for event in verdict.events:
+                self._event(event.level, event.text, event.agent)
+            if verdict.abort is not None:
+                raise SafetyAbort(verdict.abort)
+            self.transport.send(verdict.references, verdict.active)
+            self.flock_state = state
+            self._record_tick(state, verdict.references, health, step.output.gradient, step.output.pairs, step.output.adjacency)
+            self.transport.advance(self.dt)
+            state = self._measure()
+            self.flock_time = state.t - start
+            if state.t >= next_progress:
+                next_progress += PROGRESS_EVERY_S
+                self._say(self._progress_line(state))
+        self.flock_state = state
+
+    def _progress_line(self, state: SwarmState) -> str:
+        m = self.mission
+        text = f"[{state.t:7.2f} s] flock {self.flock_time:5.1f}/{m.duration_s:.0f} s"
+        if m.kind == SOURCE_SEEKING:
+            sources = m.field.sources()
+            k = min(m.dimension, sources.shape[1])
+            dist = np.linalg.norm(state.positions[:, None, :k] - sources[None, :, :k], axis=-1).min(axis=1)
+            text += f", distance to source {np.array2string(dist, precision=2)} m"
+        else:
+            text += f", |psi - psi_ref| {np.array2string(np.abs(state.psi - m.psi_ref), precision=2)}"
+        return text + f", lambda2 {self.last_lambda2:.2f}"
+
+    def _land_everything(self) -> np.ndarray:
+        """Land every drone still flying; emergency-stop if landing fails or the pilot presses Ctrl-C again."""
+        n = self.mission.n_agents
+        if not self.airborne:
+            return np.ones(n, dtype=bool)
+        self._set_phase("land")
+        try:
+            self.transport.land(self.mission.land_duration_s)
+            deadline = self.transport_time() + self.mission.land_duration_s + LAND_MARGIN_S
+            while self.transport_time() < deadline:
+                self.transport.advance(self.dt)
+                state = self._safe_state()
+                self._record_tick(state, self.hold, None)
+                if not self.transport.flying().any():
+                    break
+            still = self.transport.flying()
+            if still.any():
+                self._event("error", f"drones {np.flatnonzero(still).tolist()} did not land in time: emergency stop")
+                self.transport.emergency_stop(still)
+            return ~still
+        except KeyboardInterrupt:
+            self._event("error", "second Ctrl-C: emergency stop of every drone")
+            self.transport.emergency_stop()
+            return np.zeros(n, dtype=bool)
+        except Exception as exc:  # a failed landing must still cut the motors
+            self._event("error", f"landing failed ({type(exc).__name__}: {exc}): emergency stop")
+            self.transport.emergency_stop()
+            return np.zeros(n, dtype=bool)
+
+    def _record_tick(self, state: SwarmState, refs: References, health: LinkHealth | None,
+                     gradient: np.ndarray | None = None, pairs: np.ndarray | None = None,
+                     weights: np.ndarray | None = None) -> None:
+        n = state.n_agents
+        valid_pos = state.positions[state.valid]
+        sep = min_separation(valid_pos)
+        if self.phase == "flock":
+            self.min_sep = min(self.min_sep, sep)
+        if state.true_positions is not None and self.airborne and self.phase in ("takeoff", "flock", "land"):
+            flying = state.true_positions[:, 2] > 0.05
+            self.min_true_sep = min(self.min_true_sep, min_separation(state.true_positions[flying]))
+        adjacency = np.zeros((n, n))
+        if pairs is not None and weights is not None and pairs.size:
+            matrix = adjacency_matrix(n, pairs, weights)
+            adjacency = matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
+            self.last_lambda2 = algebraic_connectivity(matrix)
+        elif pairs is not None:
+            self.last_lambda2 = 0.0
+        lifted = np.nan_to_num(state.positions)
+        true_gradient = self.mission.field.gradient(lifted)
+        tick = Tick(state.t, self.phase, state, refs, gradient if gradient is not None else np.zeros((n, 3)),
+                    true_gradient, adjacency, self.last_lambda2 if self.phase == "flock" else 0.0, sep, health,
+                    tuple(self.pending_events))
+        self.pending_events.clear()
+        if self.recorder is not None:
+            self.recorder.append(tick)
+        if self.viz is not None:
+            self.viz.log_tick(tick)
+
+    def _result(self, completed: bool, abort: str | None, landed: np.ndarray) -> FlightResult:
+        state = self.flock_state or self._safe_state()
+        speed = np.linalg.norm(state.velocities[:, : self.mission.dimension], axis=1)
+        return FlightResult(
+            self.mission, completed, abort, state.positions.copy(),
+            None if state.true_positions is None else state.true_positions.copy(), speed,
+            state.psi.copy() if state.psi is not None else np.full(state.n_agents, np.nan),
+            float(self.min_sep), float(self.min_true_sep), float(self.last_lambda2), float(self.flock_time), landed,
+            list(self.events), str(self.recorder.path) if self.recorder is not None else None,
+        )

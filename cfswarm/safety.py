@@ -1,0 +1,171 @@
+"""The ground station's safety supervisor, identical for sim and real drones.
+
+Preflight: nothing takes off unless every drone is connected, converged, inside the arena,
+charged and spaced. In flight, every tick: stale or invalid drones are dropped from the flock
+(left to their firmware watchdog), references are clamped to the geofence, speed and
+acceleration limits, references that would bring two drones closer than the minimum separation
+are pushed apart, and anything that cannot be corrected aborts the mission (land everything).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from cfswarm.mission import SafetyLimits
+from cfswarm.swarm_state import LinkHealth, References, SwarmState
+from cfswarm.tick import Event
+
+SEPARATION_PASSES = 4
+
+
+class SafetyAbort(RuntimeError):
+    """A condition that lands the swarm; the message says why, for the pilot and the record."""
+
+
+@dataclass(frozen=True)
+class SafetyVerdict:
+    """What the supervisor did this tick: the references to send, the drones to command, and events."""
+
+    references: References
+    active: np.ndarray  # (N,) drones still flying in the flock
+    events: tuple[Event, ...]
+    abort: str | None = None
+
+
+class SafetySupervisor:
+    """Checks and corrects references every tick against the mission's SafetyLimits and the arena."""
+
+    def __init__(self, limits: SafetyLimits, arena_min: np.ndarray, arena_max: np.ndarray, min_agents: int):
+        self.limits = limits
+        margin = np.array([limits.geofence_margin_m, limits.geofence_margin_m, 0.0])
+        self.fence_min = arena_min + margin
+        self.fence_max = arena_max - margin
+        self.fence_max[2] = arena_max[2] - limits.geofence_margin_m
+        self.arena_min = arena_min
+        self.arena_max = arena_max
+        self.min_agents = min_agents
+        self.lost: np.ndarray | None = None
+        self.newly_lost = np.zeros(0, dtype=bool)
+
+    def preflight(self, state: SwarmState, health: LinkHealth, converged: np.ndarray) -> list[str]:
+        """Every reason not to take off (empty when all is well), one line per problem."""
+        problems = []
+        for i in np.flatnonzero(~state.valid):
+            problems.append(f"drone {i}: no valid state estimate")
+        for i in np.flatnonzero(~health.link_ok):
+            problems.append(f"drone {i}: link down")
+        for i in np.flatnonzero(~converged & state.valid):
+            problems.append(f"drone {i}: position estimate has not converged (check the LPS anchors)")
+        pos = np.where(state.valid[:, None], state.positions, 0.0)
+        outside = state.valid & np.any((pos[:, :2] < self.fence_min[:2]) | (pos[:, :2] > self.fence_max[:2]), axis=1)
+        for i in np.flatnonzero(outside):
+            problems.append(f"drone {i}: at {np.round(pos[i], 2).tolist()}, outside the arena less its margin")
+        for i in np.flatnonzero(health.battery_v < self.limits.preflight_battery_v):
+            problems.append(f"drone {i}: battery {health.battery_v[i]:.2f} V below {self.limits.preflight_battery_v} V")
+        valid_pos = pos[state.valid]
+        if valid_pos.shape[0] >= 2:
+            pairs = cKDTree(valid_pos[:, :2]).query_pairs(self.limits.min_separation_m, output_type="ndarray")
+            index = np.flatnonzero(state.valid)
+            for i, j in pairs:
+                problems.append(f"drones {index[i]} and {index[j]} stand closer than {self.limits.min_separation_m} m")
+        return problems
+
+    def active_mask(self, state: SwarmState, health: LinkHealth | None) -> np.ndarray:
+        """Drones whose state is valid, fresh and finite and whose link is up; losing one is permanent."""
+        fresh = state.valid & np.all(np.isfinite(state.positions), axis=1) & np.all(np.isfinite(state.velocities), axis=1)
+        if state.age is not None:
+            fresh &= state.age <= self.limits.stale_timeout_s
+        if health is not None:
+            fresh &= health.link_ok
+        if self.lost is None:
+            self.lost = np.zeros(state.n_agents, dtype=bool)
+        self.newly_lost = ~fresh & ~self.lost
+        self.lost |= ~fresh
+        return ~self.lost
+
+    def check(self, t: float, references: References, state: SwarmState, health: LinkHealth | None,
+              active: np.ndarray) -> SafetyVerdict:
+        """Correct the references of one tick (active: this tick's active_mask), or say why the swarm must land."""
+        events: list[Event] = []
+        for i in np.flatnonzero(self.newly_lost):
+            events.append(Event(t, "error", f"drone {i} lost (stale, invalid or no link): left to its firmware watchdog", i))
+        if active.sum() < self.min_agents:
+            return SafetyVerdict(references, active, tuple(events),
+                                 f"only {int(active.sum())} drones left, the mission needs {self.min_agents}")
+        pos = state.positions
+        outside = active & np.any((pos < self.arena_min) | (pos > self.arena_max), axis=1)
+        if outside.any():
+            i = int(np.flatnonzero(outside)[0])
+            return SafetyVerdict(references, active, tuple(events), f"drone {i} left the arena at {np.round(pos[i], 2).tolist()}")
+        if health is not None:
+            low = active & (health.battery_v < self.limits.min_battery_v)
+            if low.any():
+                i = int(np.flatnonzero(low)[0])
+                return SafetyVerdict(references, active, tuple(events),
+                                     f"drone {i} battery {health.battery_v[i]:.2f} V below {self.limits.min_battery_v} V")
+        act = np.flatnonzero(active)
+        gaps = _pair_gaps(pos[act])
+        if gaps is not None and gaps[0] < self.limits.min_separation_m * 0.6:
+            i, j = act[gaps[1]], act[gaps[2]]
+            return SafetyVerdict(references, active, tuple(events),
+                                 f"drones {i} and {j} are {gaps[0]:.2f} m apart (limit {self.limits.min_separation_m} m)")
+        corrected = self._clamp(t, references, active, events)
+        return SafetyVerdict(corrected, active, tuple(events))
+
+    def _clamp(self, t: float, refs: References, active: np.ndarray, events: list[Event]) -> References:
+        position = refs.position.copy()
+        velocity = refs.velocity.copy()
+        acceleration = refs.acceleration.copy()
+        speed = np.linalg.norm(velocity, axis=1)
+        fast = active & (speed > self.limits.max_speed_mps)
+        if fast.any():
+            velocity[fast] *= (self.limits.max_speed_mps / speed[fast])[:, None]
+            events.append(Event(t, "warning", f"reference speed clamped to {self.limits.max_speed_mps} m/s for drones {np.flatnonzero(fast).tolist()}"))
+        accel = np.linalg.norm(acceleration, axis=1)
+        hard = active & (accel > self.limits.max_accel_mps2)
+        if hard.any():
+            acceleration[hard] *= (self.limits.max_accel_mps2 / accel[hard])[:, None]
+        fenced = np.clip(position, self.fence_min, self.fence_max)
+        out = active & np.any(fenced != position, axis=1)
+        if out.any():
+            velocity[out] = np.where(fenced[out] != position[out], 0.0, velocity[out])
+            acceleration[out] = np.where(fenced[out] != position[out], 0.0, acceleration[out])
+            position = np.where(active[:, None], fenced, position)
+            events.append(Event(t, "warning", f"geofence: references of drones {np.flatnonzero(out).tolist()} held inside the arena"))
+        pushed = self._separate(position, active)
+        if pushed.any():
+            events.append(Event(t, "warning", f"separation: references of drones {np.flatnonzero(pushed).tolist()} pushed apart"))
+        return References(position, velocity, acceleration)
+
+    def _separate(self, position: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Push apart (in place) active references closer than the minimum separation; (N,) True where moved."""
+        act = np.flatnonzero(active)
+        moved = np.zeros(position.shape[0], dtype=bool)
+        limit = self.limits.min_separation_m
+        for _ in range(SEPARATION_PASSES):
+            pairs = cKDTree(position[act]).query_pairs(limit, output_type="ndarray")
+            if pairs.size == 0:
+                break
+            i, j = act[pairs[:, 0]], act[pairs[:, 1]]
+            diff = position[j] - position[i]
+            dist = np.linalg.norm(diff, axis=1, keepdims=True)
+            direction = np.where(dist > 1e-9, diff / np.maximum(dist, 1e-9), np.array([1.0, 0.0, 0.0]))
+            shift = 0.5 * (limit - dist) * direction
+            np.subtract.at(position, i, shift)
+            np.add.at(position, j, shift)
+            moved[i] = True
+            moved[j] = True
+        np.clip(position, self.fence_min, self.fence_max, out=position)
+        return moved
+
+
+def _pair_gaps(positions: np.ndarray) -> tuple[float, int, int] | None:
+    """Smallest gap between positions (K, 3) and the pair it belongs to."""
+    if positions.shape[0] < 2:
+        return None
+    distances, neighbours = cKDTree(positions).query(positions, k=2)
+    i = int(np.argmin(distances[:, 1]))
+    return float(distances[i, 1]), i, int(neighbours[i, 1])

@@ -1,0 +1,165 @@
+"""Point-mass agents: double integrators tracking full-state references through a PD law, lockstep and seeded.
+
+The cheapest simulated swarm behind the Transport interface: no attitude, no motors, no LPS,
+but the same takeoff/land/watchdog behaviour a Crazyflie shows to the ground station, so
+missions and the runner are tested fast; the crazyflie model is the faithful one.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+
+import numpy as np
+
+from cfswarm.sim_config import SimConfig
+from cfswarm.swarm_state import LinkHealth, References, SwarmState
+from cfswarm.transport import Transport, TransportError
+from firmware_params import AnchorLayout
+from sim.trajectory import Segments
+
+PHYSICS_DT = 0.005
+KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (zeta = 1)
+KD = 8.0
+MAX_ACCEL = 8.0
+GRAVITY = 9.81
+LEVEL_OUT_S = 0.5  # the firmware's commander watchdog (crazyflie-facts D.8)
+SHUTDOWN_S = 2.0
+BATTERY_FULL_V = 4.15
+BATTERY_DRAIN_V_PER_S = 0.0015
+
+GROUND, HIGH_LEVEL, SETPOINT, LANDING, FALLING = range(5)
+
+
+class PointMassTransport(Transport):
+    """N point masses with the Crazyflie's modes: on the ground, high-level commander, streamed setpoints."""
+
+    is_simulated = True
+
+    def __init__(self, config: SimConfig, starts: np.ndarray, anchors: AnchorLayout | None, realtime: bool):
+        self.config = config
+        self.n_agents = starts.shape[0]
+        self.rng = np.random.default_rng(config.seed)
+        self.realtime = realtime
+        self.t = 0.0
+        self.position = starts.astype(float).copy()  # (N, 3)
+        self.velocity = np.zeros((self.n_agents, 3))
+        self.mode = np.full(self.n_agents, GROUND)
+        self.segments = Segments(self.n_agents)
+        self.reference = References.hold(self.position)
+        self.last_setpoint = np.zeros(self.n_agents)
+        self.link_up = np.ones(self.n_agents, dtype=bool)
+        self.powered = np.ones(self.n_agents, dtype=bool)
+        self.connected = False
+        self._wall_start: float | None = None
+
+    def connect(self, timeout_s: float = 10.0) -> None:
+        self.connected = True
+
+    def configure(self, params: Mapping[str, float], anchors: AnchorLayout | None) -> None:
+        if not self.connected:
+            raise TransportError("configure() before connect()")
+
+    def estimator_converged(self) -> np.ndarray:
+        return self.link_up.copy()
+
+    def health(self) -> LinkHealth:
+        battery = np.where(self.powered, BATTERY_FULL_V - BATTERY_DRAIN_V_PER_S * self.t, 0.0)
+        return LinkHealth(battery, self.link_up.copy(), np.zeros(self.n_agents), np.zeros(self.n_agents))
+
+    def takeoff(self, height_m: float, duration_s: float) -> None:
+        mask = (self.mode == GROUND) & self.link_up & self.powered
+        goal = self.position.copy()
+        goal[:, 2] = height_m
+        self.segments.plan(mask, self.t, self.position, goal, duration_s)
+        self.mode[mask] = HIGH_LEVEL
+
+    def land(self, duration_s: float, mask: np.ndarray | None = None) -> None:
+        mask = self._mask(mask) & np.isin(self.mode, (HIGH_LEVEL, SETPOINT)) & self.link_up
+        goal = self.position.copy()
+        goal[:, 2] = 0.0
+        self.segments.plan(mask, self.t, self.position, goal, duration_s)
+        self.mode[mask] = LANDING
+
+    def states(self) -> SwarmState:
+        valid = self.link_up & self.powered
+        noise = self.config.position_noise_m
+        measured = self.position + (self.rng.normal(0.0, noise, self.position.shape) if noise > 0 else 0.0)
+        positions = np.where(valid[:, None], measured, np.nan)
+        velocities = np.where(valid[:, None], self.velocity, np.nan)
+        return SwarmState(self.t, positions, velocities, valid, true_positions=self.position.copy(),
+                          age=np.where(valid, 0.0, np.inf))
+
+    def send(self, references: References, mask: np.ndarray | None = None) -> None:
+        mask = self._mask(mask) & self.link_up & self.powered & (self.mode != GROUND) & (self.mode != FALLING)
+        for name in ("position", "velocity", "acceleration"):
+            getattr(self.reference, name)[mask] = getattr(references, name)[mask]
+        self.mode[mask] = SETPOINT
+        self.last_setpoint[mask] = self.t
+
+    def flying(self) -> np.ndarray:
+        return np.isin(self.mode, (HIGH_LEVEL, SETPOINT, LANDING)) | (self.mode == FALLING) & (self.position[:, 2] > 0.0)
+
+    def advance(self, dt: float) -> float:
+        if self._wall_start is None:
+            self._wall_start = time.monotonic() - self.t
+        steps = max(1, int(round(dt / PHYSICS_DT)))
+        for _ in range(steps):
+            self._physics_step(dt / steps)
+        if self.realtime:
+            delay = self._wall_start + self.t - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        return self.t
+
+    def emergency_stop(self, mask: np.ndarray | None = None) -> None:
+        mask = self._mask(mask) & (self.mode != GROUND)
+        self.mode[mask] = FALLING
+
+    def close(self) -> None:
+        self.connected = False
+
+    def _mask(self, mask: np.ndarray | None) -> np.ndarray:
+        return np.ones(self.n_agents, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+
+    def _apply_faults(self) -> None:
+        for loss in self.config.faults.drone_lost:
+            if self.t >= loss.t:
+                self.link_up[loss.agent] = False
+                if loss.kind == "power":
+                    self.powered[loss.agent] = False
+                    if self.mode[loss.agent] != GROUND:
+                        self.mode[loss.agent] = FALLING
+
+    def _physics_step(self, dt: float) -> None:
+        """Advance every agent by dt: track the reference (setpoint or planner), watchdog, fall, rest."""
+        self._apply_faults()
+        age = self.t - self.last_setpoint
+        streaming = self.mode == SETPOINT
+        self.mode[streaming & (age > SHUTDOWN_S)] = FALLING
+        planned, planned_vel, planned_acc, finished = self.segments.evaluate(self.t)
+        planner = (self.mode == HIGH_LEVEL) | (self.mode == LANDING)
+        target = np.where(planner[:, None], planned, self.reference.position)
+        target_vel = np.where(planner[:, None], planned_vel, self.reference.velocity)
+        target_acc = np.where(planner[:, None], planned_acc, self.reference.acceleration)
+        level_out = (self.mode == SETPOINT) & (age > LEVEL_OUT_S)
+        target = np.where(level_out[:, None], self.position, target)
+        target_vel = np.where(level_out[:, None], 0.0, target_vel)
+        target_acc = np.where(level_out[:, None], 0.0, target_acc)
+        accel = target_acc + KP * (target - self.position) + KD * (target_vel - self.velocity)
+        norm = np.linalg.norm(accel, axis=1, keepdims=True)
+        accel *= np.minimum(1.0, MAX_ACCEL / np.maximum(norm, 1e-12))
+        falling = self.mode == FALLING
+        accel[falling] = [0.0, 0.0, -GRAVITY]
+        grounded = self.mode == GROUND
+        accel[grounded] = 0.0
+        self.velocity += dt * accel
+        self.velocity[grounded] = 0.0
+        self.position += dt * self.velocity
+        on_floor = self.position[:, 2] <= 0.0
+        self.position[on_floor, 2] = 0.0
+        self.velocity[on_floor & ~planner] = 0.0
+        touched_down = (self.mode == LANDING) & finished | falling & on_floor
+        self.mode[touched_down] = GROUND
+        self.velocity[touched_down] = 0.0
+        self.t += dt
