@@ -8,7 +8,7 @@ from cfswarm.lpv.lmi import DEFAULT_SOLVER
 from cfswarm.lpv.mixed_sensitivity import GeneralizedPlant, mixed_sensitivity_plant
 from cfswarm.lpv.parameters import UnicycleDesign
 from cfswarm.lpv.scheduling import PolynomialBasis, SchedulingRange
-from cfswarm.lpv.state_space import first_order_filter
+from cfswarm.lpv.state_space import first_order_filter, lower_feedback
 from cfswarm.lpv.synthesis_ct import ContinuousSynthesis, synthesize_gridded
 from cfswarm.lpv.synthesis_dt import PolytopicSynthesis, synthesize_polytopic
 from cfswarm.lpv.unicycle_model import N_INPUTS, N_OUTPUTS, handle_point_lpv, handle_point_lpv_discrete
@@ -58,14 +58,18 @@ def synthesize_discrete(design: UnicycleDesign, solver: str = DEFAULT_SOLVER) ->
     return synthesize_polytopic(plants, scheduling, solver=solver)
 
 
-def closed_loop_frozen_gains(design: UnicycleDesign, synthesis: ContinuousSynthesis, rhos: np.ndarray) -> np.ndarray:
-    """(K,) the LTI L2 gain of the frozen closed loop at each rho (a check on the constructed controller)."""
-    from cfswarm.lpv.l2_gain import lti_l2_gain
-    from cfswarm.lpv.state_space import lower_feedback
+def closed_loop_peak_gains(design: UnicycleDesign, synthesis: ContinuousSynthesis, rhos: np.ndarray) -> np.ndarray:
+    """(K,) the peak singular value of each frozen closed loop F_l(P(rho), K(rho)) over 1e-5..1e6 rad/s.
 
+    A check on the constructed controller: these must stay below the gamma it was built for.
+    The frozen loops keep the near-integrator of W_s (pole 1e-4 rad/s) and the 1e4 rad/s pole of
+    W_ks, a spread the bounded-real LMI of one frozen loop does not solve reliably, so the check
+    sweeps frequency instead.
+    """
+    omega = np.logspace(-5, 6, 3000)
     gains = []
     for rho in rhos:
         plant = continuous_plant(design, float(rho))
         loop = lower_feedback(plant.as_state_space(), synthesis.controller.frozen(float(rho)), plant.n_measurements, plant.n_controls)
-        gains.append(lti_l2_gain(loop).gamma)
+        gains.append(loop.peak_gain(omega) if loop.is_stable() else np.inf)
     return np.array(gains)

@@ -1,0 +1,76 @@
+"""Command-line entries `cfswarm lpv synthesize` and `cfswarm certify`, registered on the main parser's subparsers."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
+from cfswarm.lpv.lmi import DEFAULT_SOLVER
+
+EXAMPLES = ("unicycle-ct", "unicycle-dt")
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `lpv synthesize --example unicycle-ct|unicycle-dt [--grid N] [--solver S] [--design FILE]`."""
+    lpv = subparsers.add_parser("lpv", help="LPV controller synthesis for the agents' tracking loops")
+    commands = lpv.add_subparsers(dest="lpv_command", required=True)
+    synth = commands.add_parser("synthesize", help="synthesise a thesis example and print its gamma")
+    synth.add_argument("--example", choices=EXAMPLES, required=True, help="unicycle-ct: (3.10)+(3.12); unicycle-dt: (3.11)+(4.23)")
+    synth.add_argument("--grid", type=int, default=None, help="grid points over v_t (unicycle-ct; default from the design file)")
+    synth.add_argument("--solver", default=DEFAULT_SOLVER, help="cvxpy solver (CLARABEL or SCS)")
+    synth.add_argument("--design", default=None, help="design file (default firmware_params/lpv/unicycle.yaml)")
+    synth.add_argument("--save", default=None, help="write the controller matrices to this .npz file (unicycle-ct)")
+    synth.set_defaults(func=run_synthesize)
+    return synth
+
+
+def add_certify_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `certify --mission FILE [--gamma G] [--seed N]`: Theorem 5.1's damping condition for a mission."""
+    certify = subparsers.add_parser("certify", help="check Theorem 5.1's damping condition for a mission")
+    certify.add_argument("--mission", required=True, help="mission TOML file or built-in name")
+    certify.add_argument(
+        "--gamma", type=float, default=None, help="use this tracking-loop L2 gain instead of identifying it from the SIL"
+    )
+    certify.add_argument("--seed", type=int, default=1, help="seed of the identification run")
+    certify.add_argument("--solver", default=DEFAULT_SOLVER, help="cvxpy solver (CLARABEL or SCS)")
+    certify.set_defaults(func=run_certify)
+    return certify
+
+
+def run_synthesize(args: argparse.Namespace) -> int:
+    """Run one example synthesis; print gamma, the thesis value and the solver status; non-zero exit if infeasible."""
+    from cfswarm.lpv.parameters import load_unicycle_design
+    from cfswarm.lpv.unicycle_design import synthesize_continuous, synthesize_discrete
+
+    design = load_unicycle_design(args.design)
+    try:
+        if args.example == "unicycle-ct":
+            result = synthesize_continuous(design, grid_points=args.grid, solver=args.solver)
+            thesis, status = design.ct_thesis_gamma, result.optimal_report.status
+            if args.save:
+                result.controller.save(args.save)
+        else:
+            result = synthesize_discrete(design, solver=args.solver)
+            thesis, status = design.dt_thesis_gamma, result.report.status
+    except LmiInfeasibleError as exc:
+        print(f"infeasible: {exc}", file=sys.stderr)
+        return 2
+    except SolverFailedError as exc:
+        print(f"solver failed: {exc}", file=sys.stderr)
+        return 3
+    print(f"gamma = {result.gamma:.4f}  (thesis {thesis:.4f})  solver {args.solver}: {status}")
+    return 0
+
+
+def run_certify(args: argparse.Namespace) -> int:
+    """Print the Theorem 5.1 certificate of a mission; exit 0 if the condition holds, 1 if it does not."""
+    from cfswarm.lpv.certificate import certify_mission
+
+    try:
+        certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver)
+    except (LmiInfeasibleError, SolverFailedError) as exc:
+        print(f"cannot certify: {exc}", file=sys.stderr)
+        return 3
+    print(certificate.summary())
+    return 0 if certificate.holds else 1
