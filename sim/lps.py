@@ -1,0 +1,218 @@
+"""The Loco Positioning System in TDoA3 mode: anchor transmissions and the distance differences N tags measure."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from firmware_params import AnchorLayout
+from firmware_params.lps_params import LpsParams, load_lps_params
+
+
+class LpsConfigError(ValueError):
+    """An LPS request that cannot be simulated (unknown anchor, wrong array shape)."""
+
+
+@dataclass(frozen=True)
+class TdoaBatch:
+    """TDoA measurements, time-ordered: tag `drone` heard anchor_b's packet and paired it with anchor_a's.
+
+    distance_diff = |p - pos_b| - |p - pos_a| (+ error), in metres, as the firmware's tdoaEngine
+    enqueues it; pos_a and pos_b are the anchor positions the tag believes, std the standard
+    deviation the tag attaches (the firmware's tdoa3.stddev), time when the packet arrived.
+    """
+
+    drone: np.ndarray  # (M,) int
+    anchor_a: np.ndarray  # (M,) int, anchor ids
+    anchor_b: np.ndarray  # (M,) int, anchor ids
+    pos_a: np.ndarray  # (M, 3)
+    pos_b: np.ndarray  # (M, 3)
+    distance_diff: np.ndarray  # (M,)
+    std: np.ndarray  # (M,)
+    time: np.ndarray  # (M,)
+
+    @property
+    def count(self) -> int:
+        return int(self.drone.shape[0])
+
+
+class Tdoa3Lps:
+    """Anchors transmitting at random times and the TDoA measurements every tag forms from them.
+
+    TDoA3 ([LPS] uwb_tdoa_anchor3.c): each anchor transmits at total_rate / (anchors heard + 1),
+    clamped to the configured range, every interval randomised. In a room every anchor hears
+    all others. A tag that receives anchor B's packet pairs it, as the firmware's tdoaEngine
+    does with its default random matching, with a randomly chosen anchor A whose latest
+    packet the tag also received, and measures |p - B| - |p - A|.
+    """
+
+    def __init__(
+        self,
+        anchors: AnchorLayout,
+        rng: np.random.Generator,
+        total_rate_hz: float | None = None,
+        std_m: float | None = None,
+        outlier_rate: float | None = None,
+        noise_on: bool = True,
+        params: LpsParams | None = None,
+        start_time: float = 0.0,
+    ):
+        self.params = params if params is not None else load_lps_params()
+        p = self.params
+        self.anchors = anchors
+        self.rng = rng
+        self.noise_on = bool(noise_on)
+        self.total_rate_hz = float(total_rate_hz if total_rate_hz is not None else p.total_rate_hz)
+        self.std_m = float(std_m if std_m is not None else p.std_m)
+        self.firmware_std_m = p.std_m
+        self.outlier_rate = float(outlier_rate if outlier_rate is not None else p.outlier_rate)
+        if self.total_rate_hz <= 0 or self.std_m < 0 or not 0 <= self.outlier_rate <= 1:
+            raise LpsConfigError("LPS needs a positive total rate, a non-negative std and an outlier rate in [0, 1]")
+        k = anchors.count
+        self.anchor_rate_hz = float(np.clip(self.total_rate_hz / k, p.anchor_rate_min_hz, p.anchor_rate_max_hz))
+        self._period = 1.0 / self.anchor_rate_hz
+        self._true_positions = np.array(anchors.positions, dtype=float)  # (K, 3)
+        self._known_positions = self._true_positions.copy()  # (K, 3), what the tags believe
+        self._next_tx = start_time + rng.uniform(0.0, self._period, k)  # (K,)
+        self._white_std = self.std_m * np.sqrt(p.white_variance_share)
+        features = p.multipath_features_per_anchor
+        self._multipath_amplitude = self.std_m * np.sqrt((1.0 - p.white_variance_share) / 2.0) * np.sqrt(2.0 / features)
+        self._wavevectors = rng.normal(0.0, 1.0 / p.multipath_correlation_length_m, (k, features, 3))  # (K, F, 3)
+        self._phases = rng.uniform(0.0, 2.0 * np.pi, (k, features))  # (K, F)
+        self._wavevectors_flat = self._wavevectors.reshape(-1, 3).T.copy()  # (3, K * F)
+        self._phases_flat = self._phases.reshape(-1)  # (K * F,)
+        self._heard_latest: np.ndarray | None = None  # (N, K) bool: tag holds anchor k's newest packet
+
+    @property
+    def known_positions(self) -> np.ndarray:
+        """Anchor positions (K, 3) the tags believe, in the layout's anchor order."""
+        return self._known_positions.copy()
+
+    def set_known_positions(self, ids: np.ndarray, positions: np.ndarray) -> None:
+        """Make the tags believe anchors `ids` (J,) stand at `positions` (J, 3), as an LPP position packet would."""
+        ids = np.atleast_1d(np.asarray(ids, dtype=int))
+        positions = np.asarray(positions, dtype=float).reshape(-1, 3)
+        if positions.shape[0] != ids.shape[0] or not np.all(np.isfinite(positions)):
+            raise LpsConfigError("give one finite [x, y, z] position per anchor id")
+        index = self._anchor_index(ids)
+        self._known_positions[index] = positions
+
+    def measure(self, t: float, dt: float, true_positions: np.ndarray, outage: np.ndarray) -> TdoaBatch:
+        """Every TDoA measurement the N tags (true_positions (N, 3)) receive during [t, t + dt).
+
+        Tags with outage (N,) True receive nothing. Packets are lost per tag with the configured
+        probability; each measurement carries white noise, the multipath error of both anchors
+        at the tag's position, and with probability outlier_rate a large extra error.
+        """
+        true_positions = np.asarray(true_positions, dtype=float)
+        n = true_positions.shape[0]
+        if self._heard_latest is None:
+            self._heard_latest = np.zeros((n, self.anchors.count), dtype=bool)
+        if self._heard_latest.shape[0] != n or true_positions.shape != (n, 3) or np.shape(outage) != (n,):
+            raise LpsConfigError(f"this LPS serves {self._heard_latest.shape[0]} tags; pass positions (N, 3) and outage (N,) for all of them")
+        tx_times, tx_anchors = self._transmissions(t + dt)
+        drone, a, b, times = self._pairings(tx_times, tx_anchors, ~np.asarray(outage, dtype=bool))
+        distance_diff = self._distance_differences(true_positions, drone, a, b)
+        return TdoaBatch(
+            drone=drone,
+            anchor_a=self.anchors.ids[a],
+            anchor_b=self.anchors.ids[b],
+            pos_a=self._known_positions[a],
+            pos_b=self._known_positions[b],
+            distance_diff=distance_diff,
+            std=np.full(drone.size, self.firmware_std_m),
+            time=times,
+        )
+
+    def _pairings(
+        self, tx_times: np.ndarray, tx_anchors: np.ndarray, listening: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Which tag pairs which anchors for packets (E,) sent by tx_anchors at tx_times: (drone, a, b, time), each (M,).
+
+        A tag that receives event e from anchor b pairs it with a random anchor a != b whose
+        latest packet before e it also received (the firmware checks the sequence number
+        anchor b reports for a against the one it stored). Done for all events at once: for
+        each event and anchor, the last earlier event of that anchor in this window decides,
+        or else what the tag held when the window started.
+        """
+        heard = self._heard_latest  # (N, K)
+        n, k = heard.shape
+        e = tx_anchors.size
+        if e == 0:
+            empty = np.zeros(0, dtype=int)
+            return empty, empty, empty, np.zeros(0)
+        if self.noise_on:
+            received = (self.rng.random((e, n)) >= self.params.packet_loss) & listening  # (E, N)
+        else:
+            received = np.broadcast_to(listening, (e, n))
+        sent_by = tx_anchors[:, None] == np.arange(k)[None, :]  # (E, K)
+        last_event = np.maximum.accumulate(np.where(sent_by, np.arange(e)[:, None], -1), axis=0)  # (E, K) inclusive
+        before = np.vstack([np.full((1, k), -1), last_event[:-1]])  # (E, K): last event of anchor k before e
+        held = np.where(
+            (before >= 0)[:, None, :], received[np.maximum(before, 0)].transpose(0, 2, 1), heard[None, :, :]
+        )  # (E, N, K)
+        held &= ~sent_by[:, None, :]
+        scores = np.where(held, self.rng.random((e, n, k)), -1.0)
+        choice = scores.argmax(axis=2)  # (E, N)
+        pairs = received & held.any(axis=2)  # (E, N)
+        final = last_event[-1]  # (K,)
+        self._heard_latest = np.where(final >= 0, received[np.maximum(final, 0)].T, heard)
+        event, drone = np.nonzero(pairs)
+        return drone, choice[event, drone], tx_anchors[event], tx_times[event]
+
+    def _transmissions(self, until: float) -> tuple[np.ndarray, np.ndarray]:
+        """Times (E,) and anchor indices (E,) of all packets sent before `until`, in time order."""
+        times, anchors = [], []
+        half_width = self.params.tx_randomisation_s
+        while True:
+            due = np.flatnonzero(self._next_tx < until)
+            if due.size == 0:
+                break
+            times.append(self._next_tx[due].copy())
+            anchors.append(due)
+            self._next_tx[due] += self._period + self.rng.uniform(-half_width, half_width, due.size)
+        if not times:
+            return np.zeros(0), np.zeros(0, dtype=int)
+        times_flat = np.concatenate(times)
+        order = np.argsort(times_flat, kind="stable")
+        return times_flat[order], np.concatenate(anchors)[order]
+
+    def _distance_differences(self, tag_positions: np.ndarray, drone: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Measured |p - B| - |p - A| (M,) for tags drone (M,) at tag_positions (N, 3) and anchor indices a, b (M,)."""
+        positions = tag_positions[drone]  # (M, 3)
+        to_b = np.sqrt(((positions - self._true_positions[b]) ** 2).sum(axis=1))
+        to_a = np.sqrt(((positions - self._true_positions[a]) ** 2).sum(axis=1))
+        truth = to_b - to_a
+        if not self.noise_on or truth.size == 0:
+            return truth
+        m = truth.size
+        field = self._multipath(tag_positions)  # (N, K)
+        error = field[drone, b] - field[drone, a]
+        error += self.rng.standard_normal(m) * self._white_std
+        if self.outlier_rate > 0:
+            outlier = self.rng.random(m) < self.outlier_rate
+            size = self.rng.uniform(self.params.outlier_min_m, self.params.outlier_max_m, m)
+            sign = np.where(self.rng.random(m) < 0.5, -1.0, 1.0)
+            error += np.where(outlier, size * sign, 0.0)
+        return truth + error
+
+    def _multipath(self, tag_positions: np.ndarray) -> np.ndarray:
+        """Range error (N, K) of every anchor at tag positions (N, 3): a random smooth field per anchor.
+
+        A sum of random cosines (random Fourier features of a Gaussian kernel with the
+        configured correlation length) whose variance is the multipath share of the error.
+        """
+        k, features = self._phases.shape
+        phase = tag_positions @ self._wavevectors_flat + self._phases_flat  # (N, K * F)
+        return np.cos(phase).reshape(-1, k, features).sum(axis=2) * self._multipath_amplitude
+
+    def _anchor_index(self, ids: np.ndarray) -> np.ndarray:
+        """Layout indices of anchor ids; names the first id the layout does not have."""
+        matches = ids[:, None] == self.anchors.ids[None, :]
+        missing = ~matches.any(axis=1)
+        if missing.any():
+            raise LpsConfigError(
+                f"anchor {ids[missing][0]} is not in the layout {self.anchors.source}; add it to the anchor file"
+            )
+        return matches.argmax(axis=1)
