@@ -86,7 +86,7 @@ class Telemetry:
     def packet_loss(self) -> np.ndarray:
         """(N,) fraction of state packets lost on the downlink since logging started (0 before two packets)."""
         with self.lock:
-            expected = self.elapsed_ms / self.state_period_ms + 1.0
+            expected = np.rint(self.elapsed_ms / self.state_period_ms) + 1.0
             received = self.state_packets.astype(float)
         loss = np.where(received >= 2, 1.0 - received / np.maximum(expected, 1.0), 0.0)
         return np.clip(loss, 0.0, 1.0)

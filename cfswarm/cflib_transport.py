@@ -45,7 +45,7 @@ def default_cache_dir() -> Path:
     return base / "cfswarm" / "toc"
 
 
-def _init_drivers() -> None:
+def init_cflib_drivers() -> None:
     """cflib.crtp.init_drivers() once per process (it appends drivers on every call); serial included."""
     global _drivers_ready
     import cflib.crtp
@@ -91,7 +91,7 @@ class CflibTransport(Transport):
     def connect(self, timeout_s: float | None = None) -> None:
         """Open all links at once and wait (bounded) until every drone has sent its TOCs and param values."""
         timeout_s = self.connect_timeout_s if timeout_s is None else timeout_s
-        _init_drivers()
+        init_cflib_drivers()
         self.cache_dir.mkdir(parents=True, exist_ok=True)
         self.links = [DroneLink(i, uri, self.cache_dir, self.telemetry) for i, uri in enumerate(self.uris)]
         deadline = time.monotonic() + timeout_s

@@ -163,9 +163,11 @@ class Server:
                     self.slips += 1
                     sim_start -= behind - STEP_S
                     behind = STEP_S
-                if behind > 0:
-                    self.swarm.step(behind)
-                packets = self.firmware.log_packets()
+                packets = []
+                # Whole 10 ms steps, each followed by the log blocks due then: data sampled on the firmware's timer grid.
+                for _ in range(int(behind / STEP_S + 1e-9)):
+                    self.swarm.step(STEP_S)
+                    packets.extend(self.firmware.log_packets())
             for drone, datagram in packets:
                 self._send(drone, datagram)
             next_step += STEP_S

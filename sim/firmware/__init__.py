@@ -53,7 +53,7 @@ class EmulatedFirmware:
 
     def log_packets(self) -> list[tuple[int, bytes]]:
         """(drone, datagram) log data due at the swarm's current time, for drones whose link is up."""
-        now_ms = float(self.swarm.t) * MILLISECONDS
+        now_ms = float(round(float(self.swarm.t) * MILLISECONDS))  # the sim steps in whole milliseconds
         due = self.log.next_due_ms <= now_ms
         if not due.any():
             self.log.now_ms = now_ms

@@ -78,6 +78,7 @@ class LogService:
         self.run_once = np.zeros((n_drones, MAX_BLOCKS), dtype=bool)
         self.layouts: list[list[BlockLayout | None]] = [[None] * MAX_BLOCKS for _ in range(n_drones)]
         self.now_ms = 0.0
+        self.toc_items_served = 0  # TOC item requests answered (none on a cache hit)
 
     # ---------------------------------------------------------------- packets from the client
 
@@ -106,6 +107,7 @@ class LogService:
             crtp.require_length(payload, 3, what="log TOC item request")
             (ident,) = struct.unpack_from("<H", payload, 1)
             if ident < len(self.toc):
+                self.toc_items_served += 1
                 return self.toc.items[ident]
             return bytes((TOC_GET_ITEM,))
         raise crtp.MalformedPacket(f"unknown log TOC command {command}")

@@ -48,6 +48,7 @@ class ParamService:
         self.toc = toc
         self.store = store
         self.refused_writes = 0
+        self.toc_items_served = 0  # TOC item requests answered (none on a cache hit)
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
         if channel == CHANNEL_TOC:
@@ -73,7 +74,10 @@ class ParamService:
         if command == TOC_GET_ITEM:
             crtp.require_length(payload, 3, what="param TOC item request")
             (ident,) = struct.unpack_from("<H", payload, 1)
-            return self.toc.items[ident] if ident < len(self.toc) else bytes((TOC_GET_ITEM,))
+            if ident < len(self.toc):
+                self.toc_items_served += 1
+                return self.toc.items[ident]
+            return bytes((TOC_GET_ITEM,))
         raise crtp.MalformedPacket(f"unknown param TOC command {command}")
 
     def _entry(self, ident: int) -> ParamEntry | None:

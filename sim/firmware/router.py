@@ -26,7 +26,7 @@ class Router:
     def __init__(self, services: Iterable[Service], n_drones: int):
         self.services = {service.port: service for service in services}
         self.dropped = np.zeros(n_drones, dtype=np.int64)  # (N,) malformed or unexpected datagrams
-        self.handled = np.zeros(n_drones, dtype=np.int64)  # (N,) datagrams a service accepted
+        self.handled = np.zeros((n_drones, 16), dtype=np.int64)  # (N, port) datagrams a service accepted
 
     def route(self, drone: int, datagram: bytes) -> list[bytes]:
         """Replies to one datagram from the ground station to drone `drone` (an empty list when none is due)."""
@@ -40,5 +40,5 @@ class Router:
             # MalformedPacket is a ValueError; the others are a sim refusing a value it was sent.
             self.dropped[drone] += 1
             return []
-        self.handled[drone] += 1
+        self.handled[drone, packet.port] += 1
         return replies

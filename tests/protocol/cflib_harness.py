@@ -1,0 +1,86 @@
+"""Helpers of the protocol suite: free loopback ports, served emulated drones, bounded cflib connects."""
+
+from __future__ import annotations
+
+import socket
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+import numpy as np
+from cfswarm.cflib_link import DroneLink, close_all
+from cfswarm.cflib_telemetry import Telemetry
+from cfswarm.cflib_transport import init_cflib_drivers
+from sim.serve import ServeError, Server, serve
+
+LOOPBACK = "127.0.0.1"
+CONNECT_WAIT_S = 20.0
+
+
+def free_base_port(n: int) -> int:
+    """A port p with UDP 127.0.0.1:p .. p+n-1 all free at this moment (the kernel picks p)."""
+    for _ in range(100):
+        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        probe.bind((LOOPBACK, 0))
+        base = probe.getsockname()[1]
+        probe.close()
+        if base + n > 65535:
+            continue
+        held = []
+        try:
+            for i in range(n):
+                sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                held.append(sock)
+                sock.bind((LOOPBACK, base + i))
+            return base
+        except OSError:
+            continue
+        finally:
+            for sock in held:
+                sock.close()
+    raise RuntimeError(f"no {n} consecutive free UDP ports on {LOOPBACK}")
+
+
+@contextmanager
+def served(n: int, starts: np.ndarray | None = None) -> Iterator[Server]:
+    """n emulated drones on free loopback ports, stopped on exit whatever happens."""
+    for _ in range(5):
+        server = serve(n, base_port=free_base_port(n), mission_starts=starts)
+        try:
+            server.start()
+        except ServeError:  # another run took the ports between the probe and the bind
+            continue
+        try:
+            yield server
+        finally:
+            server.stop()
+        return
+    raise RuntimeError("could not bind emulated drones on free ports")
+
+
+@contextmanager
+def linked(uris: list[str], cache_dir) -> Iterator[list[DroneLink]]:
+    """Real cflib Crazyflies connected to uris (bounded wait), closed on exit."""
+    init_cflib_drivers()
+    telemetry = Telemetry(len(uris), 10.0)
+    links = [DroneLink(i, uri, cache_dir, telemetry) for i, uri in enumerate(uris)]
+    try:
+        for link in links:
+            link.open()
+        deadline = time.monotonic() + CONNECT_WAIT_S
+        for link in links:
+            assert link.finished.wait(max(0.0, deadline - time.monotonic())), f"{link.uri} never finished connecting"
+            assert link.fully_connected.is_set(), link.failure
+        yield links
+    finally:
+        close_all(links)
+
+
+def wait_until(condition: Callable[[], bool], timeout_s: float, poll_s: float = 0.02) -> bool:
+    """Poll condition until it holds or timeout_s passes; whether it held."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(poll_s)
+    return condition()

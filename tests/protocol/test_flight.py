@@ -1,0 +1,122 @@
+"""Flying emulated drones through the real cflib: high-level commander, setpoints, watchdog, emergency stop, anchors."""
+
+from __future__ import annotations
+
+import struct
+import threading
+import time
+
+import numpy as np
+from cflib.crazyflie.mem import MemoryElement
+
+from cfswarm.cflib_transport import CflibTransport
+from cfswarm.swarm_state import References
+from firmware_params import load_anchors, load_param_file
+
+from cflib_harness import linked, served, wait_until
+
+LOCKED_BIT = 6
+TAKEOFF_HEIGHT = 0.5
+
+
+def telemetry_of(link):
+    link.start_logging(20, 100)
+    assert link.logging_started.wait(5.0)
+    return link.telemetry
+
+
+def z_of(telemetry) -> float:
+    return float(telemetry.snapshot()[0][0, 2])
+
+
+def take_off(link, telemetry) -> None:
+    link.cf.high_level_commander.takeoff(TAKEOFF_HEIGHT, 1.0)
+    assert wait_until(lambda: abs(z_of(telemetry) - TAKEOFF_HEIGHT) < 0.05, 6.0), z_of(telemetry)
+
+
+def test_high_level_takeoff_reaches_the_height_and_landing_stops_the_motors(one_drone, cache_dir):
+    with linked(one_drone.uris, cache_dir) as [link]:
+        telemetry = telemetry_of(link)
+        take_off(link, telemetry)
+        assert telemetry.flying()[0]
+        link.cf.high_level_commander.land(0.0, 1.0)
+        assert wait_until(lambda: z_of(telemetry) < 0.05 and not telemetry.flying()[0], 8.0)
+
+
+def test_position_setpoints_move_the_drone(one_drone, cache_dir):
+    with linked(one_drone.uris, cache_dir) as [link]:
+        telemetry = telemetry_of(link)
+        take_off(link, telemetry)
+        start = telemetry.snapshot()[0][0].copy()
+        target = start + np.array([0.4, -0.3, 0.2])
+
+        def near_target() -> bool:
+            link.cf.commander.send_position_setpoint(*target, 0.0)
+            return bool(np.linalg.norm(telemetry.snapshot()[0][0] - target) < 0.05)
+
+        assert wait_until(near_target, 8.0, poll_s=0.05)
+
+
+def test_drone_stops_its_motors_when_setpoints_stop_for_two_seconds(one_drone, cache_dir):
+    with linked(one_drone.uris, cache_dir) as [link]:
+        telemetry = telemetry_of(link)
+        take_off(link, telemetry)
+        hover = telemetry.snapshot()[0][0].copy()
+        for _ in range(10):
+            link.cf.commander.send_position_setpoint(*hover, 0.0)
+            time.sleep(0.05)
+        # The ground station goes silent: level-out after 0.5 s, then motors off and locked after 2 s.
+        assert wait_until(lambda: (int(telemetry.supervisor_info[0]) >> LOCKED_BIT) & 1 == 1, 5.0)
+        assert wait_until(lambda: z_of(telemetry) < 0.05, 5.0)
+
+
+def test_emergency_stop_cuts_the_motors_and_latches(one_drone, cache_dir):
+    with linked(one_drone.uris, cache_dir) as [link]:
+        telemetry = telemetry_of(link)
+        take_off(link, telemetry)
+        link.cf.supervisor.send_emergency_stop()
+        assert wait_until(lambda: not telemetry.flying()[0] and z_of(telemetry) < 0.05, 5.0)
+        link.cf.high_level_commander.takeoff(TAKEOFF_HEIGHT, 1.0)
+        time.sleep(0.5)
+        assert (int(telemetry.supervisor_info[0]) >> LOCKED_BIT) & 1 == 1
+        assert z_of(telemetry) < 0.05
+
+
+def test_anchor_positions_sent_as_lpp_packets_are_read_back_through_loco_memory(one_drone, cache_dir):
+    with linked(one_drone.uris, cache_dir) as [link]:
+        moved = {3: (4.25, 0.5, 2.0), 6: (0.25, 2.75, 0.3)}
+        for anchor_id, position in moved.items():
+            link.cf.loc.send_short_lpp_packet(anchor_id, struct.pack("<Bfff", 0x01, *position))
+        [memory] = link.cf.mem.get_mems(MemoryElement.TYPE_LOCO2)
+        done = threading.Event()
+        memory.update_id_list(lambda mem: mem.update_data(lambda _: done.set()))
+        assert done.wait(5.0)
+        for anchor_id, position in moved.items():
+            anchor = memory.anchor_data[anchor_id]
+            assert anchor.is_valid and np.allclose(anchor.position, position)
+
+
+def test_three_drones_take_off_follow_full_state_setpoints_and_land_through_the_transport(cache_dir):
+    with served(3) as server:
+        transport = CflibTransport(server.uris, connect_timeout_s=20.0, cache_dir=cache_dir, rate_hz=20.0)
+        try:
+            transport.connect()
+            transport.configure(load_param_file(), load_anchors())
+            assert wait_until(lambda: transport.estimator_converged().all(), 10.0)
+            start = transport.states().positions.copy()
+            transport.takeoff(TAKEOFF_HEIGHT, 1.5)
+            assert wait_until(lambda: np.all(np.abs(transport.states().positions[:, 2] - TAKEOFF_HEIGHT) < 0.05), 6.0)
+            target = start + np.array([0.3, 0.2, TAKEOFF_HEIGHT])
+            references = References.hold(target)
+            for _ in range(60):  # 3 s at 20 Hz
+                transport.send(references)
+                transport.advance(0.05)
+            state = transport.states()
+            assert state.valid.all() and np.all(np.linalg.norm(state.positions - target, axis=1) < 0.08)
+            health = transport.health()
+            assert health.link_ok.all() and np.all(health.packet_loss < 0.01) and np.all(health.battery_v > 3.5)
+            transport.land(1.5)
+            assert wait_until(lambda: not transport.flying().any(), 8.0)
+            assert np.all(transport.states().positions[:, 2] < 0.05)
+        finally:
+            transport.close()
