@@ -17,3 +17,15 @@ __all__ = [
     "load_anchors",
     "load_param_file",
 ]
+
+from firmware_params.constants import CrazyflieConstants, load_crazyflie_constants, DEFAULT_CRAZYFLIE_CONSTANTS
+from firmware_params.param_table import ParamSpec, load_param_table, DEFAULT_PARAM_TABLE
+
+__all__ += [
+    "CrazyflieConstants",
+    "DEFAULT_CRAZYFLIE_CONSTANTS",
+    "DEFAULT_PARAM_TABLE",
+    "ParamSpec",
+    "load_crazyflie_constants",
+    "load_param_table",
+]

@@ -1,0 +1,98 @@
+# The Crazyflie firmware's param table as far as the simulator models it: every param here is
+# read or written by sim/ and behaves as on firmware 2026.08. type is the TOC type code of
+# crazyflie-facts C.1 without flags (0x08 uint8, 0x09 uint16, 0x00 int8, 0x06 float, ...);
+# readonly and persistent are the flags the TOC carries (0x40 and 0x10); default is the value
+# read after boot on a CF2.1 with a Loco deck. [FW] = bitcraze/crazyflie-firmware 2026.08.
+type: firmware_param_table
+version: '1'
+firmware: '2026.08'
+params:
+  - {group: stabilizer, name: estimator, type: 0x08, readonly: false, persistent: false, default: 2, source: "[FW] stabilizer.c: resolved to 2 (Kalman), required by the Loco deck driver"}
+  - {group: stabilizer, name: controller, type: 0x08, readonly: false, persistent: false, default: 1, source: "[FW] stabilizer.c, controller/controller.c: auto resolves to 1 (PID)"}
+  - {group: stabilizer, name: stop, type: 0x08, readonly: false, persistent: false, default: 0, source: "[FW] supervisor.c: nonzero emergency-stops"}
+  - {group: commander, name: enHighLevel, type: 0x08, readonly: false, persistent: false, default: 0, source: "[FW] commander.c: deprecated no-op kept for compatibility"}
+  - {group: loco, name: mode, type: 0x08, readonly: false, persistent: false, default: 0, source: "[FW] deck/drivers/src/locodeck.c: 0 auto, 1 TWR, 2 TDoA2, 3 TDoA3"}
+  - {group: deck, name: bcLoco, type: 0x08, readonly: true, persistent: false, default: 1, source: "[FW] locodeck.c: 1 when the Loco deck is fitted"}
+  - {group: kalman, name: resetEstimation, type: 0x08, readonly: false, persistent: false, default: 0, source: "[FW] estimator/estimator_kalman.c: nonzero re-initialises the filter, then reads 0"}
+  - {group: kalman, name: initialX, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core/kalman_core_params_defaults.h"}
+  - {group: kalman, name: initialY, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core_params_defaults.h"}
+  - {group: kalman, name: initialZ, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core_params_defaults.h"}
+  - {group: kalman, name: initialYaw, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core_params_defaults.h (rad)"}
+  - {group: locSrv, name: extPosStdDev, type: 0x06, readonly: false, persistent: false, default: 0.01, source: "[FW] crtp_localization_service.c: std dev (m) of external positions"}
+  - {group: supervisor, name: tmblChckEn, type: 0x08, readonly: false, persistent: false, default: 1, source: "[FW] supervisor.c: tumble check enabled"}
+  - {group: supervisor, name: landedTimeout, type: 0x09, readonly: false, persistent: false, default: 3000, source: "[FW] supervisor.c (ms from Landed to the re-arm cycle)"}
+  - {group: posCtlPid, name: xKp, type: 0x06, readonly: false, persistent: true, default: 2.0, source: "[FW] platform_defaults_cf2.h PID_POS_X_KP"}
+  - {group: posCtlPid, name: xKi, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_X_KI"}
+  - {group: posCtlPid, name: xKd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_X_KD"}
+  - {group: posCtlPid, name: xKff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_X_KFF"}
+  - {group: posCtlPid, name: yKp, type: 0x06, readonly: false, persistent: true, default: 2.0, source: "[FW] platform_defaults_cf2.h PID_POS_Y_KP"}
+  - {group: posCtlPid, name: yKi, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_Y_KI"}
+  - {group: posCtlPid, name: yKd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_Y_KD"}
+  - {group: posCtlPid, name: yKff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_Y_KFF"}
+  - {group: posCtlPid, name: zKp, type: 0x06, readonly: false, persistent: true, default: 2.0, source: "[FW] platform_defaults_cf2.h PID_POS_Z_KP"}
+  - {group: posCtlPid, name: zKi, type: 0x06, readonly: false, persistent: true, default: 0.5, source: "[FW] platform_defaults_cf2.h PID_POS_Z_KI"}
+  - {group: posCtlPid, name: zKd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_Z_KD"}
+  - {group: posCtlPid, name: zKff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_POS_Z_KFF"}
+  - {group: posCtlPid, name: thrustBase, type: 0x09, readonly: false, persistent: true, default: 36000, source: "[FW] platform_defaults_cf2.h PID_VEL_THRUST_BASE"}
+  - {group: posCtlPid, name: thrustMin, type: 0x09, readonly: false, persistent: true, default: 20000, source: "[FW] platform_defaults_cf2.h PID_VEL_THRUST_MIN"}
+  - {group: posCtlPid, name: rLimit, type: 0x06, readonly: false, persistent: true, default: 20.0, source: "[FW] platform_defaults_cf2.h PID_VEL_ROLL_MAX (deg)"}
+  - {group: posCtlPid, name: pLimit, type: 0x06, readonly: false, persistent: true, default: 20.0, source: "[FW] platform_defaults_cf2.h PID_VEL_PITCH_MAX (deg)"}
+  - {group: posCtlPid, name: xVelMax, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] platform_defaults_cf2.h PID_POS_VEL_X_MAX (m/s)"}
+  - {group: posCtlPid, name: yVelMax, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] platform_defaults_cf2.h PID_POS_VEL_Y_MAX (m/s)"}
+  - {group: posCtlPid, name: zVelMax, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] platform_defaults_cf2.h PID_POS_VEL_Z_MAX (m/s)"}
+  - {group: velCtlPid, name: vxKp, type: 0x06, readonly: false, persistent: true, default: 25.0, source: "[FW] platform_defaults_cf2.h PID_VEL_X_KP"}
+  - {group: velCtlPid, name: vxKi, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] platform_defaults_cf2.h PID_VEL_X_KI"}
+  - {group: velCtlPid, name: vxKd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_VEL_X_KD"}
+  - {group: velCtlPid, name: vxKFF, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_VEL_X_KFF"}
+  - {group: velCtlPid, name: vyKp, type: 0x06, readonly: false, persistent: true, default: 25.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Y_KP"}
+  - {group: velCtlPid, name: vyKi, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Y_KI"}
+  - {group: velCtlPid, name: vyKd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Y_KD"}
+  - {group: velCtlPid, name: vyKFF, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Y_KFF"}
+  - {group: velCtlPid, name: vzKp, type: 0x06, readonly: false, persistent: true, default: 25.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Z_KP"}
+  - {group: velCtlPid, name: vzKi, type: 0x06, readonly: false, persistent: true, default: 15.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Z_KI"}
+  - {group: velCtlPid, name: vzKd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Z_KD"}
+  - {group: velCtlPid, name: vzKFF, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_VEL_Z_KFF"}
+  - {group: pid_attitude, name: roll_kp, type: 0x06, readonly: false, persistent: true, default: 6.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_KP"}
+  - {group: pid_attitude, name: roll_ki, type: 0x06, readonly: false, persistent: true, default: 3.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_KI"}
+  - {group: pid_attitude, name: roll_kd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_KD"}
+  - {group: pid_attitude, name: roll_kff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_KFF"}
+  - {group: pid_attitude, name: pitch_kp, type: 0x06, readonly: false, persistent: true, default: 6.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_KP"}
+  - {group: pid_attitude, name: pitch_ki, type: 0x06, readonly: false, persistent: true, default: 3.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_KI"}
+  - {group: pid_attitude, name: pitch_kd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_KD"}
+  - {group: pid_attitude, name: pitch_kff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_KFF"}
+  - {group: pid_attitude, name: yaw_kp, type: 0x06, readonly: false, persistent: true, default: 6.0, source: "[FW] platform_defaults_cf2.h PID_YAW_KP"}
+  - {group: pid_attitude, name: yaw_ki, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] platform_defaults_cf2.h PID_YAW_KI"}
+  - {group: pid_attitude, name: yaw_kd, type: 0x06, readonly: false, persistent: true, default: 0.35, source: "[FW] platform_defaults_cf2.h PID_YAW_KD"}
+  - {group: pid_attitude, name: yaw_kff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_YAW_KFF"}
+  - {group: pid_attitude, name: yawMaxDelta, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults.h YAW_MAX_DELTA (deg, 0 = no cap)"}
+  - {group: pid_rate, name: roll_kp, type: 0x06, readonly: false, persistent: true, default: 250.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_RATE_KP"}
+  - {group: pid_rate, name: roll_ki, type: 0x06, readonly: false, persistent: true, default: 500.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_RATE_KI"}
+  - {group: pid_rate, name: roll_kd, type: 0x06, readonly: false, persistent: true, default: 2.5, source: "[FW] platform_defaults_cf2.h PID_ROLL_RATE_KD"}
+  - {group: pid_rate, name: roll_kff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_ROLL_RATE_KFF"}
+  - {group: pid_rate, name: pitch_kp, type: 0x06, readonly: false, persistent: true, default: 250.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_RATE_KP"}
+  - {group: pid_rate, name: pitch_ki, type: 0x06, readonly: false, persistent: true, default: 500.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_RATE_KI"}
+  - {group: pid_rate, name: pitch_kd, type: 0x06, readonly: false, persistent: true, default: 2.5, source: "[FW] platform_defaults_cf2.h PID_PITCH_RATE_KD"}
+  - {group: pid_rate, name: pitch_kff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_PITCH_RATE_KFF"}
+  - {group: pid_rate, name: yaw_kp, type: 0x06, readonly: false, persistent: true, default: 120.0, source: "[FW] platform_defaults_cf2.h PID_YAW_RATE_KP"}
+  - {group: pid_rate, name: yaw_ki, type: 0x06, readonly: false, persistent: true, default: 16.7, source: "[FW] platform_defaults_cf2.h PID_YAW_RATE_KI"}
+  - {group: pid_rate, name: yaw_kd, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_YAW_RATE_KD"}
+  - {group: pid_rate, name: yaw_kff, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] platform_defaults_cf2.h PID_YAW_RATE_KFF"}
+  - {group: ctrlMel, name: mass, type: 0x06, readonly: false, persistent: true, default: 0.029, source: "[FW] controller_mellinger.c: CF_MASS (platform_defaults_cf2.h); decks are not counted"}
+  - {group: ctrlMel, name: massThrust, type: 0x06, readonly: false, persistent: true, default: 132000.0, source: "[FW] controller_mellinger.c (motor command units per newton)"}
+  - {group: ctrlMel, name: kp_xy, type: 0x06, readonly: false, persistent: true, default: 0.4, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kd_xy, type: 0x06, readonly: false, persistent: true, default: 0.2, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: ki_xy, type: 0x06, readonly: false, persistent: true, default: 0.05, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: i_range_xy, type: 0x06, readonly: false, persistent: true, default: 2.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kp_z, type: 0x06, readonly: false, persistent: true, default: 1.25, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kd_z, type: 0x06, readonly: false, persistent: true, default: 0.4, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: ki_z, type: 0x06, readonly: false, persistent: true, default: 0.05, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: i_range_z, type: 0x06, readonly: false, persistent: true, default: 0.4, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kR_xy, type: 0x06, readonly: false, persistent: true, default: 70000.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kw_xy, type: 0x06, readonly: false, persistent: true, default: 20000.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: ki_m_xy, type: 0x06, readonly: false, persistent: true, default: 0.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: i_range_m_xy, type: 0x06, readonly: false, persistent: true, default: 1.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kR_z, type: 0x06, readonly: false, persistent: true, default: 60000.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kw_z, type: 0x06, readonly: false, persistent: true, default: 12000.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: ki_m_z, type: 0x06, readonly: false, persistent: true, default: 500.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: i_range_m_z, type: 0x06, readonly: false, persistent: true, default: 1500.0, source: "[FW] controller_mellinger.c"}
+  - {group: ctrlMel, name: kd_omega_rp, type: 0x06, readonly: false, persistent: true, default: 200.0, source: "[FW] controller_mellinger.c"}

@@ -1,0 +1,134 @@
+"""The firmware's high-level commander (crtp_commander_high_level.c) over drones: takeoff, land, go_to, stop.
+
+Planner states per drone: IDLE (motors off: it injects null setpoints), FLYING, LANDING (follows
+the path, then IDLE) and DISABLED (overridden by a low-level setpoint until notify-setpoint-stop
+and a new command). It runs at 100 Hz and injects at priority HIGHLEVEL only while the supervisor
+says the drone can fly. Commands return the firmware's codes: 0 ok, 1 wrong state, 16 EBUSY
+while the supervisor blocks it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim import setpoint as sp
+from sim.planner import Segments
+
+IDLE = 0
+FLYING = 1
+LANDING = 3
+DISABLED = 4
+
+OK = 0
+WRONG_STATE = 1
+EBUSY = 16
+
+
+class HighLevelCommander:
+    """Planner state (N,) and one trajectory segment per drone; commands take the drone's current estimate."""
+
+    def __init__(self, n: int, starts: np.ndarray):
+        self.state = np.full(n, IDLE, dtype=np.int64)
+        self.segments = Segments(n, starts)
+        self.has_trajectory = np.zeros(n, dtype=bool)
+        self._one = np.zeros(n, dtype=bool)
+
+    def _mask(self, i: int) -> np.ndarray:
+        mask = self._one.copy()
+        mask[i] = True
+        return mask
+
+    def _plan(self, i: int, t: float, start: np.ndarray, start_vel: np.ndarray, start_acc: np.ndarray,
+              goal: np.ndarray, duration: float, linear: bool) -> None:
+        n = self.state.shape[0]
+        rows = [np.broadcast_to(np.asarray(a, dtype=float), (4,)) for a in (start, start_vel, start_acc, goal)]
+        full = [np.zeros((n, 4)) for _ in rows]
+        for array, row in zip(full, rows):
+            array[i] = row
+        self.segments.plan(self._mask(i), t, *full, duration=max(float(duration), 1e-3), linear=linear)
+        self.has_trajectory[i] = True
+
+    def current_goal(self, i: int, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Drone i's planned (x, y, z, yaw), velocity and acceleration (each (4,)) at time t."""
+        position, velocity, acceleration, _ = self.segments.evaluate(t)
+        return position[i], velocity[i], acceleration[i]
+
+    def takeoff(self, i: int, t: float, blocked: bool, est_pos: np.ndarray, est_yaw: float,
+                height: float, yaw: float, use_current_yaw: bool, duration: float) -> int:
+        """Plan a smooth rise from the estimate (3,) to `height` (absolute, m); only from IDLE."""
+        if blocked:
+            return EBUSY
+        if self.state[i] != IDLE:
+            return WRONG_STATE
+        target_yaw = est_yaw if use_current_yaw else yaw
+        start = np.array([*est_pos, est_yaw])
+        self._plan(i, t, start, 0.0, 0.0, np.array([est_pos[0], est_pos[1], height, target_yaw]), duration, False)
+        self.state[i] = FLYING
+        return OK
+
+    def land(self, i: int, t: float, blocked: bool, est_pos: np.ndarray, est_yaw: float,
+             height: float, yaw: float, use_current_yaw: bool, duration: float) -> int:
+        """Plan a smooth descent from the estimate (3,) to `height`; when it ends the motors stop. Not while LANDING."""
+        if blocked:
+            return EBUSY
+        if self.state[i] == LANDING:
+            return WRONG_STATE
+        target_yaw = est_yaw if use_current_yaw else yaw
+        start = np.array([*est_pos, est_yaw])
+        self._plan(i, t, start, 0.0, 0.0, np.array([est_pos[0], est_pos[1], height, target_yaw]), duration, False)
+        self.state[i] = LANDING
+        return OK
+
+    def go_to(self, i: int, t: float, blocked: bool, est_pos: np.ndarray, est_yaw: float,
+              goal: np.ndarray, yaw: float, duration: float, relative: bool, linear: bool) -> int:
+        """Plan to goal (3,) and yaw (rad) from the current setpoint (FLYING/LANDING) or the estimate (IDLE/DISABLED)."""
+        if blocked:
+            return EBUSY
+        if self.state[i] in (FLYING, LANDING):
+            start, start_vel, start_acc = self.current_goal(i, t)
+        else:
+            start, start_vel, start_acc = np.array([*est_pos, est_yaw]), np.zeros(4), np.zeros(4)
+        target = np.array([*goal, yaw], dtype=float)
+        if relative:
+            target = target + start
+        self._plan(i, t, start, start_vel, start_acc, target, duration, linear)
+        self.state[i] = FLYING
+        return OK
+
+    def stop(self, i: int, blocked: bool) -> int:
+        """Stop: planner IDLE, which means null setpoints and motors off."""
+        if blocked:
+            return EBUSY
+        self.state[i] = IDLE
+        return OK
+
+    def disable(self, mask: np.ndarray) -> None:
+        """A low-level setpoint took over these drones (crtpCommanderHighLevelStop)."""
+        self.state[mask] = DISABLED
+
+    def setpoints(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(inject mask (N,), modes (N,7), values (N,21), finished (N,)) for this 100 Hz step.
+
+        FLYING and LANDING drones get the segment's position, velocity, acceleration and yaw; IDLE
+        drones get the null setpoint; DISABLED drones get nothing. A finished landing goes IDLE.
+        """
+        position, velocity, acceleration, finished = self.segments.evaluate(t)
+        landed = (self.state == LANDING) & finished
+        self.state[landed] = IDLE
+        modes, values = sp.null_setpoints(self.state.shape[0])
+        moving = (self.state == FLYING) | (self.state == LANDING)
+        modes[moving, sp.MODE_X] = sp.ABS
+        modes[moving, sp.MODE_Y] = sp.ABS
+        modes[moving, sp.MODE_Z] = sp.ABS
+        modes[moving, sp.MODE_YAW] = sp.ABS
+        values[moving, sp.POS_X:sp.POS_Z + 1] = position[moving, :3]
+        values[moving, sp.VEL_X:sp.VEL_Z + 1] = velocity[moving, :3]
+        values[moving, sp.ACC_X:sp.ACC_Z + 1] = acceleration[moving, :3]
+        values[moving, sp.ATT_YAW] = np.degrees(position[moving, 3])
+        values[moving, sp.RATE_YAW] = np.degrees(velocity[moving, 3])
+        inject = self.state != DISABLED
+        return inject, modes, values, finished | ~self.has_trajectory
+
+    def active(self) -> np.ndarray:
+        """(N,) True while FLYING or LANDING (supervisor.info bit 8)."""
+        return (self.state == FLYING) | (self.state == LANDING)

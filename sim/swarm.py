@@ -1,0 +1,523 @@
+"""CrazyflieSwarm: the whole simulated fleet of Crazyflie 2.1 with Loco decks, in lockstep at 1 kHz.
+
+It owns, over N drones: the bodies (sim.dynamics), the firmware (param store, commander,
+high-level commander, supervisor, PID or Mellinger controller, power distribution), the Kalman
+estimator fed by the IMU and the LPS, the battery and the fault plan. One seeded Generator
+drives everything random; the same inputs and seed give the same arrays bit for bit.
+
+Used by CrazyflieTransport (in process) and by the emulated firmware (one drone per CRTP link,
+under the server's own lock). Per-drone calls mirror the CRTP services: commander setpoints,
+high-level commands returning the firmware's codes, supervisor requests, localization packets.
+A call to a drone whose radio link is lost never arrives: it is dropped and returns None.
+
+Timing: `step(duration_s)` runs main-loop ticks; every 10 ms (100 Hz) the high-level commander
+injects, every 40 ms (25 Hz) the supervisor updates, and at the end of each 10 ms the estimator
+predicts with the averaged IMU and fuses the LPS measurements of that interval.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cfswarm.sim_config import FaultPlan
+from firmware_params import AnchorLayout, load_anchors, load_crazyflie_constants
+from sim import commander as cmd
+from sim import setpoint as sp
+from sim.attitude import firmware_rpy_deg
+from sim.battery import Battery
+from sim.controller_mellinger import MELLINGER_PARAMS, N_MELLINGER_STATE
+from sim.controller_pid import N_AXES, PID_GAIN_PARAMS
+from sim.estimator import KalmanEstimator
+from sim.faults import FaultInjector
+from sim.high_level_commander import DISABLED, HighLevelCommander
+from sim.imu import Imu
+from sim.kernel_constants import pack_kernel_constants
+from sim.lps import Tdoa3Lps
+from sim.params import ParamError, ParamStore
+from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID, run_main_loop
+from sim.supervisor import Supervisor
+
+LOCO_MODES = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
+CONTROLLER_AUTO = 0
+ESTIMATOR_KALMAN = 2
+
+
+class CrazyflieSwarm:
+    """N simulated Crazyflies resting at starts (N,3) (floor at z = 0), anchors the LPS installation (None: the arena)."""
+
+    def __init__(
+        self,
+        n: int,
+        starts: np.ndarray,
+        rng: np.random.Generator,
+        anchors: AnchorLayout | None = None,
+        faults: FaultPlan | None = None,
+        lps_noise: bool = True,
+        imu_noise: bool = True,
+    ):
+        starts = np.asarray(starts, dtype=float).reshape(n, 3)
+        faults = faults if faults is not None else FaultPlan()
+        self.n = n
+        self.constants = load_crazyflie_constants()
+        self._k = pack_kernel_constants(self.constants)
+        self._ticks_per_hl = round(self.constants.rate_main_loop_hz / self.constants.rate_high_level_commander_hz)
+        self._ticks_per_supervisor = round(self.constants.rate_main_loop_hz / self.constants.rate_supervisor_hz)
+        self._main_dt = 1.0 / self.constants.rate_main_loop_hz
+        lps_rng, imu_rng, fault_rng = rng.spawn(3)
+        self.params = ParamStore(n)
+        for axis, name in enumerate(("kalman.initialX", "kalman.initialY", "kalman.initialZ")):
+            self.params.values[:, self.params.index(name)] = starts[:, axis].astype(np.float32)
+        self._gidx_pid = np.array([self.params.index(name) for name in PID_GAIN_PARAMS], dtype=np.int64)
+        self._gidx_mel = np.array([self.params.index(name) for name in MELLINGER_PARAMS], dtype=np.int64)
+        self._install_param_behaviour()
+
+        self.commander = cmd.Commander(n)
+        self.hl = HighLevelCommander(n, starts)
+        self.supervisor = Supervisor(n, self.constants)
+        self.battery = Battery(n, self.constants, faults.battery_start_v)
+        self.faults = FaultInjector(faults, n, fault_rng)
+        self.anchors = anchors if anchors is not None else load_anchors()
+        self.lps = Tdoa3Lps(self.anchors, lps_rng, outlier_rate=faults.lps_outlier_rate, noise_on=lps_noise)
+        self.imu = Imu(n, imu_rng, noise_on=imu_noise)
+        self.estimator = KalmanEstimator(n, starts)
+        self._heard = np.zeros((n, self.anchors.count), dtype=bool)  # (N, K) tag heard anchor k
+        self._anchor_index = np.zeros(int(self.anchors.ids.max()) + 1, dtype=np.int64)
+        self._anchor_index[self.anchors.ids] = np.arange(self.anchors.count)
+
+        self._pos = starts.copy()
+        self._vel = np.zeros((n, 3))
+        self._quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+        self._omega = np.zeros((n, 3))
+        self._motor_thrust = np.zeros((n, 4))
+        self._motor_cmd = np.zeros((n, 4))
+        self._specific_force = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
+        self._control = np.zeros((n, 4))
+        self._control_pid = np.zeros((n, 4))
+        self._control_mel = np.zeros((n, 4))
+        self._integ = np.zeros((n, N_AXES))
+        self._prev = np.zeros((n, N_AXES))
+        self._desired = np.zeros((n, 4))
+        self._mel_memory = np.zeros((n, N_MELLINGER_STATE))
+        self._prev_modes = np.zeros((n, sp.N_MODES), dtype=np.int64)
+        self._controller_type = np.full(n, CONTROLLER_PID, dtype=np.int64)
+        self._acc_sum = np.zeros((n, 3))
+        self._gyro_sum = np.zeros((n, 3))
+        self._summed_ticks = 0
+        self._tick = 0
+        self._target_time = 0.0
+        self._link_up = np.ones(n, dtype=bool)
+        self._last_packet = np.zeros(n)
+        self._gyro_reading = np.zeros((n, 3))
+        self._acc_reading = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
+        self._supervisor_step(0.0)
+
+    # ----- time -------------------------------------------------------------------------------
+
+    @property
+    def t(self) -> float:
+        """Simulated time in seconds (main-loop ticks / 1000)."""
+        return self._tick * self._main_dt
+
+    def step(self, duration_s: float) -> None:
+        """Advance the whole swarm by duration_s seconds in lockstep 1 kHz ticks (fractions carry over)."""
+        if duration_s < 0:
+            raise ValueError(f"cannot step the simulation backwards ({duration_s} s)")
+        self._target_time += duration_s
+        target_tick = int(round(self._target_time / self._main_dt))
+        while self._tick < target_tick:
+            if self._tick % self._ticks_per_hl == 0:
+                self._hundred_hz()
+            ticks = min(target_tick - self._tick, self._ticks_per_hl - self._tick % self._ticks_per_hl)
+            self._run_ticks(ticks)
+            if self._tick % self._ticks_per_hl == 0:
+                self._end_of_estimator_period()
+
+    def _run_ticks(self, ticks: int) -> None:
+        modes, values = self._effective_setpoints()
+        allowed = self.supervisor.motors_allowed() & self.battery.powered
+        est_quat = np.ascontiguousarray(self.estimator.quaternion)
+        run_main_loop(
+            ticks, self._tick, modes, values, self.estimator.position, self.estimator.velocity, est_quat,
+            firmware_rpy_deg(est_quat), self._pos, self._vel, self._quat, self._omega, self._motor_thrust,
+            self._motor_cmd, allowed, self._control, self._control_pid, self._control_mel, self._integ, self._prev,
+            self._desired, self._mel_memory, self._prev_modes, self._controller_type, self.params.values,
+            self._gidx_pid, self._gidx_mel, self._k, self._specific_force, self._acc_sum, self._gyro_sum,
+        )
+        self._tick += ticks
+        self._summed_ticks += ticks
+        self.supervisor.note_motors(self.t, self._motor_cmd)
+
+    def _effective_setpoints(self) -> tuple[np.ndarray, np.ndarray]:
+        """The commander's setpoints with the supervisor's level-out override (x/y off, level, no yaw rate)."""
+        modes = self.commander.modes.copy()
+        values = self.commander.values.copy()
+        level = self.supervisor.level_out()
+        if np.any(level):
+            modes[level, sp.MODE_X] = sp.DISABLE
+            modes[level, sp.MODE_Y] = sp.DISABLE
+            modes[level, sp.MODE_ROLL] = sp.ABS
+            modes[level, sp.MODE_PITCH] = sp.ABS
+            modes[level, sp.MODE_YAW] = sp.VELOCITY
+            modes[level, sp.MODE_QUAT] = sp.DISABLE
+            values[level, sp.ATT_ROLL] = 0.0
+            values[level, sp.ATT_PITCH] = 0.0
+            values[level, sp.RATE_YAW] = 0.0
+        return modes, values
+
+    def _hundred_hz(self) -> None:
+        """Faults that switch on, the high-level commander's injection and (every 4th time) the supervisor."""
+        t = self.t
+        link_lost, power_lost = self.faults.lost(t)
+        self._link_up &= ~link_lost
+        if np.any(power_lost):
+            self.battery.cut(power_lost)
+        inject, modes, values, _ = self.hl.setpoints(t)
+        self.commander.set(inject & self.supervisor.can_fly(), modes, values, cmd.PRIORITY_HIGHLEVEL, t)
+        if self._tick % self._ticks_per_supervisor == 0:
+            self._supervisor_step(t)
+
+    def _supervisor_step(self, t: float) -> None:
+        stop = self.params.column("stabilizer.stop") != 0
+        self.supervisor.emergency |= stop
+        self.supervisor.update(
+            t,
+            self.commander.age(t),
+            self._acc_reading[:, 2] / self.constants.gravity_mps2,
+            self.params.column("supervisor.tmblChckEn") != 0,
+            self.params.column("supervisor.landedTimeout") / 1000.0,
+        )
+
+    def _end_of_estimator_period(self) -> None:
+        """Kalman predict with the IMU averaged over the period, then the LPS measurements of the period."""
+        dt = self._summed_ticks * self._main_dt
+        acc_mean = self._acc_sum / self._summed_ticks
+        gyro_mean = self._gyro_sum / self._summed_ticks
+        self._acc_sum[:] = 0.0
+        self._gyro_sum[:] = 0.0
+        self._summed_ticks = 0
+        self._acc_reading, self._gyro_reading = self.imu.sample(acc_mean, gyro_mean, dt)
+        flying = (self.supervisor.state == 3) | (self.supervisor.state == 6)
+        self.estimator.predict(dt, self._acc_reading, self._gyro_reading, flying)
+        outage = self.faults.lps_outage(self.t - dt) | ~self.battery.powered | ~self._loco_mode_matches()
+        batch = self.lps.measure(self.t - dt, dt, self._pos, outage)
+        if batch.count:
+            self._heard[batch.drone, self._anchor_index[batch.anchor_b]] = True
+            self.estimator.update_tdoa(batch)
+        self.battery.update(dt, self._motor_thrust.sum(axis=1))
+
+    def _loco_mode_matches(self) -> np.ndarray:
+        """(N,) True where the drone's loco.mode (0 = auto) can range with the installed anchors' mode."""
+        mode = self.params.column("loco.mode")
+        return (mode == 0) | (mode == LOCO_MODES[self.anchors.mode])
+
+    # ----- params -----------------------------------------------------------------------------
+
+    def _install_param_behaviour(self) -> None:
+        p = self.params
+        p.on_write("stabilizer.controller", self._on_controller)
+        p.on_write("stabilizer.estimator", self._on_estimator)
+        p.on_write("kalman.resetEstimation", self._on_reset_estimation)
+
+    def _on_controller(self, i: int, value: float) -> None:
+        """0 (auto) resolves to PID as in the firmware; 1 PID and 2 Mellinger are modelled."""
+        if value == CONTROLLER_AUTO:
+            value = CONTROLLER_PID
+            self.params.set_internal(i, "stabilizer.controller", value)
+        if value not in (CONTROLLER_PID, CONTROLLER_MELLINGER):
+            self.params.set_internal(i, "stabilizer.controller", self._controller_type[i])
+            raise ParamError(
+                f"stabilizer.controller = {int(value)} is not modelled by the simulator; use 1 (PID) or 2 (Mellinger)"
+            )
+        self._controller_type[i] = int(value)
+
+    def _on_estimator(self, i: int, value: float) -> None:
+        """With a Loco deck the firmware runs the Kalman filter; other estimators are not modelled."""
+        if value != ESTIMATOR_KALMAN:
+            self.params.set_internal(i, "stabilizer.estimator", ESTIMATOR_KALMAN)
+            raise ParamError(f"stabilizer.estimator = {int(value)} is not modelled by the simulator; use 2 (Kalman)")
+
+    def _on_reset_estimation(self, i: int, value: float) -> None:
+        """Nonzero re-initialises drone i's Kalman filter at kalman.initialX/Y/Z; the param then reads 0."""
+        if value != 0:
+            mask = np.zeros(self.n, dtype=bool)
+            mask[i] = True
+            initial = np.zeros((self.n, 3))
+            initial[i] = [self.params.get(i, f"kalman.initial{axis}") for axis in "XYZ"]
+            self.estimator.reset(mask, initial)
+            self.params.set_internal(i, "kalman.resetEstimation", 0)
+
+    # ----- links ------------------------------------------------------------------------------
+
+    def _receive(self, i: int) -> bool:
+        """A packet for drone i arrives if its link is up (and then counts as radio activity)."""
+        if not self._link_up[i]:
+            return False
+        self._last_packet[i] = self.t
+        return True
+
+    # ----- commander --------------------------------------------------------------------------
+
+    def _send_setpoint(self, i: int, row: tuple[np.ndarray, np.ndarray]) -> bool | None:
+        if not self._receive(i):
+            return None
+        modes = np.zeros((self.n, sp.N_MODES), dtype=np.int64)
+        values = np.zeros((self.n, sp.N_VALUES))
+        modes[i], values[i] = row
+        mask = np.zeros(self.n, dtype=bool)
+        mask[i] = True
+        accepted = self.commander.set(mask, modes, values, cmd.PRIORITY_CRTP, self.t)
+        self.hl.disable(accepted)
+        return bool(accepted[i])
+
+    def send_stop(self, i: int) -> bool | None:
+        """Generic stop setpoint (type 0): motors off. Returns whether the commander accepted it."""
+        return self._send_setpoint(i, cmd.stop_setpoint())
+
+    def send_velocity_world(self, i: int, vx: float, vy: float, vz: float, yawrate_deg: float) -> bool | None:
+        """World-frame velocity setpoint (type 8): m/s and deg/s (positive CCW)."""
+        return self._send_setpoint(i, cmd.velocity_world_setpoint(vx, vy, vz, yawrate_deg))
+
+    def send_hover(self, i: int, vx_body: float, vy_body: float, yawrate_deg: float, z: float) -> bool | None:
+        """Hover setpoint (type 10): body-frame velocity, yaw rate, absolute height."""
+        return self._send_setpoint(i, cmd.hover_setpoint(vx_body, vy_body, yawrate_deg, z))
+
+    def send_position(self, i: int, x: float, y: float, z: float, yaw_deg: float) -> bool | None:
+        """Position setpoint (type 7): absolute position (m) and yaw (deg)."""
+        return self._send_setpoint(i, cmd.position_setpoint(x, y, z, yaw_deg))
+
+    def send_full_state(self, i: int, pos, vel, acc, quat_xyzw, rates_rad) -> bool | None:
+        """Full-state setpoint (type 6): position, velocity, acceleration (3,) each, quaternion (4,), body rates rad/s (3,)."""
+        return self._send_setpoint(i, cmd.full_state_setpoint(pos, vel, acc, quat_xyzw, rates_rad))
+
+    def send_zdistance(self, i: int, roll: float, pitch: float, yawrate: float, z: float) -> bool | None:
+        """z-distance setpoint (type 9): roll, pitch (deg), yaw rate (deg/s), absolute height (m)."""
+        return self._send_setpoint(i, cmd.zdistance_setpoint(roll, pitch, yawrate, z))
+
+    def send_manual(self, i: int, roll: float, pitch: float, yawrate: float, thrust_percent: float, rate: bool = False) -> bool | None:
+        """Manual setpoint (type 11): angles or rates (deg, deg/s), yaw rate, thrust in percent."""
+        return self._send_setpoint(i, cmd.manual_setpoint(roll, pitch, yawrate, thrust_percent, rate))
+
+    def send_legacy_rpyt(self, i: int, roll: float, pitch: float, yawrate: float, thrust: float) -> bool | None:
+        """Legacy RPYT setpoint (port 3) as the firmware decodes it: thrust 0..60000, yaw rate negated."""
+        return self._send_setpoint(i, cmd.legacy_rpyt_setpoint(roll, pitch, yawrate, thrust))
+
+    def notify_setpoint_stop(self, i: int) -> None:
+        """Notify setpoint stop (port 7 ch 1): the current setpoint's priority drops so the HL commander can take over."""
+        if self._receive(i):
+            self.commander.relax_priority(i)
+
+    def send_full_state_all(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        """Full-state setpoints to every drone in mask (N,) at once: pos, vel, acc (N,3); level attitude, zero rates.
+
+        Drones whose link is down drop the packet. Returns the (N,) mask the commanders accepted.
+        """
+        mask = np.asarray(mask, dtype=bool) & self._link_up
+        self._last_packet[mask] = self.t
+        modes = np.zeros((self.n, sp.N_MODES), dtype=np.int64)
+        modes[:, sp.MODE_X:sp.MODE_Z + 1] = sp.ABS
+        modes[:, sp.MODE_QUAT] = sp.ABS
+        values = np.zeros((self.n, sp.N_VALUES))
+        values[:, sp.POS] = pos
+        values[:, sp.VEL] = vel
+        values[:, sp.ACC] = acc
+        values[:, sp.QUAT_W] = 1.0
+        accepted = self.commander.set(mask, modes, values, cmd.PRIORITY_CRTP, self.t)
+        self.hl.disable(accepted)
+        return accepted
+
+    # ----- high-level commander ---------------------------------------------------------------
+
+    def _hl_blocked(self, i: int) -> bool:
+        return not bool(self.supervisor.can_fly()[i])
+
+    def _estimate_of(self, i: int) -> tuple[np.ndarray, float]:
+        yaw = float(np.radians(firmware_rpy_deg(self.estimator.quaternion[i:i + 1])[0, 2]))
+        return self.estimator.position[i], yaw
+
+    def hl_takeoff(self, i: int, height: float, yaw_rad: float, use_current_yaw: bool, duration: float) -> int | None:
+        """HL takeoff to an absolute height over duration s: 0 ok, 1 not IDLE, 16 blocked by the supervisor."""
+        if not self._receive(i):
+            return None
+        pos, yaw = self._estimate_of(i)
+        return self.hl.takeoff(i, self.t, self._hl_blocked(i), pos, yaw, height, yaw_rad, use_current_yaw, duration)
+
+    def hl_land(self, i: int, height: float, yaw_rad: float, use_current_yaw: bool, duration: float) -> int | None:
+        """HL land to an absolute height over duration s, then motors off: 0 ok, 1 already landing, 16 blocked."""
+        if not self._receive(i):
+            return None
+        pos, yaw = self._estimate_of(i)
+        return self.hl.land(i, self.t, self._hl_blocked(i), pos, yaw, height, yaw_rad, use_current_yaw, duration)
+
+    def hl_go_to(self, i: int, x: float, y: float, z: float, yaw_rad: float, duration: float,
+                 relative: bool = False, linear: bool = False) -> int | None:
+        """HL go_to (absolute, or relative to the current setpoint) over duration s: 0 ok, 16 blocked."""
+        if not self._receive(i):
+            return None
+        pos, yaw = self._estimate_of(i)
+        return self.hl.go_to(i, self.t, self._hl_blocked(i), pos, yaw, np.array([x, y, z]), yaw_rad, duration, relative, linear)
+
+    def hl_stop(self, i: int) -> int | None:
+        """HL stop: planner IDLE, motors off. 0 ok, 16 blocked."""
+        if not self._receive(i):
+            return None
+        return self.hl.stop(i, self._hl_blocked(i))
+
+    # ----- supervisor -------------------------------------------------------------------------
+
+    def arm(self, i: int, do_arm: bool) -> tuple[bool, bool] | None:
+        """Supervisor arm/disarm request: (success, is_armed)."""
+        if not self._receive(i):
+            return None
+        return self.supervisor.arm(i, do_arm)
+
+    def recover(self, i: int) -> tuple[bool, bool] | None:
+        """Supervisor recover request after a crash: (success, recovered)."""
+        if not self._receive(i):
+            return None
+        return self.supervisor.recover(i)
+
+    def emergency_stop(self, i: int) -> None:
+        """Latching emergency stop: motors stop at once, then Locked (a reboot is needed)."""
+        if self._receive(i):
+            self.supervisor.emergency_stop(i)
+
+    def emergency_stop_keepalive(self, i: int) -> None:
+        """Emergency-stop watchdog keep-alive; after the first, 1000 ms without one is an emergency stop."""
+        if self._receive(i):
+            self.supervisor.keepalive(i, self.t)
+
+    def info(self, i: int) -> int:
+        """supervisor.info bitfield (uint16, crazyflie-facts D.6) of drone i."""
+        return int(self.supervisor_info[i])
+
+    # ----- localization -----------------------------------------------------------------------
+
+    def external_position(self, i: int, x: float, y: float, z: float) -> None:
+        """External position (port 6 ch 0) fused by drone i's Kalman filter with std locSrv.extPosStdDev."""
+        if not self._receive(i):
+            return
+        mask = np.zeros(self.n, dtype=bool)
+        mask[i] = True
+        positions = np.zeros((self.n, 3))
+        positions[i] = (x, y, z)
+        self.estimator.update_position(mask, positions, self.params.get(i, "locSrv.extPosStdDev"))
+
+    def set_anchor_position(self, i: int, anchor_id: int, x: float, y: float, z: float) -> bool | None:
+        """LPP short packet through drone i: the anchor stores (x, y, z) and broadcasts it to every tag.
+
+        Returns the firmware's best-effort success (False for an anchor id the installation lacks).
+        """
+        if not self._receive(i):
+            return None
+        if anchor_id not in self.anchors.ids:
+            return False
+        self.lps.set_known_positions(np.array([anchor_id]), np.array([[x, y, z]], dtype=float))
+        return True
+
+    def known_anchor_positions(self, i: int) -> dict[int, tuple[tuple[float, float, float], bool]]:
+        """Anchor id -> ((x, y, z), valid) as drone i's LOCO2 memory reports it: valid once the tag heard the anchor."""
+        known = self.lps.known_positions
+        return {
+            int(anchor_id): (tuple(float(v) for v in known[k]), bool(self._heard[i, k]))
+            for k, anchor_id in enumerate(self.anchors.ids)
+        }
+
+    # ----- arrays for logging (read-only views) -----------------------------------------------
+
+    @staticmethod
+    def _read_only(array: np.ndarray) -> np.ndarray:
+        view = array.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def truth_position(self) -> np.ndarray:
+        """(N,3) true positions, m."""
+        return self._read_only(self._pos)
+
+    @property
+    def truth_velocity(self) -> np.ndarray:
+        """(N,3) true velocities, m/s."""
+        return self._read_only(self._vel)
+
+    @property
+    def truth_quaternion(self) -> np.ndarray:
+        """(N,4 xyzw) true attitudes."""
+        return self._read_only(self._quat)
+
+    @property
+    def est_position(self) -> np.ndarray:
+        """(N,3) onboard estimate (stateEstimate.x/y/z), m."""
+        return self._read_only(self.estimator.position)
+
+    @property
+    def est_velocity(self) -> np.ndarray:
+        """(N,3) stateEstimate.vx/vy/vz, m/s."""
+        return self._read_only(self.estimator.velocity)
+
+    @property
+    def est_acceleration(self) -> np.ndarray:
+        """(N,3) stateEstimate.ax/ay/az in m/s^2, gravity removed."""
+        return self._read_only(self.estimator.acceleration)
+
+    @property
+    def est_quaternion(self) -> np.ndarray:
+        """(N,4 xyzw) stateEstimate.qx/qy/qz/qw."""
+        return self._read_only(self.estimator.quaternion)
+
+    @property
+    def est_rpy_deg(self) -> np.ndarray:
+        """(N,3) stateEstimate.roll/pitch/yaw in degrees, pitch with the firmware's (negated) sign."""
+        return self._read_only(firmware_rpy_deg(self.estimator.quaternion))
+
+    @property
+    def kalman_variance(self) -> np.ndarray:
+        """(N,3) kalman.varPX/varPY/varPZ, m^2."""
+        return self._read_only(self.estimator.variance_position)
+
+    @property
+    def vbat(self) -> np.ndarray:
+        """(N,) pm.vbat, V."""
+        return self._read_only(self.battery.vbat)
+
+    @property
+    def pm_state(self) -> np.ndarray:
+        """(N,) pm.state (0 battery, 3 low power, 4 shut down)."""
+        return self._read_only(self.battery.pm_state())
+
+    @property
+    def motor_cmd(self) -> np.ndarray:
+        """(N,4) motor.m1..m4 commands, 0..65535."""
+        return self._read_only(self._motor_cmd)
+
+    @property
+    def thrust_cmd(self) -> np.ndarray:
+        """(N,) the controller's thrust command (stabilizer.thrust), motor units."""
+        return self._read_only(self._control[:, 3])
+
+    @property
+    def gyro_deg(self) -> np.ndarray:
+        """(N,3) gyro.x/y/z, deg/s (the last IMU reading)."""
+        return self._read_only(np.degrees(self._gyro_reading))
+
+    @property
+    def acc_g(self) -> np.ndarray:
+        """(N,3) acc.x/y/z, g (the last IMU reading)."""
+        return self._read_only(self._acc_reading / self.constants.gravity_mps2)
+
+    @property
+    def supervisor_info(self) -> np.ndarray:
+        """(N,) supervisor.info bitfields (uint16)."""
+        finished = self.hl.segments.evaluate(self.t)[3]
+        return self._read_only(self.supervisor.info(self.hl.active(), finished | ~self.hl.has_trajectory, self.hl.state == DISABLED))
+
+    @property
+    def loco_mode(self) -> np.ndarray:
+        """(N,) log loco.mode: the mode ranging runs in (auto locks onto the anchors' mode)."""
+        mode = self.params.column("loco.mode")
+        return self._read_only(np.where(mode == 0, LOCO_MODES[self.anchors.mode], mode).astype(np.uint8))
+
+    @property
+    def link_up(self) -> np.ndarray:
+        """(N,) True while the drone's radio link works (false after a lost-link or power fault)."""
+        return self._read_only(self._link_up & self.battery.powered)
