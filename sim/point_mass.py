@@ -18,7 +18,7 @@ from cfswarm.transport import Transport, TransportError
 from firmware_params import AnchorLayout
 from sim.trajectory import Segments
 
-PHYSICS_DT = 0.005
+PHYSICS_DT = 0.01
 KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (zeta = 1)
 KD = 8.0
 MAX_ACCEL = 8.0

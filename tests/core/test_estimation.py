@@ -1,0 +1,67 @@
+"""Algorithms 2 and 3: least-squares gradient and Hessian from neighbours' measurements."""
+
+import numpy as np
+
+from cfswarm.estimation import estimate_field
+from cfswarm.fields import QuadraticField
+from cfswarm.graph import neighbour_pairs
+
+FIELD = QuadraticField(np.array([2.0, 1.5, 1.0]), np.array([1.0, 2.0, 0.5]))
+
+
+def all_pairs(n):
+    i, j = np.triu_indices(n, 1)
+    return np.stack([i, j], 1)
+
+
+def test_gradient_and_hessian_are_exact_on_a_quadratic_field_in_2d():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 4, size=(7, 2))
+    field2 = QuadraticField(np.array([2.0, 1.5]), np.array([1.0, 2.0]))
+    est = estimate_field(x, field2.value(x), all_pairs(7), hessian=True)
+    assert est.hessian_ok.all()
+    np.testing.assert_allclose(est.gradient, field2.gradient(x), atol=1e-8)
+    np.testing.assert_allclose(est.hessian, field2.hessian(x), atol=1e-8)
+
+
+def test_gradient_and_hessian_are_exact_on_a_quadratic_field_in_3d():
+    rng = np.random.default_rng(4)
+    x = rng.uniform(0, 3, size=(12, 3))
+    est = estimate_field(x, FIELD.value(x), all_pairs(12), hessian=True)
+    assert est.hessian_ok.all()
+    np.testing.assert_allclose(est.gradient, FIELD.gradient(x), atol=1e-7)
+    np.testing.assert_allclose(est.hessian, FIELD.hessian(x), atol=1e-7)
+
+
+def test_gradient_only_fit_is_exact_on_a_linear_field():
+    rng = np.random.default_rng(5)
+    x = rng.uniform(0, 3, size=(4, 3))
+    slope = np.array([0.3, -1.2, 2.0])
+    est = estimate_field(x, x @ slope + 4.0, all_pairs(4), hessian=False)
+    assert est.gradient_ok.all()
+    np.testing.assert_allclose(est.gradient, np.tile(slope, (4, 1)), atol=1e-10)
+    np.testing.assert_array_equal(est.hessian, np.broadcast_to(np.eye(3), (4, 3, 3)))
+
+
+def test_collinear_neighbourhood_falls_back_to_zero_gradient_never_nan():
+    x = np.column_stack([np.linspace(0, 2, 5), np.linspace(0, 1, 5)])  # all on one line
+    est = estimate_field(x, np.arange(5.0), all_pairs(5), hessian=True)
+    assert not est.gradient_ok.any()
+    assert np.isfinite(est.gradient).all() and np.isfinite(est.hessian).all()
+    np.testing.assert_array_equal(est.gradient, 0.0)
+    np.testing.assert_array_equal(est.hessian, np.broadcast_to(np.eye(2), (5, 2, 2)))
+
+
+def test_too_few_neighbours_for_the_hessian_falls_back_to_the_gradient_fit():
+    x = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.2]])
+    est = estimate_field(x, x @ np.array([1.0, 2.0]), all_pairs(4), hessian=True)
+    assert not est.hessian_ok.any() and est.gradient_ok.all()
+    np.testing.assert_allclose(est.gradient, [[1.0, 2.0]] * 4, atol=1e-10)
+
+
+def test_isolated_agent_gets_the_fallback_while_the_others_estimate():
+    x = np.array([[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [10.0, 10.0]])
+    pairs = neighbour_pairs(x, 1.0)
+    est = estimate_field(x, x @ np.array([1.0, -1.0]), pairs, hessian=False)
+    np.testing.assert_array_equal(est.gradient_ok, [True, True, True, False])
+    np.testing.assert_array_equal(est.gradient[3], 0.0)

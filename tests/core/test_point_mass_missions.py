@@ -1,0 +1,71 @@
+"""Whole missions on point-mass agents: the thesis experiments and the Gaussian / two-source fields."""
+
+import numpy as np
+import pytest
+
+from conftest import fly, point_mass
+
+D = 0.6
+
+
+def test_flight_experiment_settles_around_the_source_at_d_over_sqrt3(source_seeking_raw):
+    result = fly(point_mass(source_seeking_raw))
+    assert result.completed and result.landed.all()
+    distance = result.distance_to_source()
+    np.testing.assert_allclose(distance, D / np.sqrt(3), atol=0.08)
+    centroid = result.final_positions[:, :2].mean(axis=0)
+    np.testing.assert_allclose(centroid, [2.0, 1.5], atol=0.05)
+    assert result.min_separation_m > 0.45
+    assert result.final_lambda2 > 0.5
+
+
+def test_level_monitoring_moves_along_psi_1_at_about_04_mps(level_monitoring_raw):
+    result = fly(point_mass(level_monitoring_raw))
+    assert result.completed
+    np.testing.assert_allclose(result.final_speed, 0.4, atol=0.05)
+    assert abs(result.final_psi.mean() - 1.0) < 0.35  # the flock straddles the curve, its mean on it
+    assert result.min_separation_m > 0.4
+
+
+def gaussian_mission(starts, field, arena_max, d=6.0, **flocking):
+    gains = {"d": d, "r": 1.2 * d, "a": 5.0, "b": 5.0, "c": 1.0, "mu": 200.0, "beta": 1.0, "c1": 0.05, "c2": 0.5}
+    gains.update(flocking)
+    return {
+        "mission": {"kind": "source_seeking", "duration_s": 200.0, "rate_hz": 10.0, "takeoff_height_m": 0.5,
+                    "takeoff_hold_s": 3.0, "dimension": 2, "gradient": "estimated", "hessian": "identity",
+                    "navigation": "shared"},
+        "field": field,
+        "flocking": gains,
+        "arena": {"min": [-60.0, -60.0, 0.0], "max": arena_max},
+        "safety": {"min_separation_m": 0.5, "max_speed_mps": 2.0, "max_accel_mps2": 5.0, "geofence_margin_m": 0.5},
+        "sim": {"agent_model": "point_mass", "seed": 3},
+        "agents": [{"start": list(s)} for s in starts],
+    }
+
+
+def test_ten_agents_with_estimated_gradients_reach_the_gaussian_source():
+    rng = np.random.default_rng(7)
+    starts = np.array([20.0, 25.0]) + rng.uniform(0, 12, size=(10, 2))
+    field = {"kind": "gaussian", "center": [50.0, 50.0], "weights": [0.1 / 400, 0.1 / 400], "amplitude": 10.0}
+    raw = gaussian_mission(starts, field, [100.0, 100.0, 10.0])
+    result = fly(raw)
+    assert result.completed
+    centroid = result.final_positions[:, :2].mean(axis=0)
+    np.testing.assert_allclose(centroid, [50.0, 50.0], atol=2.0)
+    assert result.distance_to_source().max() < 12.0
+
+
+def test_two_groups_on_the_two_source_field_find_one_source_each():
+    field = {"kind": "sum", "sense": "max", "terms": [
+        {"kind": "gaussian", "center": [-3.0, 12.0], "weights": [0.01, 0.01], "amplitude": 9.0},
+        {"kind": "gaussian", "center": [17.0, 5.0], "weights": [0.02, 0.02], "amplitude": 9.0}]}
+    group_a = np.array([[-8.0, 16.0], [-7.0, 17.5], [-9.0, 18.0], [-7.5, 15.0], [-9.5, 16.5]])
+    group_b = np.array([[21.0, 0.0], [22.5, 1.0], [21.5, -1.5], [23.0, -0.5], [20.0, 1.5]])
+    results = []
+    for group in (group_a, group_b):
+        raw = gaussian_mission(group, field, [40.0, 40.0, 10.0], d=1.5, mu=20.0, c1=0.2)
+        raw["arena"]["min"] = [-20.0, -10.0, 0.0]
+        results.append(fly(raw))
+    for result, source in zip(results, ([-3.0, 12.0], [17.0, 5.0])):
+        assert result.completed
+        np.testing.assert_allclose(result.final_positions[:, :2].mean(axis=0), source, atol=1.0)

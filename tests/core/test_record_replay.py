@@ -1,0 +1,101 @@
+"""Flight records: schema and metadata, incremental writing, determinism, and bit-exact replay."""
+
+import numpy as np
+import pyarrow as pa
+
+from cfswarm.cli import main
+from cfswarm.record import Recorder, metadata, read
+from cfswarm.replay import check_record
+from conftest import fly, point_mass
+
+REQUIRED = ["t", "agent", "phase", "x", "y", "z", "vx", "vy", "vz", "ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy",
+            "ref_vz", "ref_ax", "ref_ay", "ref_az", "psi", "grad_x", "grad_y", "grad_z", "true_x", "true_y", "true_z"]
+
+
+def short(raw, seconds=8.0):
+    raw = point_mass(raw, hold_s=3.0)
+    raw["mission"]["duration_s"] = seconds
+    return raw
+
+
+def record_flight(tmp_path, raw, name="flight.arrows"):
+    path = tmp_path / name
+    recorder = Recorder(path, raw, raw["sim"]["seed"])
+    try:
+        fly(raw, recorder)
+    finally:
+        recorder.close()
+    return path
+
+
+def test_record_has_the_contract_columns_and_metadata(tmp_path, source_seeking_raw):
+    raw = short(source_seeking_raw)
+    table = read(record_flight(tmp_path, raw))
+    assert set(REQUIRED) <= set(table.column_names)
+    meta = metadata(table)
+    assert meta["mission"] == raw and meta["seed"] == 1 and meta["cfswarm_version"]
+    assert set(table.column("phase").to_pylist()) == {"connect", "configure", "preflight", "takeoff", "flock", "land", "done"}
+    assert table.num_rows % 3 == 0
+
+
+def test_same_mission_and_seed_give_an_identical_record(tmp_path, source_seeking_raw):
+    raw = short(source_seeking_raw)
+    raw["sim"]["position_noise_m"] = 0.01
+    first = record_flight(tmp_path, raw, "a.arrows").read_bytes()
+    second = record_flight(tmp_path, raw, "b.arrows").read_bytes()
+    assert len(first) > 10_000 and first == second
+
+
+def test_another_seed_gives_another_record(tmp_path, source_seeking_raw):
+    raw = short(source_seeking_raw)
+    raw["sim"]["position_noise_m"] = 0.01
+    first = read(record_flight(tmp_path, raw, "a.arrows")).column("x").to_numpy()
+    raw["sim"]["seed"] = 2
+    second = read(record_flight(tmp_path, raw, "b.arrows")).column("x").to_numpy()
+    assert not np.array_equal(first, second)
+
+
+def test_replay_check_reproduces_every_reference_bit_for_bit(tmp_path, source_seeking_raw):
+    raw = short(source_seeking_raw)
+    raw["sim"]["position_noise_m"] = 0.02
+    path = record_flight(tmp_path, raw)
+    ticks, difference = check_record(read(path), str(path))
+    assert difference is None and ticks == 8 * 50
+
+
+def test_replay_check_names_the_first_tick_agent_and_column_that_differ(tmp_path, source_seeking_raw, capsys):
+    path = record_flight(tmp_path, short(source_seeking_raw))
+    table = read(path)
+    ref_y = table.column("ref_y").to_numpy().copy()
+    flock_rows = np.flatnonzero(np.array(table.column("phase").to_pylist()) == "flock")
+    ref_y[flock_rows[7]] += 1e-12  # tick 2, agent 1
+    tampered = table.set_column(table.column_names.index("ref_y"), "ref_y", pa.array(ref_y))
+    ticks, difference = check_record(tampered, str(path))
+    assert (difference.tick, difference.agent, difference.column) == (2, 1, "ref_y")
+    bad = tmp_path / "tampered.arrows"
+    with pa.OSFile(str(bad), "wb") as sink, pa.ipc.new_stream(sink, tampered.schema) as writer:
+        writer.write_table(tampered)
+    assert main(["replay", str(bad), "--check"]) == 1
+    assert "tick 2" in capsys.readouterr().err
+
+
+def test_a_record_cut_mid_batch_reads_up_to_its_last_complete_batch(tmp_path, source_seeking_raw):
+    path = record_flight(tmp_path, short(source_seeking_raw))
+    whole = read(path)
+    data = path.read_bytes()
+    cut = tmp_path / "cut.arrows"
+    cut.write_bytes(data[: int(len(data) * 0.7)])
+    partial = read(cut)
+    assert 0 < partial.num_rows < whole.num_rows
+    np.testing.assert_array_equal(partial.column("x").to_numpy(), whole.column("x").to_numpy()[: partial.num_rows])
+    t = partial.column("t").to_numpy()
+    assert whole.column("t").to_numpy()[partial.num_rows] - t[-1] <= 1.1
+
+
+def test_cli_flies_the_default_mission_and_reports_the_record(tmp_path, capsys):
+    record = tmp_path / "cli.arrows"
+    code = main(["fly", "--sim", "--fast", "--agent-model", "point_mass", "--duration", "5", "--record", str(record), "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "final distance to source" in out and str(record) in out
+    assert main(["replay", str(record), "--check"]) == 0
