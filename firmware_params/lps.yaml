@@ -25,7 +25,7 @@ tx_randomisation_s: 0.010
 # publishes only "accuracy in the 10 cm range", [WEB] loco-positioning-system.md), tuned so a
 # hovering drone's estimate error in the default arena lands in that range (scripts/lps_stats.py).
 std_m: 0.15
-white_variance_share: 0.45
+white_variance_share: 0.6
 multipath_correlation_length_m: 0.8
 multipath_features_per_anchor: 8
 

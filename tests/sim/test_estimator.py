@@ -1,0 +1,238 @@
+"""The onboard error-state EKF: IMU prediction, TDoA and position updates, outlier rejection, reset, accuracy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from firmware_params import load_anchors
+from firmware_params.lps_params import load_estimator_params
+from sim.estimator import EstimatorInputError, KalmanEstimator
+from sim.imu import Imu
+from sim.lps import TdoaBatch, Tdoa3Lps
+
+DT = 0.01
+G = load_estimator_params().kalman.gravity_m_s2
+KALMAN = load_estimator_params().kalman
+HOVER_PLACES = np.array([[2.0, 1.5, 1.0], [2.0, 0.25, 1.0], [0.3, 0.3, 1.0], [2.0, 1.5, 0.3], [2.0, 1.5, 2.0]])
+
+
+def fly(truth, seed: int, start, duration: float, noise_on: bool = True, estimator=None, lps=None, outage=None):
+    """Run IMU + LPS + EKF along truth(t) -> (positions (N, 3), world accelerations (N, 3)), level, yaw 0.
+
+    Returns the estimator and the estimate errors (T, N, 3) at every prediction.
+    """
+    rng = np.random.default_rng(seed)
+    positions, _ = truth(0.0)
+    n = positions.shape[0]
+    lps = lps if lps is not None else Tdoa3Lps(load_anchors(), rng, noise_on=noise_on)
+    imu = Imu(n, rng, noise_on=noise_on)
+    estimator = estimator if estimator is not None else KalmanEstimator(n, start)
+    outage = np.zeros(n, dtype=bool) if outage is None else outage
+    errors = []
+    for step in range(int(round(duration / DT))):
+        t = step * DT
+        positions, accelerations = truth(t)
+        acc, gyro = imu.sample(accelerations + [0.0, 0.0, G], np.zeros((n, 3)), DT)
+        estimator.predict(DT, acc, gyro)
+        estimator.update_tdoa(lps.measure(t, DT, positions, outage))
+        errors.append(estimator.position - truth(t + DT)[0])
+    return estimator, np.array(errors)
+
+
+def hovering(places):
+    return lambda t: (places, np.zeros_like(places))
+
+
+def circling(t):
+    """A drone circling (2, 1.5, 1) at radius 0.8 m and 0.5 rad/s (0.4 m/s)."""
+    rate, radius = 0.5, 0.8
+    angle = rate * t
+    position = np.array([[2.0 + radius * np.cos(angle), 1.5 + radius * np.sin(angle), 1.0]])
+    acceleration = -rate**2 * (position - [2.0, 1.5, 1.0])
+    return position, acceleration
+
+
+def rms(errors, axes):
+    return float(np.sqrt((errors[..., axes] ** 2).sum(axis=-1).mean()))
+
+
+def test_static_drone_converges_from_a_wrong_initial_position():
+    place = HOVER_PLACES[:1]
+    _, errors = fly(hovering(place), seed=1, start=place + [[1.0, -0.8, 0.5]], duration=6.0)
+    assert np.linalg.norm(errors[-100:], axis=-1).max() < 0.25
+
+
+def test_hover_error_rms_is_in_the_5_to_15_cm_range_lps_users_report():
+    _, errors = fly(hovering(HOVER_PLACES), seed=2, start=HOVER_PLACES, duration=25.0)
+    settled = errors[500:]
+    total = rms(settled, [0, 1, 2])
+    print(f"hover RMS xy {rms(settled, [0, 1]):.3f} m, z {rms(settled, [2]):.3f} m, 3-D {total:.3f} m")
+    assert 0.05 <= total <= 0.15
+
+
+def test_hover_error_is_a_few_centimetres_without_lps_and_imu_noise():
+    _, errors = fly(hovering(HOVER_PLACES), seed=3, start=HOVER_PLACES + 0.3, duration=10.0, noise_on=False)
+    assert rms(errors[-200:], [0, 1, 2]) < 0.01
+
+
+def test_moving_drone_is_tracked_within_lps_accuracy():
+    start = circling(0.0)[0] + [[0.5, 0.5, -0.3]]
+    _, errors = fly(circling, seed=4, start=start, duration=20.0)
+    assert rms(errors[500:], [0, 1, 2]) < 0.15
+
+
+def test_velocity_estimate_of_a_moving_drone_follows_the_truth():
+    estimator, _ = fly(circling, seed=5, start=circling(0.0)[0], duration=15.0)
+    t = 15.0
+    true_velocity = 0.5 * 0.8 * np.array([-np.sin(0.5 * t), np.cos(0.5 * t), 0.0])
+    assert np.linalg.norm(estimator.velocity[0] - true_velocity) < 0.15
+
+
+def test_noise_free_imu_at_rest_keeps_the_estimate_still():
+    estimator = KalmanEstimator(2, np.array([[1.0, 1.0, 1.0], [3.0, 2.0, 0.5]]))
+    for _ in range(1000):
+        estimator.predict(DT, np.tile([0.0, 0.0, G], (2, 1)), np.zeros((2, 3)))
+    np.testing.assert_allclose(estimator.position, [[1.0, 1.0, 1.0], [3.0, 2.0, 0.5]], atol=1e-9)
+    np.testing.assert_allclose(estimator.velocity, 0.0, atol=1e-9)
+
+
+def test_attitude_follows_the_gyro():
+    estimator = KalmanEstimator(1, np.zeros((1, 3)))
+    for _ in range(200):
+        estimator.predict(DT, [[0.0, 0.0, G]], [[0.0, 0.0, 0.5]])
+    np.testing.assert_allclose(estimator.quaternion, [[0.0, 0.0, np.sin(0.5), np.cos(0.5)]], atol=1e-9)
+
+
+def test_velocity_is_reported_in_the_world_frame():
+    estimator = KalmanEstimator(1, np.zeros((1, 3)))
+    for _ in range(100):
+        estimator.predict(DT, [[0.0, 0.0, G]], [[0.0, 0.0, np.pi / 2]])  # a quarter turn about z
+    for _ in range(10):
+        estimator.predict(DT, [[1.0, 0.0, G]], [[0.0, 0.0, 0.0]])  # push along body x, now world y
+    np.testing.assert_allclose(estimator.velocity, [[0.0, 0.1, 0.0]], atol=1e-6)
+
+
+def test_acceleration_is_world_frame_without_gravity():
+    estimator = KalmanEstimator(1, np.zeros((1, 3)))
+    estimator.predict(DT, [[0.5, 0.0, G + 1.0]], [[0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(estimator.acceleration, [[0.5, 0.0, 1.0]], atol=1e-12)
+
+
+def test_flying_drones_ignore_the_horizontal_accelerometer():
+    estimator = KalmanEstimator(2, np.zeros((2, 3)))
+    for _ in range(10):
+        estimator.predict(DT, [[1.0, 0.0, G], [1.0, 0.0, G]], np.zeros((2, 3)), flying=np.array([True, False]))
+    assert estimator.velocity[0, 0] == 0.0
+    assert estimator.velocity[1, 0] == pytest.approx(0.1)
+
+
+def test_reset_reinitialises_only_the_masked_drones():
+    estimator, _ = fly(hovering(HOVER_PLACES[:2]), seed=6, start=HOVER_PLACES[:2], duration=3.0)
+    kept_position, kept_variance = estimator.position[1], estimator.variance_position[1]
+    estimator.reset(np.array([True, False]), np.array([[0.5, 0.5, 0.0], [9.0, 9.0, 9.0]]))
+    np.testing.assert_array_equal(estimator.position, [[0.5, 0.5, 0.0], kept_position])
+    np.testing.assert_array_equal(estimator.velocity[0], 0.0)
+    np.testing.assert_array_equal(estimator.quaternion[0], [0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_allclose(
+        estimator.variance_position[0], [KALMAN.std_initial_position_xy**2] * 2 + [KALMAN.std_initial_position_z**2]
+    )
+    np.testing.assert_array_equal(estimator.variance_position[1], kept_variance)
+
+
+def test_reset_drone_converges_again_on_lps():
+    place = HOVER_PLACES[:1]
+    estimator, _ = fly(hovering(place), seed=7, start=place, duration=2.0)
+    estimator.reset(np.array([True]), np.array([[0.0, 0.0, 0.0]]))
+    _, errors = fly(hovering(place), seed=8, start=None, duration=6.0, estimator=estimator)
+    assert np.linalg.norm(errors[-100:], axis=-1).max() < 0.25
+
+
+def test_first_predictions_cap_the_huge_initial_variance_at_the_firmware_maximum():
+    estimator = KalmanEstimator(1, np.zeros((1, 3)))
+    estimator.predict(DT, [[0.0, 0.0, G]], [[0.0, 0.0, 0.0]])
+    assert estimator.variance_position[0, 0] == KALMAN.max_covariance
+
+
+def test_variance_shrinks_with_tdoa_updates_and_grows_during_an_outage():
+    place = HOVER_PLACES[:1]
+    estimator, _ = fly(hovering(place), seed=9, start=place, duration=3.0)
+    converged = estimator.variance_position[0].copy()
+    assert np.all(converged < 0.01)
+    fly(hovering(place), seed=10, start=None, duration=2.0, estimator=estimator, outage=np.array([True]))
+    assert np.all(estimator.variance_position[0] > 2 * converged)
+
+
+def single(pos_a, pos_b, distance_diff, drone=0):
+    return TdoaBatch(
+        drone=np.array([drone]), anchor_a=np.array([0]), anchor_b=np.array([1]),
+        pos_a=np.array([pos_a], dtype=float), pos_b=np.array([pos_b], dtype=float),
+        distance_diff=np.array([distance_diff]), std=np.array([0.15]), time=np.array([0.0]),
+    )
+
+
+def converged_at(place):
+    estimator, _ = fly(hovering(place[None]), seed=11, start=place[None], duration=3.0, noise_on=False)
+    return estimator
+
+
+def test_a_tdoa_sample_with_a_large_error_is_rejected():
+    place = np.array([2.0, 1.5, 1.0])
+    estimator = converged_at(place)
+    anchor_a, anchor_b = np.array([0.0, 0.0, 0.15]), np.array([4.0, 3.0, 2.45])
+    truth = np.linalg.norm(place - anchor_b) - np.linalg.norm(place - anchor_a)
+    before = estimator.position
+    estimator.update_tdoa(single(anchor_a, anchor_b, truth + 1.5))
+    np.testing.assert_array_equal(estimator.position, before)
+    estimator.update_tdoa(single(anchor_a, anchor_b, truth + 0.1))
+    assert np.linalg.norm(estimator.position - before) > 1e-4
+
+
+def test_a_distance_difference_longer_than_the_anchor_separation_is_impossible_and_dropped():
+    estimator = KalmanEstimator(1, np.array([[2.0, 1.5, 1.0]]))
+    before = estimator.position
+    estimator.update_tdoa(single([0.0, 0.0, 0.15], [0.0, 0.0, 2.45], 2.5))
+    np.testing.assert_array_equal(estimator.position, before)
+
+
+def test_outlier_filter_opens_so_a_confident_but_wrong_estimate_recovers():
+    place = np.array([[2.0, 1.5, 1.0]])
+    estimator = KalmanEstimator(1, place + [[1.2, -0.9, 0.0]])
+    for _ in range(20):
+        estimator.update_position(np.array([True]), place + [[1.2, -0.9, 0.0]], std=0.01)  # confidently wrong
+    _, errors = fly(hovering(place), seed=12, start=None, duration=6.0, estimator=estimator)
+    assert np.linalg.norm(errors[0]) > 1.0
+    assert np.linalg.norm(errors[-100:], axis=-1).max() < 0.25
+
+
+def test_update_position_pulls_the_masked_drones_to_the_external_position():
+    estimator = KalmanEstimator(2, np.array([[1.0, 1.0, 1.0], [2.0, 2.0, 1.0]]))
+    estimator.update_position(np.array([True, False]), np.array([[1.5, 0.5, 0.8], [0.0, 0.0, 0.0]]))
+    np.testing.assert_allclose(estimator.position[0], [1.5, 0.5, 0.8], atol=1e-3)
+    np.testing.assert_array_equal(estimator.position[1], [2.0, 2.0, 1.0])
+
+
+def test_measurements_of_several_drones_in_one_batch_update_each_drone_only_with_its_own():
+    places = HOVER_PLACES[:3]
+    lps = Tdoa3Lps(load_anchors(), np.random.default_rng(13), noise_on=False)
+    estimator = KalmanEstimator(3, places + [[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -0.5, 0.0]])
+    batch = lps.measure(0.0, 0.3, places, np.array([False, True, False]))
+    estimator.update_tdoa(batch)
+    np.testing.assert_array_equal(estimator.position[1], places[1])
+    assert np.linalg.norm(estimator.position[0] - places[0]) < 0.5
+    assert np.linalg.norm(estimator.position[2] - places[2]) < 0.5
+
+
+def test_same_inputs_and_seed_give_identical_estimates():
+    first, errors_first = fly(circling, seed=14, start=circling(0.0)[0] + 0.2, duration=2.0)
+    second, errors_second = fly(circling, seed=14, start=circling(0.0)[0] + 0.2, duration=2.0)
+    np.testing.assert_array_equal(errors_first, errors_second)
+    np.testing.assert_array_equal(first.covariance, second.covariance)
+
+
+def test_wrong_shapes_are_refused_with_the_expected_shape():
+    estimator = KalmanEstimator(2, np.zeros((2, 3)))
+    with pytest.raises(EstimatorInputError, match=r"\(2, 3\)"):
+        estimator.reset(np.array([True, True]), np.zeros((3, 3)))
+    with pytest.raises(EstimatorInputError, match="drone 5"):
+        estimator.update_tdoa(single([0, 0, 0], [1, 1, 1], 0.1, drone=5))
