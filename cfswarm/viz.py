@@ -28,6 +28,7 @@ GRADIENT_ARROW_M = 0.3  # drawn length of the steepest gradient in the arena (or
 DRONE_RADIUS_M = 0.05
 REFERENCE_RADIUS_M = 0.025
 TRUE_RADIUS_M = 0.015
+SHADOW_RADIUS_M = 0.03  # each drone's footprint on the floor, where it reads the heat map and the level curve
 ANCHOR_RADIUS_M = 0.06
 SOURCE_RADIUS_M = 0.07
 FLOOR_OFFSET_M = 0.002  # heat map and level curve sit this far above the floor so they never flicker
@@ -89,6 +90,7 @@ class RerunViz:
             psi_ref=psi_ref,
             sources=self.sources,
             gravity_mps2=load_crazyflie_constants().gravity_mps2,
+            floor_z=float(self.arena_min[2]) + 3 * FLOOR_OFFSET_M,
         )
         if ticks_per_batch is None:
             ticks_per_batch = LIVE_TICKS_PER_BATCH if target == "live" else FILE_TICKS_PER_BATCH
@@ -130,7 +132,7 @@ class RerunViz:
         rec = self.recording
         lo, hi = self.arena_min, self.arena_max
         rec.log(paths.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log(paths.ARENA_BOX, rr.Boxes3D(mins=[lo], sizes=[hi - lo], colors=[ARENA_RGB]), static=True)
+        rec.log(paths.ARENA_BOX, rr.Boxes3D(mins=[lo], sizes=[hi - lo], colors=[ARENA_RGB], fill_mode=rr.components.FillMode.MajorWireframe), static=True)
         corners = np.array([[lo[0], lo[1], lo[2]], [hi[0], lo[1], lo[2]], [hi[0], hi[1], lo[2]], [lo[0], hi[1], lo[2]]])
         rec.log(
             paths.ARENA_FLOOR,
@@ -184,6 +186,7 @@ class RerunViz:
             rr.Points3D.from_fields(colors=colours, radii=DRONE_RADIUS_M, labels=names, show_labels=True),
             static=True,
         )
+        rec.log(paths.DRONE_SHADOW, rr.Points3D.from_fields(colors=colours, radii=SHADOW_RADIUS_M), static=True)
         lighter = (colours.astype(int) + 255) // 2
         rec.log(paths.DRONE_REFERENCE, rr.Points3D.from_fields(colors=lighter, radii=REFERENCE_RADIUS_M), static=True)
         if self.simulated:
@@ -193,7 +196,7 @@ class RerunViz:
         rec.log(paths.DRONE_TRAILS, rr.LineStrips3D.from_fields(colors=colours, radii=0.006), static=True)
         rec.log(paths.DRONE_BODY_FRAME, rr.Arrows3D.from_fields(colors=np.tile(BODY_AXES_RGB, (self.n_agents, 1)), radii=0.006), static=True)
         rec.log(paths.NEIGHBOUR_LINKS, rr.LineStrips3D.from_fields(colors=[LINK_RGBA]), static=True)
-        rec.log(paths.GRADIENT_ESTIMATED, rr.Arrows3D.from_fields(colors=[GRADIENT_ESTIMATED_RGB], radii=0.01, labels=["estimated ∇Ψ"]), static=True)
+        rec.log(paths.GRADIENT_ESTIMATED, rr.Arrows3D.from_fields(colors=[GRADIENT_ESTIMATED_RGB], radii=0.01), static=True)
         rec.log(paths.GRADIENT_TRUE, rr.Arrows3D.from_fields(colors=[GRADIENT_TRUE_RGB], radii=0.01), static=True)
         swarm = {paths.PLOT_MIN_SEPARATION: "min separation", paths.PLOT_LAMBDA2: "lambda_2"}
         for path in plots:  # once per plot at start-up

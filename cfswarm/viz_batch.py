@@ -32,6 +32,7 @@ class SceneScales:
     psi_ref: float | None
     sources: np.ndarray | None  # (K, 2) horizontal or (K, 3) spatial source positions
     gravity_mps2: float  # tilts the drawn body frames (firmware_params/crazyflie_2_1.yaml)
+    floor_z: float  # height of the drones' shadows: just above the floor's heat map
 
 
 class TickBatch:
@@ -120,6 +121,9 @@ class TickBatch:
             rr.send_columns(entity, indexes=index, columns=columns, recording=recording)
 
         send(paths.DRONE_ESTIMATE, rr.Points3D.columns(positions=flat).partition(per_tick))
+        shadows = flat.copy()
+        shadows[:, 2] = self.scales.floor_z
+        send(paths.DRONE_SHADOW, rr.Points3D.columns(positions=shadows).partition(per_tick))
         send(paths.DRONE_REFERENCE, rr.Points3D.columns(positions=self.ref_position[:k].reshape(-1, 3)).partition(per_tick))
         truth = self.has_truth[:k]
         if truth.any():

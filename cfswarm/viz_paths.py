@@ -15,6 +15,7 @@ FIELD_SOURCES = "world/field/sources"
 DRONE_ESTIMATE = "world/drones/estimate"
 DRONE_REFERENCE = "world/drones/reference"
 DRONE_TRUE = "world/drones/true"
+DRONE_SHADOW = "world/drones/shadow"
 DRONE_BODY_FRAME = "world/drones/body_frame"
 DRONE_VELOCITY = "world/drones/velocity"
 DRONE_TRAILS = "world/drones/trails"
@@ -42,6 +43,6 @@ PLOT_TITLES = {
     PLOT_BATTERY: "battery (V)",
     PLOT_LATENCY: "link latency p95 (s)",
     PLOT_PACKET_LOSS: "packet loss (0..1)",
-    PLOT_MIN_SEPARATION: "swarm: minimum separation (m)",
-    PLOT_LAMBDA2: "swarm: lambda_2 of the interaction graph",
+    PLOT_MIN_SEPARATION: "swarm: min separation (m)",
+    PLOT_LAMBDA2: "swarm: lambda_2 (connectivity)",
 }

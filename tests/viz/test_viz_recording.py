@@ -17,7 +17,7 @@ N_TICKS = 120  # not a multiple of the batch size: the last, partial batch must 
 
 SCENE = [paths.WORLD, paths.ARENA_BOX, paths.ARENA_FLOOR, paths.ANCHORS, paths.FIELD_HEATMAP,
          paths.FIELD_LEVEL_CURVE, paths.FIELD_SOURCES]
-PER_DRONE_EVERY_TICK = [paths.DRONE_ESTIMATE, paths.DRONE_REFERENCE, paths.DRONE_TRUE, paths.DRONE_VELOCITY,
+PER_DRONE_EVERY_TICK = [paths.DRONE_ESTIMATE, paths.DRONE_SHADOW, paths.DRONE_REFERENCE, paths.DRONE_TRUE, paths.DRONE_VELOCITY,
                         paths.GRADIENT_ESTIMATED, paths.GRADIENT_TRUE]
 PER_DRONE_PLOTS = [paths.PLOT_SPEED, paths.PLOT_TRACKING_ERROR, paths.PLOT_DISTANCE_TO_SOURCE, paths.PLOT_PSI_ERROR,
                    paths.PLOT_BATTERY, paths.PLOT_LATENCY, paths.PLOT_PACKET_LOSS]
@@ -80,6 +80,13 @@ def test_estimates_are_the_measured_positions(recording, flight):
     logged = np.array(recording[paths.DRONE_ESTIMATE].values("Points3D:positions"))  # (T, N, 3) float32
     measured = np.array([tick.state.positions for tick in flight])
     assert np.allclose(logged, measured, atol=1e-6)
+
+
+def test_shadows_sit_on_the_floor_under_the_drones(recording, flight):
+    shadows = np.array(recording[paths.DRONE_SHADOW].values("Points3D:positions"))  # (T, N, 3)
+    measured = np.array([tick.state.positions for tick in flight])
+    assert np.allclose(shadows[..., :2], measured[..., :2], atol=1e-6)
+    assert np.all(shadows[..., 2] < 0.01)
 
 
 def test_each_drone_has_its_own_colour_and_name(recording):
