@@ -30,6 +30,7 @@ STEP_S = 0.01  # the sim advances in 10 ms steps: the log period unit, and the f
 MAX_STEP_S = 0.05  # beyond this the sim has fallen behind wall time; it slips instead of bursting
 DRAIN_LIMIT = 64  # datagrams read from one socket before the others get their turn
 STOP_WAIT_S = 5.0
+LINK_TIMEOUT_S = 1.0  # RADIO_ACTIVITY_TIMEOUT_MS: silent this long, the firmware drops its log blocks
 DEFAULT_SPACING_M = 0.5  # default start grid when no mission gives starts
 
 
@@ -59,6 +60,8 @@ class Server:
         self.sent = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams sent
         self.link_down_drops = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams lost to a simulated dead link
         self.send_errors = np.zeros(n_agents, dtype=np.int64)
+        self.last_heard = np.full(n_agents, -np.inf)  # (N,) monotonic time of each drone's last datagram
+        self.link_active = np.zeros(n_agents, dtype=bool)  # (N,) a client spoke within LINK_TIMEOUT_S
         self.slips = 0  # times the sim fell behind wall time and skipped ahead
         self.lock = threading.Lock()  # held while the serving thread touches the swarm
         self._sockets: list[socket.socket] = []
@@ -170,9 +173,18 @@ class Server:
                     packets.extend(self.firmware.log_packets())
             for drone, datagram in packets:
                 self._send(drone, datagram)
+            self._expire_links(now)
             next_step += STEP_S
             if next_step < now:
                 next_step = now + STEP_S
+
+    def _expire_links(self, now: float) -> None:
+        """Drop the log blocks of drones whose client fell silent, as the firmware does when its radio link times out."""
+        expired = np.flatnonzero(self.link_active & (now - self.last_heard > LINK_TIMEOUT_S))
+        for drone in expired.tolist():
+            with self.lock:
+                self.firmware.link_lost(drone)
+        self.link_active[expired] = False
 
     def _drain(self, sock: socket.socket, drone: int) -> None:
         link_up = self.swarm.link_up
@@ -189,7 +201,12 @@ class Server:
             if not link_up[drone]:
                 self.link_down_drops[drone] += 1
                 continue
+            if self.clients[drone] is not None and address != self.clients[drone]:
+                with self.lock:
+                    self.firmware.link_lost(drone)  # a new UDP peer is a new link: the old one's blocks go
             self.clients[drone] = address
+            self.last_heard[drone] = time.monotonic()
+            self.link_active[drone] = True
             with self.lock:
                 replies = self.firmware.receive(drone, datagram)
             for reply in replies:

@@ -41,7 +41,7 @@ class EmulatedFirmware:
             MemService(swarm),
             GenericCommanderService(swarm),
             LegacyCommanderService(swarm),
-            HighLevelCommanderService(swarm),
+            HighLevelCommanderService(swarm, n_drones),
             LocalizationService(swarm),
             SupervisorService(swarm),
         )
@@ -60,6 +60,10 @@ class EmulatedFirmware:
             return []
         stored = self.log_toc.sample(self.swarm)
         return self.log.due_packets(now_ms, stored, np.asarray(self.swarm.link_up, dtype=bool))
+
+    def link_lost(self, drone: int) -> None:
+        """The radio link of one drone went down: the firmware resets its log subsystem (log.c logReset)."""
+        self.log.reset(drone)
 
     @property
     def dropped(self) -> np.ndarray:

@@ -111,5 +111,5 @@ class LegacyCommanderService:
             raise crtp.MalformedPacket(f"legacy commander channel {channel} is not used")
         crtp.require_length(payload, LEGACY_RPYT.size, what="roll/pitch/yaw/thrust setpoint")
         roll, pitch, yawrate, thrust = LEGACY_RPYT.unpack(payload)
-        self.swarm.send_rpyt(drone, roll, pitch, yawrate, thrust)
+        self.swarm.send_legacy_rpyt(drone, roll, pitch, yawrate, thrust)  # the sim negates the yaw rate as the firmware does
         return []

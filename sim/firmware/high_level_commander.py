@@ -1,7 +1,8 @@
 """High-level commander service, CRTP port 8: takeoff, land, stop and go-to through the simulated planner.
 
 Every command is answered `[cmd, req[1], req[2], ret]`, ret being the planner's return code
-(0, or EBUSY while the supervisor blocks it); group masks follow `hlCommander.groupmask`.
+(0, or EBUSY while the supervisor blocks it); the group mask is set by command 0 or by the
+`hlCommander.groupmask` param when the param table carries it.
 """
 
 from __future__ import annotations
@@ -44,11 +45,18 @@ class HighLevelCommanderService:
 
     port = crtp.PORT_SETPOINT_HL
 
-    def __init__(self, swarm: object):
+    def __init__(self, swarm: object, n_drones: int):
         self.swarm = swarm
+        self.group_mask = np.zeros(n_drones, dtype=np.uint8)  # (N,) the firmware's group mask variable
+        self._mask_is_param = GROUP_MASK_PARAM in swarm.params.names()
+        if self._mask_is_param:
+            swarm.params.on_write(GROUP_MASK_PARAM, self._on_group_mask_param)
+
+    def _on_group_mask_param(self, drone: int, value: float) -> None:
+        self.group_mask[drone] = int(value)
 
     def _in_group(self, drone: int, group: int) -> bool:
-        return group == ALL_GROUPS or bool(group & int(self.swarm.params.get(drone, GROUP_MASK_PARAM)))
+        return group == ALL_GROUPS or bool(group & int(self.group_mask[drone]))
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
         if channel != CHANNEL_COMMAND:
@@ -56,14 +64,18 @@ class HighLevelCommanderService:
         if not payload:
             raise crtp.MalformedPacket("high-level command without a command byte")
         ret = self._execute(drone, payload[0], payload[1:])
+        if ret is None:
+            return []  # the sim says the packet never reached the drone (its link is down)
         echo = (payload[1:3] + b"\0\0")[:2]
-        return [crtp.frame(crtp.PORT_SETPOINT_HL, CHANNEL_COMMAND, bytes((payload[0],)) + echo + bytes((ret & 0xFF,)))]
+        return [crtp.frame(crtp.PORT_SETPOINT_HL, CHANNEL_COMMAND, bytes((payload[0],)) + echo + bytes((int(ret) & 0xFF,)))]
 
-    def _execute(self, drone: int, command: int, body: bytes) -> int:
+    def _execute(self, drone: int, command: int, body: bytes) -> int | None:
         swarm = self.swarm
         if command == CMD_SET_GROUP_MASK:
             crtp.require_length(body, 1, what="set group mask")
-            swarm.params.set(drone, GROUP_MASK_PARAM, body[0])
+            self.group_mask[drone] = body[0]
+            if self._mask_is_param:
+                swarm.params.set_internal(drone, GROUP_MASK_PARAM, body[0])
             return 0
         if command in (CMD_TAKEOFF, CMD_LAND):
             crtp.require_length(body, TAKEOFF_LAND_V1.size, what="takeoff/land")
@@ -71,14 +83,14 @@ class HighLevelCommanderService:
             if not self._in_group(drone, group):
                 return 0
             call = swarm.hl_takeoff if command == CMD_TAKEOFF else swarm.hl_land
-            return int(call(drone, height, 0.0, True, duration))
+            return call(drone, height, 0.0, True, duration)
         if command in (CMD_TAKEOFF_2, CMD_LAND_2):
             crtp.require_length(body, TAKEOFF_LAND_2.size, what="takeoff/land")
             group, height, yaw, use_current_yaw, duration = TAKEOFF_LAND_2.unpack(body)
             if not self._in_group(drone, group):
                 return 0
             call = swarm.hl_takeoff if command == CMD_TAKEOFF_2 else swarm.hl_land
-            return int(call(drone, height, yaw, use_current_yaw, duration))
+            return call(drone, height, yaw, use_current_yaw, duration)
         if command in (CMD_TAKEOFF_WITH_VELOCITY, CMD_LAND_WITH_VELOCITY):
             crtp.require_length(body, WITH_VELOCITY.size, what="takeoff/land with velocity")
             group, height, relative, yaw, use_current_yaw, velocity = WITH_VELOCITY.unpack(body)
@@ -89,22 +101,22 @@ class HighLevelCommanderService:
             if not velocity > 0.0:
                 return crtp.EINVAL
             call = swarm.hl_takeoff if command == CMD_TAKEOFF_WITH_VELOCITY else swarm.hl_land
-            return int(call(drone, target, yaw, use_current_yaw, abs(target - current_z) / velocity))
+            return call(drone, target, yaw, use_current_yaw, abs(target - current_z) / velocity)
         if command == CMD_STOP:
             crtp.require_length(body, 1, what="stop")
-            return int(swarm.hl_stop(drone)) if self._in_group(drone, body[0]) else 0
+            return swarm.hl_stop(drone) if self._in_group(drone, body[0]) else 0
         if command == CMD_GO_TO:
             crtp.require_length(body, GO_TO_V1.size, what="go-to")
             group, relative, x, y, z, yaw, duration = GO_TO_V1.unpack(body)
             if not self._in_group(drone, group):
                 return 0
-            return int(swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), False))
+            return swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), False)
         if command == CMD_GO_TO_2:
             crtp.require_length(body, GO_TO_2.size, what="go-to")
             group, relative, linear, x, y, z, yaw, duration = GO_TO_2.unpack(body)
             if not self._in_group(drone, group):
                 return 0
-            return int(swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), bool(linear)))
+            return swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), bool(linear))
         if command in (CMD_START_TRAJECTORY, CMD_DEFINE_TRAJECTORY, CMD_SPIRAL, CMD_START_TRAJECTORY_2):
             # Trajectories need the TRAJ memory and spirals a planner segment the sim does not model.
             return crtp.ENOEXEC

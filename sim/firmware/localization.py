@@ -40,10 +40,10 @@ class LocalizationService:
         if kind == GENERIC_LPP_SHORT:
             crtp.require_length(payload, 3, 2 + LPP_MAX_BYTES, what="LPP short packet")
             anchor_id, lpp = payload[1], payload[2:]
+            queued = True  # other LPP types only concern the anchor's own radio; they are queued alike
             if lpp[0] == LPP_ANCHOR_POSITION and len(lpp) == LPP_ANCHOR_POSITION_BYTES:
-                self.swarm.set_anchor_position(drone, anchor_id, *struct.unpack_from("<fff", lpp, 1))
-            # Other LPP types only concern the anchor's own radio; the Crazyflie queues and acknowledges them alike.
-            return [crtp.frame(crtp.PORT_LOCALIZATION, CHANNEL_GENERIC, bytes((GENERIC_LPP_SHORT, anchor_id, 1)))]
+                queued = bool(self.swarm.set_anchor_position(drone, anchor_id, *struct.unpack_from("<fff", lpp, 1)))
+            return [crtp.frame(crtp.PORT_LOCALIZATION, CHANNEL_GENERIC, bytes((GENERIC_LPP_SHORT, anchor_id, queued)))]
         if kind == GENERIC_EMERGENCY_STOP:
             self.swarm.emergency_stop(drone)
             return []

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import struct
-
-import numpy as np
+from collections.abc import Mapping
 
 from sim.firmware import crtp
 
@@ -27,18 +26,18 @@ MAX_READ = 24  # largest chunk per read reply (30 - id - address - status)
 SERIAL = bytes(8)
 
 
-def loco2_image(anchor_ids: np.ndarray, anchor_positions: np.ndarray, address: int, length: int) -> bytes:
-    """Bytes [address, address+length) of the LOCO2 memory for anchors ids (K,) at positions (K, 3).
+def loco2_image(anchors: Mapping[int, tuple[tuple[float, float, float], bool]], address: int, length: int) -> bytes:
+    """Bytes [address, address+length) of the LOCO2 memory for anchors {id: ((x, y, z), valid)}.
 
-    Layout (MEM_TYPE_LOCO2.md): 0x0000 count + ids, 0x1000 active count + ids, 0x2000 + 0x100*id
-    x, y, z float32 and a valid byte. Every known anchor is reported as active.
+    Layout (MEM_TYPE_LOCO2.md): 0x0000 count + ids, 0x1000 active count + ids (the valid ones),
+    0x2000 + 0x100*id x, y, z float32 and a valid byte.
     """
     out = bytearray(length)
-    ids = [int(i) for i in anchor_ids]
-    id_list = bytes((len(ids), *ids))
-    pages = {LOCO2_ANCHOR_BASE + LOCO2_PAGE * anchor: struct.pack("<fff?", *map(float, position), True)
-             for anchor, position in zip(ids, anchor_positions)}
-    regions = [(LOCO2_ID_LIST, id_list), (LOCO2_ACTIVE_ID_LIST, id_list), *pages.items()]
+    ids = sorted(int(i) for i in anchors)
+    active = [i for i in ids if anchors[i][1]]
+    pages = {LOCO2_ANCHOR_BASE + LOCO2_PAGE * anchor: struct.pack("<fff?", *map(float, anchors[anchor][0]), bool(anchors[anchor][1]))
+             for anchor in ids}
+    regions = [(LOCO2_ID_LIST, bytes((len(ids), *ids))), (LOCO2_ACTIVE_ID_LIST, bytes((len(active), *active))), *pages.items()]
     for start, content in regions:
         lo, hi = max(start, address), min(start + len(content), address + length)
         if lo < hi:
@@ -75,8 +74,7 @@ class MemService:
             head = payload[:5]
             if mem_id != LOCO2_ID or length > MAX_READ or address + length > LOCO2_SIZE:
                 return [crtp.frame(crtp.PORT_MEM, CHANNEL_READ, head + bytes((crtp.EIO,)))]
-            ids, positions = self.swarm.known_anchor_positions(drone)
-            data = loco2_image(np.asarray(ids), np.asarray(positions, dtype=float).reshape(-1, 3), address, length)
+            data = loco2_image(self.swarm.known_anchor_positions(drone), address, length)
             return [crtp.frame(crtp.PORT_MEM, CHANNEL_READ, head + bytes((0,)) + data)]
         if channel == CHANNEL_WRITE:
             if len(payload) < 5:

@@ -52,10 +52,16 @@ class PlatformService:
                 return [crtp.frame(crtp.PORT_PLATFORM, CHANNEL_COMMAND, payload)]
             if command == CMD_ARM:
                 crtp.require_length(payload, 2, what="arm command")
-                success, armed = self.swarm.arm(drone, bool(payload[1]))
+                answer = self.swarm.arm(drone, bool(payload[1]))
+                if answer is None:
+                    return []  # the sim says the packet never reached the drone
+                success, armed = answer
                 return [crtp.frame(crtp.PORT_PLATFORM, CHANNEL_COMMAND, bytes((CMD_ARM, bool(success), bool(armed))))]
             if command == CMD_RECOVER:
-                success, recovered = self.swarm.recover(drone)
+                answer = self.swarm.recover(drone)
+                if answer is None:
+                    return []
+                success, recovered = answer
                 return [crtp.frame(crtp.PORT_PLATFORM, CHANNEL_COMMAND, bytes((CMD_RECOVER, bool(success), bool(recovered))))]
             if command == CMD_USER_NOTIFICATION:
                 return [crtp.frame(crtp.PORT_PLATFORM, CHANNEL_COMMAND, b"")]

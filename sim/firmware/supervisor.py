@@ -45,10 +45,16 @@ class SupervisorService:
         if channel == CHANNEL_COMMAND:
             if command == CMD_ARM:
                 crtp.require_length(payload, 2, what="arm request")
-                success, armed = self.swarm.arm(drone, bool(payload[1]))
+                answer = self.swarm.arm(drone, bool(payload[1]))
+                if answer is None:
+                    return []  # the sim says the packet never reached the drone
+                success, armed = answer
                 return [crtp.frame(crtp.PORT_SUPERVISOR, CHANNEL_COMMAND, bytes((CMD_ARM | REPLY_BIT, bool(success), bool(armed))))]
             if command == CMD_RECOVER:
-                success, recovered = self.swarm.recover(drone)
+                answer = self.swarm.recover(drone)
+                if answer is None:
+                    return []
+                success, recovered = answer
                 return [crtp.frame(crtp.PORT_SUPERVISOR, CHANNEL_COMMAND, bytes((CMD_RECOVER | REPLY_BIT, bool(success), bool(recovered))))]
             if command == CMD_EMERGENCY_STOP:
                 self.swarm.emergency_stop(drone)

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from firmware_params import load_crazyflie_constants
+
 TOC_NAME_LIMIT = 24  # len(group) + len(name): a TOC item reply must fit in 30 bytes
 
 # Log type codes (log.h) -> (struct format, numpy dtype)
@@ -44,7 +46,7 @@ PARAM_GROUP_START = 0x81
 PARAM_GROUP_STOP = 0x80
 EXTENDED_PERSISTENT = 0x01
 
-STANDARD_GRAVITY = 9.81  # m/s^2 per g, the factor the firmware uses to log accelerations in mm/s^2
+STANDARD_GRAVITY = load_crazyflie_constants().gravity_mps2  # m/s^2 per g, as the firmware logs accelerations
 MILLI = 1000.0
 
 TOC_ITEM = 0x02  # TOC command byte "get item" (v2, u16 id)
@@ -188,10 +190,6 @@ def decompress_quaternions(compressed: np.ndarray) -> np.ndarray:
     return q
 
 
-def _negated_pitch(swarm: object) -> np.ndarray:
-    return -np.asarray(swarm.est_rpy_deg, dtype=float)[:, 1]
-
-
 def _compressed_quaternion(swarm: object) -> np.ndarray:
     return compress_quaternions(np.asarray(swarm.est_quaternion, dtype=float)).astype(float)
 
@@ -222,7 +220,7 @@ def _log_variables() -> tuple[LogVariable, ...]:
     for k, axis in enumerate("xyz"):  # the firmware logs acceleration in g
         add(LogVariable("stateEstimate", f"a{axis}", LOG_FLOAT, _column("est_acceleration", k, 1.0 / STANDARD_GRAVITY)))
     add(LogVariable("stateEstimate", "roll", LOG_FLOAT, _column("est_rpy_deg", 0)))
-    add(LogVariable("stateEstimate", "pitch", LOG_FLOAT, _negated_pitch))  # legacy CF2 sign
+    add(LogVariable("stateEstimate", "pitch", LOG_FLOAT, _column("est_rpy_deg", 1)))  # the swarm keeps the CF2 sign
     add(LogVariable("stateEstimate", "yaw", LOG_FLOAT, _column("est_rpy_deg", 2)))
     for k, axis in enumerate("xyzw"):
         add(LogVariable("stateEstimate", f"q{axis}", LOG_FLOAT, _column("est_quaternion", k)))
@@ -238,7 +236,7 @@ def _log_variables() -> tuple[LogVariable, ...]:
     for k, axis in enumerate("XYZ"):
         add(LogVariable("kalman", f"varP{axis}", LOG_FLOAT, _column("kalman_variance", k)))
     add(LogVariable("stabilizer", "roll", LOG_FLOAT, _column("est_rpy_deg", 0)))
-    add(LogVariable("stabilizer", "pitch", LOG_FLOAT, _negated_pitch))
+    add(LogVariable("stabilizer", "pitch", LOG_FLOAT, _column("est_rpy_deg", 1)))
     add(LogVariable("stabilizer", "yaw", LOG_FLOAT, _column("est_rpy_deg", 2)))
     add(LogVariable("stabilizer", "thrust", LOG_FLOAT, _vector("thrust_cmd")))
     for k in range(4):
@@ -249,6 +247,7 @@ def _log_variables() -> tuple[LogVariable, ...]:
         add(LogVariable("acc", axis, LOG_FLOAT, _column("acc_g", k)))
     add(LogVariable("pm", "vbat", LOG_FLOAT, _vector("vbat")))
     add(LogVariable("pm", "vbatMV", LOG_UINT16, _battery_millivolts))
+    add(LogVariable("pm", "state", LOG_INT8, _vector("pm_state")))
     add(LogVariable("supervisor", "info", LOG_UINT16, _vector("supervisor_info")))
     add(LogVariable("loco", "mode", LOG_UINT8, _vector("loco_mode")))
     add(LogVariable("radio", "isConnected", LOG_UINT8, _link_connected))

@@ -29,26 +29,27 @@ def read_back(link, name: str, timeout_s: float = 5.0) -> str:
     return link.cf.param.get_value(name)
 
 
-def one_writable_param_per_type(link) -> dict[str, str]:
-    """The first writable param of each TOC type, by struct format."""
-    chosen: dict[str, str] = {}
-    for group, elements in link.cf.param.toc.toc.items():
-        for name, element in elements.items():
-            if element.access != element.RO_ACCESS and element.pytype not in chosen and f"{group}.{name}" != "stabilizer.stop":
-                chosen[element.pytype] = f"{group}.{name}"
-    return chosen
+# One side-effect-free param of each type the firmware table uses, and a value different from its default.
+ROUND_TRIPS = {
+    "<B": ("supervisor.tmblChckEn", 0),
+    "<H": ("supervisor.landedTimeout", 2500),
+    "<f": ("posCtlPid.xKff", 0.375),
+}
 
 
-VALUE_FOR_FORMAT = {"<B": 3, "<H": 1234, "<L": 123456, "<b": -5, "<h": -1234, "<i": -123456, "<f": 0.375}
-
-
-def test_param_write_then_read_returns_the_value_for_every_type_in_the_toc(one_drone, cache_dir):
+def test_param_toc_uses_only_types_the_round_trip_test_covers(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
-        params = one_writable_param_per_type(link)
-        assert {"<B", "<H", "<f"} <= set(params)
-        for fmt, name in params.items():
-            link.cf.param.set_value(name, str(VALUE_FOR_FORMAT[fmt]))
-            assert float(read_back(link, name)) == VALUE_FOR_FORMAT[fmt], name
+        types = {element.pytype for elements in link.cf.param.toc.toc.values() for element in elements.values()}
+        assert types <= set(ROUND_TRIPS)
+
+
+@pytest.mark.parametrize("fmt", sorted(ROUND_TRIPS))
+def test_param_write_then_read_returns_the_written_value(one_drone, cache_dir, fmt):
+    name, value = ROUND_TRIPS[fmt]
+    with linked(one_drone.uris, cache_dir) as [link]:
+        assert link.cf.param.toc.get_element_by_complete_name(name).pytype == fmt
+        link.cf.param.set_value(name, str(value))
+        assert float(read_back(link, name)) == value
 
 
 def test_param_write_reaches_the_simulated_drone(one_drone, cache_dir):

@@ -160,10 +160,11 @@ def test_param_write_to_read_only_param_gets_no_reply_and_changes_nothing():
     assert store.get(0, "deck.bcLoco") == 1
 
 
-def test_loco2_image_lists_anchor_ids_and_pages():
-    ids, positions = np.array([0, 5]), np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
-    assert loco2_image(ids, positions, 0x0000, 17)[:3] == bytes((2, 0, 5))
-    page = loco2_image(ids, positions, 0x2000 + 0x100 * 5, 13)
+def test_loco2_image_lists_anchor_ids_active_ids_and_pages():
+    anchors = {0: ((1.0, 2.0, 3.0), False), 5: ((4.0, 5.0, 6.0), True)}
+    assert loco2_image(anchors, 0x0000, 17)[:3] == bytes((2, 0, 5))
+    assert loco2_image(anchors, 0x1000, 17)[:2] == bytes((1, 5))
+    page = loco2_image(anchors, 0x2000 + 0x100 * 5, 13)
     assert struct.unpack("<fff?", page) == (4.0, 5.0, 6.0, True)
 
 
