@@ -1,0 +1,70 @@
+"""LPV dynamic unicycles behind the Transport interface: the thesis's agents of Missions IV and V (section 5.4.1).
+
+Each agent is the nonlinear dynamic unicycle (3.1) whose handle point (3.2) tracks the flocking
+filter's position references through the gain-scheduled LPV controller synthesised by Theorem 2.1
+(cached in firmware_params/lpv/). The ground station sees the handle point as the agent's
+position. A unicycle drives in the plane: its z follows the commander's takeoff and landing plan
+kinematically, so the runner's takeoff/land/watchdog contract of the point-mass model (whose
+modes, watchdog and faults this class reuses) holds unchanged.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from cfswarm.lpv.controller_cache import load_controller
+from cfswarm.lpv.parameters import load_unicycle_design
+from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
+from cfswarm.sim_config import SimConfig
+from firmware_params import AnchorLayout
+from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, PHYSICS_DT, SETPOINT, SHUTDOWN_S, PointMassTransport
+
+
+class UnicycleTransport(PointMassTransport):
+    """N LPV dynamic unicycles; positions and velocities reported are those of the handle points."""
+
+    def __init__(self, config: SimConfig, starts: np.ndarray, anchors: AnchorLayout | None, realtime: bool):
+        super().__init__(config=config, starts=starts, anchors=anchors, realtime=realtime)
+        design = load_unicycle_design()
+        headings = self.rng.uniform(-np.pi, np.pi, self.n_agents)  # (N,) initial yaw, seeded
+        states = UnicycleTrackingLoop.states_with_handle_at(self.position[:, :2], headings, design.constants)
+        self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, PHYSICS_DT)
+
+    def advance(self, dt: float) -> float:
+        """Let dt pass in steps of the controller's sample time PHYSICS_DT (the controller is discretised at it)."""
+        if self._wall_start is None:
+            self._wall_start = time.monotonic() - self.t
+        steps = max(1, int(round(dt / PHYSICS_DT)))
+        for _ in range(steps):
+            self._physics_step(PHYSICS_DT)
+        if self.realtime:
+            delay = self._wall_start + self.t - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        return self.t
+
+    def _physics_step(self, dt: float) -> None:
+        """One controller sample: pick each agent's planar target by mode, run the LPV loop, move z by the plan."""
+        self._apply_faults()
+        age = self.t - self.last_setpoint
+        self.mode[(self.mode == SETPOINT) & (age > SHUTDOWN_S)] = FALLING
+        planned, planned_vel, _, finished = self.segments.evaluate(self.t)
+        planner = (self.mode == HIGH_LEVEL) | (self.mode == LANDING)
+        handle = self.tracking.handle_positions()
+        target = np.where(planner[:, None], planned[:, :2], self.reference.position[:, :2])
+        level_out = (self.mode == SETPOINT) & (age > LEVEL_OUT_S)
+        target = np.where(level_out[:, None], handle, target)
+        driving = np.isin(self.mode, (HIGH_LEVEL, SETPOINT, LANDING))
+        self.tracking.step(target, driving)
+        falling = self.mode == FALLING
+        height = np.where(planner, planned[:, 2], self.position[:, 2])
+        climb = np.where(planner, planned_vel[:, 2], 0.0)
+        height = np.where(falling, 0.0, height)
+        self.position = np.column_stack([self.tracking.handle_positions(), height])
+        self.velocity = np.column_stack([self.tracking.handle_velocities(), np.where(falling, 0.0, climb)])
+        touched_down = (self.mode == LANDING) & finished | falling
+        self.mode[touched_down] = GROUND
+        self.velocity[self.mode == GROUND] = 0.0
+        self.t += dt
