@@ -1,0 +1,235 @@
+"""The flocking stability certificate of Theorem 5.1: c > ((c_V + c_Psi) + (||L|| + c_Psi + c)) gamma.
+
+gamma is the induced L2 gain of the agents' tracking loop, identified here from the SIL at the
+mission's operating point (reference velocity p -> position error e_q = x - q, a low-order ARX
+model fitted by least squares, its gain computed by the bounded-real LMI); c_V and c_Psi are the
+Lipschitz constants of the flocking potential's and the field's gradients (Assumptions 3, 4), and
+||L|| is bounded through the largest possible degree of the interaction graph (Appendix A).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cfswarm.flocking import PairPotential, sigma_norm_of_scalar
+from cfswarm.lpv.l2_gain import lti_l2_gain
+from cfswarm.lpv.lmi import DEFAULT_SOLVER
+from cfswarm.lpv.state_space import StateSpace
+
+# Most neighbours one agent can have in a flock with pairwise spacing near d (Olfati-Saber 2006):
+# 6 in the plane (hexagonal lattice), 12 in space; the thesis uses 6 for planar graphs (Appendix A).
+MAX_LATTICE_DEGREE = {2: 6, 3: 12}
+
+
+class IdentificationError(RuntimeError):
+    """The SIL run could not produce a usable model of the tracking loop."""
+
+
+@dataclass(frozen=True)
+class FlockingCertificate:
+    """Theorem 5.1 evaluated for one mission: the constants, the verdict and the smallest damping that would pass."""
+
+    gamma: float
+    damping: float
+    c_v: float
+    c_psi: float
+    laplacian_norm: float
+    gamma_source: str
+
+    @property
+    def holds(self) -> bool:
+        return theorem_5_1_holds(self.damping, self.gamma, self.c_v, self.c_psi, self.laplacian_norm)
+
+    @property
+    def smallest_damping(self) -> float | None:
+        return smallest_damping(self.gamma, self.c_v, self.c_psi, self.laplacian_norm)
+
+    def summary(self) -> str:
+        """A few lines for the pilot: the numbers, the verdict and what would make it hold."""
+        rhs = ((self.c_v + self.c_psi) + (self.laplacian_norm + self.c_psi + self.damping)) * self.gamma
+        lines = [
+            f"tracking-loop L2 gain gamma = {self.gamma:.4f}  ({self.gamma_source})",
+            f"c_V = {self.c_v:.4f}   c_Psi = {self.c_psi:.4f}   ||L|| <= {self.laplacian_norm:.1f}",
+            f"Theorem 5.1: c = {self.damping:.4f} {'>' if self.holds else '<='} "
+            f"((c_V + c_Psi) + (||L|| + c_Psi + c)) gamma = {rhs:.4f}: "
+            + ("the condition HOLDS, the references stay bounded" if self.holds else "the condition does NOT hold"),
+        ]
+        minimum = self.smallest_damping
+        if minimum is None:
+            lines.append("no damping c can satisfy it: gamma >= 1, so the tracking loop must get faster first")
+        else:
+            lines.append(f"smallest damping for which it holds: c > {minimum:.4f}")
+        return "\n".join(lines)
+
+
+def theorem_5_1_holds(damping: float, gamma: float, c_v: float, c_psi: float, laplacian_norm: float) -> bool:
+    """c > ((c_V + c_Psi) + (||L_(m)|| + c_Psi + c)) gamma, the condition of Theorem 5.1."""
+    return damping > ((c_v + c_psi) + (laplacian_norm + c_psi + damping)) * gamma
+
+
+def smallest_damping(gamma: float, c_v: float, c_psi: float, laplacian_norm: float) -> float | None:
+    """The bound c* with Theorem 5.1 holding exactly for c > c*; None when gamma >= 1 (c is on both sides).
+
+    c (1 - gamma) > (c_V + 2 c_Psi + ||L||) gamma, so c* = (c_V + 2 c_Psi + ||L||) gamma / (1 - gamma).
+    """
+    if gamma >= 1.0:
+        return None
+    return (c_v + 2.0 * c_psi + laplacian_norm) * gamma / (1.0 - gamma)
+
+
+def laplacian_norm_bound(n_agents: int, dimension: int) -> float:
+    """||L_(m)|| <= 2 max degree (Gershgorin, adjacency weights a_ij <= 1), the degree capped by the lattice bound."""
+    degree = min(n_agents - 1, MAX_LATTICE_DEGREE[dimension])
+    return 2.0 * degree
+
+
+def potential_lipschitz(potential: PairPotential, n_agents: int, dimension: int, samples: int = 20001) -> float:
+    """c_V of Assumption 3: Lipschitz constant of the flocking force map q -> -grad V(q) over the swarm.
+
+    One pair's force is f(z) = g(|z|) z/|z| with g(s) = phi_alpha(||s||_sigma) d||s||_sigma/ds; its
+    Jacobian has eigenvalues g'(s) (radial) and g(s)/s (tangential). The swarm's Jacobian is
+    a Laplacian-weighted sum of these, so c_V <= ||L|| bound x sup_s max(|g'|, |g/s|).
+    """
+    s = np.linspace(1e-6, 1.5 * potential.r, samples)
+    sigma = sigma_norm_of_scalar(s, potential.epsilon)
+    g = potential.action(sigma) * s / np.sqrt(1.0 + potential.epsilon * s * s)
+    pair = max(float(np.max(np.abs(np.gradient(g, s)))), float(np.max(np.abs(g / s))))
+    return laplacian_norm_bound(n_agents, dimension) * pair
+
+
+def field_lipschitz(field, arena_min: np.ndarray, arena_max: np.ndarray, dimension: int, height: float, points: int = 201) -> float:
+    """c_Psi of Assumption 4: the largest spectral norm of the field's Hessian over the arena (grid of points^m)."""
+    axes = [np.linspace(arena_min[k], arena_max[k], points) for k in range(2)]
+    grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 2)
+    q = np.column_stack([grid, np.full(grid.shape[0], height)])
+    hessian = field.hessian(q)[:, :dimension, :dimension]  # (M, m, m)
+    return float(np.max(np.abs(np.linalg.eigvalsh(hessian))))
+
+
+def fit_arx(inputs: np.ndarray, outputs: np.ndarray, order: int, sample_time: float) -> tuple[StateSpace, float]:
+    """A discrete SISO model y(k) = -sum a_i y(k-i) + sum b_i u(k-i) fitted by least squares, and its residual RMS.
+
+    inputs, outputs: (E, K) E experiments of K samples each, stacked into one regression.
+    """
+    rows, targets = [], []
+    for u, y in zip(inputs, outputs):
+        for k in range(order, u.size):
+            rows.append(np.concatenate([-y[k - order : k][::-1], u[k - order : k][::-1]]))
+            targets.append(y[k])
+    regressors, targets = np.array(rows), np.array(targets)
+    theta, *_ = np.linalg.lstsq(regressors, targets, rcond=None)
+    residual = float(np.sqrt(np.mean((regressors @ theta - targets) ** 2)))
+    a, b = theta[:order], theta[order:]
+    # observable canonical form of (b_1 z^(n-1) + ... + b_n) / (z^n + a_1 z^(n-1) + ... + a_n)
+    A = np.zeros((order, order))
+    A[:, 0] = -a
+    A[:-1, 1:] = np.eye(order - 1)
+    C = np.zeros((1, order))
+    C[0, 0] = 1.0
+    return StateSpace(A, b.reshape(order, 1), C, np.zeros((1, 1)), sample_time), residual
+
+
+def fit_stable_arx(inputs: np.ndarray, outputs: np.ndarray, max_order: int, sample_time: float) -> StateSpace:
+    """The ARX model of order 1..max_order with the smallest residual among the stable ones."""
+    stable = []
+    for order in range(1, max_order + 1):
+        model, residual = fit_arx(inputs, outputs, order, sample_time)
+        if model.is_stable():
+            stable.append((residual, order, model))
+    if not stable:
+        raise IdentificationError("every fitted tracking-loop model is unstable; lengthen the run (more excitation)")
+    return min(stable, key=lambda item: (item[0], item[1]))[2]
+
+
+def chirp_reference(times: np.ndarray, amplitude_speed: float, f_low: float, f_high: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity and acceleration (K,) of a log chirp whose speed amplitude stays amplitude_speed (m/s)."""
+    duration = times[-1] - times[0]
+    ratio = f_high / f_low
+    frequency = f_low * ratio ** ((times - times[0]) / duration)
+    phase = 2 * np.pi * f_low * duration / np.log(ratio) * (ratio ** ((times - times[0]) / duration) - 1.0)
+    amplitude = amplitude_speed / (2 * np.pi * frequency)
+    position = amplitude * np.sin(phase)
+    velocity = np.gradient(position, times)
+    acceleration = np.gradient(velocity, times)
+    return position, velocity, acceleration
+
+
+def identify_tracking_gain(mission, seed: int = 1, solver: str = DEFAULT_SOLVER, excitation_s: float = 40.0,
+                           order: int = 3) -> tuple[float, StateSpace]:
+    """Identify the SIL agents' tracking loop at the mission's hover point and return its L2 gain (p -> e_q) and model.
+
+    The agents of the mission's [sim] agent_model take off at their start positions, then track a
+    chirp along x (0.02-1 Hz, speed amplitude 0.2 m/s) as full-state references at the mission's
+    rate; the best stable ARX model up to `order` is fitted and its gain comes from the bounded-real LMI.
+    """
+    import sim
+    from cfswarm.swarm_state import References
+    from firmware_params import load_param_file
+
+    try:
+        transport = sim.open_sim_transport(mission.sim.__class__(**{**mission.sim.__dict__, "seed": seed}),
+                                           mission.starts, None, realtime=False)
+    except ModuleNotFoundError as exc:
+        raise IdentificationError(
+            f"the simulator for agent_model {mission.sim.agent_model!r} is not available ({exc}); "
+            "pass --gamma with a known tracking-loop gain, or certify a mission with another agent model"
+        ) from None
+    dt = 1.0 / mission.rate_hz
+    n = mission.n_agents
+    hover = np.column_stack([mission.starts[:, :2], np.full(n, mission.takeoff_height_m)])
+    times = np.arange(0.0, excitation_s, dt)
+    position, velocity, acceleration = chirp_reference(times, 0.2, 0.02, 1.0)
+    errors = np.empty((n, times.size))
+    with transport:
+        transport.connect()
+        transport.configure(load_param_file(mission.params_file), None)
+        transport.takeoff(mission.takeoff_height_m, mission.takeoff_duration_s)
+        elapsed = 0.0
+        while elapsed < mission.takeoff_hold_s:
+            elapsed += dt
+            transport.advance(dt)
+        for k in range(times.size):
+            reference = hover.copy()
+            reference[:, 0] += position[k]
+            ref_velocity = np.zeros((n, 3))
+            ref_velocity[:, 0] = velocity[k]
+            ref_acceleration = np.zeros((n, 3))
+            ref_acceleration[:, 0] = acceleration[k]
+            transport.send(References(reference, ref_velocity, ref_acceleration))
+            transport.advance(dt)
+            state = transport.states()
+            errors[:, k] = state.positions[:, 0] - reference[:, 0]
+        transport.land(mission.land_duration_s)
+        for _ in range(int(mission.land_duration_s / dt) + 1):
+            transport.advance(dt)
+    if not np.all(np.isfinite(errors)):
+        raise IdentificationError("the SIL lost some agents' states during the identification run; check [sim] faults")
+    model = fit_stable_arx(np.broadcast_to(velocity, errors.shape), errors, order, dt)
+    return lti_l2_gain(model, solver=solver).gamma, model
+
+
+def certify(mission, gamma: float | None = None, seed: int = 1, solver: str = DEFAULT_SOLVER) -> FlockingCertificate:
+    """Theorem 5.1 for a loaded mission; gamma identified from the SIL unless given."""
+    source = "given"
+    if gamma is None:
+        gamma, _ = identify_tracking_gain(mission, seed=seed, solver=solver)
+        source = f"identified from the {mission.sim.agent_model} SIL, p -> x - q"
+    dimension = mission.dimension
+    c_psi = field_lipschitz(mission.field, mission.arena_min, mission.arena_max, dimension, mission.takeoff_height_m)
+    return FlockingCertificate(
+        gamma=gamma,
+        damping=mission.flocking.c,
+        c_v=potential_lipschitz(mission.flocking.potential, mission.n_agents, dimension),
+        c_psi=c_psi,
+        laplacian_norm=laplacian_norm_bound(mission.n_agents, dimension),
+        gamma_source=source,
+    )
+
+
+def certify_mission(name_or_path: str, gamma: float | None = None, seed: int = 1, solver: str = DEFAULT_SOLVER) -> FlockingCertificate:
+    """Load a mission (file or built-in name) and certify it."""
+    from cfswarm.mission import load_mission
+
+    return certify(load_mission(name_or_path), gamma=gamma, seed=seed, solver=solver)
