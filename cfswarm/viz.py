@@ -19,6 +19,7 @@ from cfswarm.viz_batch import SceneScales, TickBatch
 from cfswarm.viz_blueprint import swarm_blueprint
 from cfswarm.viz_record import record_scene, record_ticks
 from cfswarm.viz_scene import drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
+from cfswarm.viz_viewer import ViewerUnavailable, ensure_viewer
 from firmware_params import AnchorLayout, load_crazyflie_constants
 
 APPLICATION_ID = "cfswarm"
@@ -28,7 +29,7 @@ GRADIENT_ARROW_M = 0.3  # drawn length of the steepest gradient in the arena (or
 DRONE_RADIUS_M = 0.05
 REFERENCE_RADIUS_M = 0.025
 TRUE_RADIUS_M = 0.015
-SHADOW_RADIUS_M = 0.03  # each drone's footprint on the floor, where it reads the heat map and the level curve
+SHADOW_RADIUS_M = 0.045  # each drone's footprint on the floor, where it reads the heat map and the level curve
 ANCHOR_RADIUS_M = 0.06
 SOURCE_RADIUS_M = 0.07
 FLOOR_OFFSET_M = 0.002  # heat map and level curve sit this far above the floor so they never flicker
@@ -110,15 +111,16 @@ class RerunViz:
         self._log_styles(plots)
 
     def _open_sink(self, target: str, blueprint) -> None:
-        """Spawn (or connect to an already running) viewer for "live", or start writing a .rrd file."""
+        """Connect to (or start) the local viewer for "live", or start writing a .rrd file."""
         if target == "live":
             try:
-                self.recording.spawn(default_blueprint=blueprint)
-            except (OSError, RuntimeError) as exc:
+                url = ensure_viewer()
+            except (OSError, ViewerUnavailable) as exc:
                 raise VizError(
-                    f"could not start the Rerun viewer ({exc}); install it with `pip install rerun-sdk`, "
-                    "or record to a file with --viz FILE.rrd and open it later with `rerun FILE.rrd`"
+                    f"could not reach or start the Rerun viewer: {exc}. Record to a file instead with "
+                    "--viz FILE.rrd and open it later with `rerun FILE.rrd`"
                 ) from exc
+            self.recording.connect_grpc(url, default_blueprint=blueprint)
             return
         if not target.endswith(".rrd"):
             raise VizError(f"--viz must be 'live', 'none' or a path ending in .rrd, got {target!r}")

@@ -19,7 +19,7 @@ def swarm_blueprint(plots: list[str], arena_min: np.ndarray, arena_max: np.ndarr
     """
     centre = (arena_min + arena_max) / 2.0
     span = arena_max - arena_min
-    eye = centre + np.array([-0.3 * span[0], -0.85 * span[1], 0.9 * max(span[0], span[1])])
+    eye = centre + np.array([-0.3 * span[0], -1.0 * span[1], 0.8 * max(span[0], span[1])])
     scene = rrb.Spatial3DView(
         origin=paths.WORLD,
         name="swarm",
