@@ -41,11 +41,14 @@ _CAN_FLY = (READY_TO_FLY, FLYING, WARNING_LEVEL_OUT, LANDED)
 
 
 class Supervisor:
-    """Supervisor state (N,) and the timers behind it; all times are sim seconds."""
+    """Supervisor state (N,) and the timers behind it; all times are sim seconds.
+
+    The simulation starts after boot: pre-flight checks passed and auto-armed (ReadyToFly).
+    """
 
     def __init__(self, n: int, constants: CrazyflieConstants):
         self.c = constants
-        self.state = np.full(n, PRE_FLIGHT_CHECKS_NOT_PASSED, dtype=np.int64)
+        self.state = np.full(n, READY_TO_FLY, dtype=np.int64)
         self.auto_arm = np.ones(n, dtype=bool)
         self.last_motor_on = np.full(n, -np.inf)
         self.landed_since = np.zeros(n)
