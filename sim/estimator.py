@@ -17,6 +17,7 @@ from firmware_params.lps_params import EstimatorParams, KalmanParams, load_estim
 from sim.lps import TdoaBatch
 
 STATE_SIZE = 9
+IDENTITY3 = np.eye(3)
 POSITION = slice(0, 3)
 VELOCITY = slice(3, 6)
 ATTITUDE_ERROR = slice(6, 9)
@@ -107,6 +108,7 @@ class KalmanEstimator:
         )
         self._noise_cache: tuple[float, np.ndarray] | None = None
         self._transition = np.zeros((self.n, STATE_SIZE, STATE_SIZE))
+        self._outer = np.empty((self.n, STATE_SIZE, STATE_SIZE))  # scratch for K (P H^T)^T
         self._covariance_floor = np.where(np.eye(STATE_SIZE) > 0, p.min_covariance, -np.inf)  # (9, 9)
         self._transition[:, POSITION, POSITION] = np.eye(3)
         self.reset(np.ones(self.n, dtype=bool), initial_positions)
@@ -184,23 +186,27 @@ class KalmanEstimator:
         g = self.params.gravity_m_s2
         rotation = self._rotation
         velocity = self._x[:, VELOCITY]
-        gyro_skew = skew(gyro)  # (N, 3, 3)
-        turn_skew = gyro_skew * dt
+        theta = gyro * dt  # (N, 3) body rotation over dt
+        turn = skew(theta)  # (N, 3, 3)
 
         transition = self._transition  # (N, 9, 9) the linearisation A; its constant blocks are set once
-        transition[:, POSITION, VELOCITY] = rotation * dt
-        transition[:, POSITION, ATTITUDE_ERROR] = -(rotation @ skew(velocity)) * dt
-        transition[:, VELOCITY, VELOCITY] = np.eye(3) - turn_skew
-        transition[:, VELOCITY, ATTITUDE_ERROR] = skew(rotation[:, 2, :]) * (-g * dt)
-        transition[:, ATTITUDE_ERROR, ATTITUDE_ERROR] = np.eye(3) - turn_skew + 0.5 * (turn_skew @ turn_skew)
+        np.multiply(rotation, dt, out=transition[:, POSITION, VELOCITY])
+        np.multiply(rotation @ skew(velocity), -dt, out=transition[:, POSITION, ATTITUDE_ERROR])
+        np.subtract(IDENTITY3, turn, out=transition[:, VELOCITY, VELOCITY])
+        np.multiply(skew(rotation[:, 2, :]), -g * dt, out=transition[:, VELOCITY, ATTITUDE_ERROR])
+        # exp(-[theta]x) to second order: I - [theta]x + [theta]x^2 / 2, with [theta]x^2 = theta theta^T - |theta|^2 I
+        attitude = transition[:, ATTITUDE_ERROR, ATTITUDE_ERROR]
+        np.multiply(theta[:, :, None], 0.5 * theta[:, None, :], out=attitude)
+        attitude -= turn
+        attitude += IDENTITY3 * (1.0 - 0.5 * (theta * theta).sum(axis=1))[:, None, None]
         self._P = transition @ self._P @ transition.transpose(0, 2, 1)
 
         body_step = velocity * dt + acc * (0.5 * dt * dt)
-        self._x[:, POSITION] += (rotation @ body_step[:, :, None])[:, :, 0]
+        self._x[:, POSITION] += np.einsum("nij,nj->ni", rotation, body_step)
         self._x[:, 2] -= 0.5 * g * dt * dt
-        coriolis = (gyro_skew @ velocity[:, :, None])[:, :, 0]
-        self._x[:, VELOCITY] += (acc - coriolis - g * rotation[:, 2, :]) * dt
-        self._q = rotate_quaternions(self._q, gyro * dt)
+        coriolis = np.einsum("nij,nj->ni", turn, velocity)  # (gyro x velocity) dt
+        self._x[:, VELOCITY] += (acc * dt - g * dt * rotation[:, 2, :]) - coriolis
+        self._q = rotate_quaternions(self._q, theta)
         self._rotation = rotation_matrices(self._q)
 
         self._P += self._process_noise(dt)
@@ -271,12 +277,13 @@ class KalmanEstimator:
         writes the covariance step in Joseph form; for the optimal gain it equals this
         symmetric form, which float64 keeps positive definite at these sizes.
         """
-        ph = (self._P[:, :, POSITION] @ jacobian[:, :, None])[:, :, 0]  # (N, 9) P H^T
+        ph = np.einsum("nij,nj->ni", self._P[:, :, POSITION], jacobian)  # (N, 9) P H^T
         innovation_variance = (jacobian * ph[:, POSITION]).sum(axis=1) + variance  # (N,)
         accept = usable & self._outlier_accept(error, innovation_variance, usable) if gate else usable
         gain = ph * (accept / innovation_variance)[:, None]  # (N, 9), zero where not accepted
         self._x += gain * error[:, None]
-        self._P -= gain[:, :, None] * ph[:, None, :]
+        np.multiply(gain[:, :, None], ph[:, None, :], out=self._outer)
+        self._P -= self._outer
 
     def _outlier_accept(self, error: np.ndarray, innovation_variance: np.ndarray, usable: np.ndarray) -> np.ndarray:
         """Which TDoA samples (N,) to use, after the idea of the firmware's TDoA outlier filter.

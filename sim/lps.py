@@ -202,10 +202,13 @@ class Tdoa3Lps:
 
         A sum of random cosines (random Fourier features of a Gaussian kernel with the
         configured correlation length) whose variance is the multipath share of the error.
+        The cosines are taken in float32 (the firmware's precision, and numpy's vectorised
+        float32 cosine is an order of magnitude faster); their error, ~1e-7 of the amplitude,
+        is far below anything a TDoA measurement resolves.
         """
         k, features = self._phases.shape
-        phase = tag_positions @ self._wavevectors_flat + self._phases_flat  # (N, K * F)
-        return np.cos(phase).reshape(-1, k, features).sum(axis=2) * self._multipath_amplitude
+        phase = (tag_positions @ self._wavevectors_flat + self._phases_flat).astype(np.float32)  # (N, K * F)
+        return np.cos(phase).reshape(-1, k, features).sum(axis=2, dtype=np.float64) * self._multipath_amplitude
 
     def _anchor_index(self, ids: np.ndarray) -> np.ndarray:
         """Layout indices of anchor ids; names the first id the layout does not have."""
