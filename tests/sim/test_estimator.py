@@ -40,6 +40,23 @@ def fly(truth, seed: int, start, duration: float, noise_on: bool = True, estimat
     return estimator, np.array(errors)
 
 
+def banked_circle(t):
+    """A flying drone circling (2, 1.5, 1) at 0.6 m and 1.5 rad/s, thrust along body z, yaw held at 0.
+
+    Returns position (1, 3), body-to-world rotation (3, 3), specific force in the body (1, 3)
+    and body rates (1, 3): the tilt follows the centripetal acceleration round the circle.
+    """
+    rate, radius = 1.5, 0.6
+    offset = radius * np.array([np.cos(rate * t), np.sin(rate * t), 0.0])
+    thrust = -rate**2 * offset + [0.0, 0.0, G]
+    body_z = thrust / np.linalg.norm(thrust)
+    body_y = np.cross(body_z, [1.0, 0.0, 0.0])
+    body_y /= np.linalg.norm(body_y)
+    rotation = np.column_stack([np.cross(body_y, body_z), body_y, body_z])
+    rates = rate * (rotation.T @ [0.0, 0.0, 1.0] - [0.0, 0.0, 1.0])
+    return (np.array([2.0, 1.5, 1.0]) + offset)[None], rotation, np.array([[0.0, 0.0, np.linalg.norm(thrust)]]), rates[None]
+
+
 def hovering(places):
     return lambda t: (places, np.zeros_like(places))
 
@@ -69,6 +86,7 @@ def test_hover_error_rms_is_in_the_5_to_15_cm_range_lps_users_report():
     total = rms(settled, [0, 1, 2])
     print(f"hover RMS xy {rms(settled, [0, 1]):.3f} m, z {rms(settled, [2]):.3f} m, 3-D {total:.3f} m")
     assert 0.05 <= total <= 0.15
+    assert rms(settled, [0, 1]) <= 0.15 and rms(settled, [2]) <= 0.15
 
 
 def test_hover_error_is_a_few_centimetres_without_lps_and_imu_noise():
@@ -76,10 +94,33 @@ def test_hover_error_is_a_few_centimetres_without_lps_and_imu_noise():
     assert rms(errors[-200:], [0, 1, 2]) < 0.01
 
 
-def test_moving_drone_is_tracked_within_lps_accuracy():
+def test_moving_drone_converges_from_a_wrong_start_and_is_tracked_within_lps_accuracy():
     start = circling(0.0)[0] + [[0.5, 0.5, -0.3]]
     _, errors = fly(circling, seed=4, start=start, duration=20.0)
     assert rms(errors[500:], [0, 1, 2]) < 0.15
+
+
+def test_flying_drone_in_a_banked_turn_has_its_tilt_and_position_estimated():
+    rng = np.random.default_rng(15)
+    lps, imu = Tdoa3Lps(load_anchors(), rng), Imu(1, rng)
+    estimator = KalmanEstimator(1, banked_circle(0.0)[0] + [[0.3, -0.3, 0.2]])
+    position_errors, tilt_errors = [], []
+    for step in range(1500):
+        t = step * DT
+        position, rotation, force, rates = banked_circle(t)
+        acc, gyro = imu.sample(force, rates, DT)
+        estimator.predict(DT, acc, gyro, flying=np.array([True]))
+        estimator.update_tdoa(lps.measure(t, DT, position, np.array([False])))
+        x, y, z, w = estimator.quaternion[0]
+        estimated_body_z = [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)]
+        true_position, true_rotation = banked_circle(t + DT)[:2]
+        position_errors.append(estimator.position[0] - true_position[0])
+        tilt_errors.append(np.arccos(np.clip(np.dot(estimated_body_z, true_rotation[:, 2]), -1.0, 1.0)))
+    assert np.degrees(np.arccos(banked_circle(0.0)[1][2, 2])) > 7.0  # a real bank, not a level flight
+    tilt_rms_deg = np.degrees(np.sqrt(np.mean(np.square(tilt_errors[500:]))))
+    print(f"banked turn: position RMS {rms(np.array(position_errors[500:]), [0, 1, 2]):.3f} m, tilt RMS {tilt_rms_deg:.2f} deg")
+    assert rms(np.array(position_errors[500:]), [0, 1, 2]) < 0.15
+    assert tilt_rms_deg < 2.0
 
 
 def test_velocity_estimate_of_a_moving_drone_follows_the_truth():
