@@ -1,8 +1,9 @@
-"""The compiler the 1 kHz inner loop uses: numba's njit when installed, else plain numpy.
+"""The compiler of the 1 kHz inner loop: numba's njit (a required dependency of the simulator).
 
-The kernels are written once, as array-over-drones numpy code, so the same source runs
-compiled (fast for a few drones, where per-call overhead dominates) or interpreted (the
-same numbers, slower). cache=True keeps start-up short after the first run.
+The stabilizer loop runs every drone through its controller, mixer and rigid body at 1 kHz; at
+a few drones the per-call overhead of numpy would dominate, so that loop is compiled. cache=True
+keeps start-up short after the first run (the first compile takes a minute or two); fastmath is
+off so results stay bit-identical from run to run.
 """
 
 from __future__ import annotations
@@ -11,14 +12,12 @@ from collections.abc import Callable
 
 try:
     import numba
-except ImportError:
-    numba = None
-
-COMPILED = numba is not None
+except ImportError as exc:
+    raise ImportError(
+        "the Crazyflie simulator compiles its 1 kHz loop with numba, which is not installed; run `pip install numba`"
+    ) from exc
 
 
 def kernel(function: Callable) -> Callable:
-    """Compile `function` with numba (no fastmath: results stay bit-identical run to run)."""
-    if numba is None:
-        return function
+    """Compile `function` with numba: no Python objects, cached on disk, no fastmath."""
     return numba.njit(cache=True, fastmath=False, nogil=True)(function)

@@ -9,11 +9,10 @@ does not count decks, and the integrators absorb the difference as on a real dro
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 from sim import kernel_constants as kc
 from sim import setpoint as sp
-from sim.attitude import rotation_matrices
 from sim.compiled import kernel
 
 MELLINGER_PARAMS = tuple(
@@ -32,78 +31,94 @@ N_MELLINGER_STATE = 8
 
 @kernel
 def _clamp(x, limit):
-    return np.minimum(np.maximum(x, -limit), limit)
+    return min(max(x, -limit), limit)
 
 
 @kernel
-def mellinger_controller(modes, values_sp, est_pos, est_vel, est_quat, est_yaw_deg, gyro_dps, memory, control, values, gidx, k):
-    """One 500 Hz Mellinger update of the drones (all rows); writes control (N,4) roll, pitch, yaw, thrust."""
-    dt = k[kc.DT] * k[kc.ATTITUDE_DIVIDER]
-    n = modes.shape[0]
-    abs_pos = np.empty((n, 3))
-    for axis in range(3):
-        abs_pos[:, axis] = np.where(modes[:, axis] == sp.ABS, 1.0, 0.0)
-    r_error = (values_sp[:, sp.POS] - est_pos) * abs_pos
-    v_error = values_sp[:, sp.VEL] - est_vel
-    memory[:, 0] = _clamp(memory[:, 0] + r_error[:, 0] * dt, values[:, gidx[M_IR_XY]])
-    memory[:, 1] = _clamp(memory[:, 1] + r_error[:, 1] * dt, values[:, gidx[M_IR_XY]])
-    memory[:, 2] = _clamp(memory[:, 2] + r_error[:, 2] * dt, values[:, gidx[M_IR_Z]])
-    mass = values[:, gidx[M_MASS]]
-    target = np.empty((n, 3))
-    target[:, 0] = mass * values_sp[:, sp.ACC_X] + values[:, gidx[M_KP_XY]] * r_error[:, 0] + values[:, gidx[M_KD_XY]] * v_error[:, 0] + values[:, gidx[M_KI_XY]] * memory[:, 0]
-    target[:, 1] = mass * values_sp[:, sp.ACC_Y] + values[:, gidx[M_KP_XY]] * r_error[:, 1] + values[:, gidx[M_KD_XY]] * v_error[:, 1] + values[:, gidx[M_KI_XY]] * memory[:, 1]
-    target[:, 2] = (mass * (values_sp[:, sp.ACC_Z] + k[kc.GRAVITY]) + values[:, gidx[M_KP_Z]] * r_error[:, 2] + values[:, gidx[M_KD_Z]] * v_error[:, 2]
-                    + values[:, gidx[M_KI_Z]] * memory[:, 2])
+def mellinger_controller(i, modes, values_sp, est_pos, est_vel, est_quat, est_yaw_deg, gyro_dps, memory, control, values, gidx, k):
+    """One 500 Hz Mellinger update of drone i; writes control[i] (roll, pitch, yaw int16 commands, thrust).
 
-    q = values_sp[:, sp.QUAT]
-    quat_yaw = np.arctan2(2.0 * (q[:, 3] * q[:, 2] + q[:, 0] * q[:, 1]), 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2))
-    yaw = np.where(
-        modes[:, sp.MODE_YAW] == sp.VELOCITY,
-        np.radians(est_yaw_deg + values_sp[:, sp.RATE_YAW] * dt),
-        np.where(modes[:, sp.MODE_YAW] == sp.ABS, np.radians(values_sp[:, sp.ATT_YAW]),
-                 np.where(modes[:, sp.MODE_QUAT] == sp.ABS, quat_yaw, np.radians(est_yaw_deg))),
+    gyro_dps (3,) is drone i's body rate (deg/s, math signs); memory (N, 8) its integrators and the
+    previous rate error.
+    """
+    dt = k[kc.DT] * k[kc.ATTITUDE_DIVIDER]
+    g = gidx
+    if modes[i, sp.MODE_Z] == sp.DISABLE and values_sp[i, sp.THRUST] <= 0.0:
+        for j in range(4):
+            control[i, j] = 0.0
+        for j in range(N_MELLINGER_STATE):
+            memory[i, j] = 0.0
+        return
+    r_error = [0.0, 0.0, 0.0]
+    for axis in range(3):
+        if modes[i, axis] == sp.ABS:
+            r_error[axis] = values_sp[i, sp.POS_X + axis] - est_pos[i, axis]
+    v_error = [values_sp[i, sp.VEL_X + axis] - est_vel[i, axis] for axis in range(3)]
+    memory[i, 0] = _clamp(memory[i, 0] + r_error[0] * dt, values[i, g[M_IR_XY]])
+    memory[i, 1] = _clamp(memory[i, 1] + r_error[1] * dt, values[i, g[M_IR_XY]])
+    memory[i, 2] = _clamp(memory[i, 2] + r_error[2] * dt, values[i, g[M_IR_Z]])
+    mass = values[i, g[M_MASS]]
+    kp_xy, kd_xy, ki_xy = values[i, g[M_KP_XY]], values[i, g[M_KD_XY]], values[i, g[M_KI_XY]]
+    tx = mass * values_sp[i, sp.ACC_X] + kp_xy * r_error[0] + kd_xy * v_error[0] + ki_xy * memory[i, 0]
+    ty = mass * values_sp[i, sp.ACC_Y] + kp_xy * r_error[1] + kd_xy * v_error[1] + ki_xy * memory[i, 1]
+    tz = (mass * (values_sp[i, sp.ACC_Z] + k[kc.GRAVITY]) + values[i, g[M_KP_Z]] * r_error[2]
+          + values[i, g[M_KD_Z]] * v_error[2] + values[i, g[M_KI_Z]] * memory[i, 2])
+
+    if modes[i, sp.MODE_YAW] == sp.VELOCITY:
+        yaw = math.radians(est_yaw_deg + values_sp[i, sp.RATE_YAW] * dt)
+    elif modes[i, sp.MODE_YAW] == sp.ABS:
+        yaw = math.radians(values_sp[i, sp.ATT_YAW])
+    elif modes[i, sp.MODE_QUAT] == sp.ABS:
+        qx, qy, qz, qw = values_sp[i, sp.QUAT_X], values_sp[i, sp.QUAT_Y], values_sp[i, sp.QUAT_Z], values_sp[i, sp.QUAT_W]
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    else:
+        yaw = math.radians(est_yaw_deg)
+
+    x, y, z, w = est_quat[i, 0], est_quat[i, 1], est_quat[i, 2], est_quat[i, 3]
+    rot = (
+        (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)),
+        (2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)),
+        (2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)),
     )
-    rot = rotation_matrices(est_quat)
-    current_thrust = target[:, 0] * rot[:, 0, 2] + target[:, 1] * rot[:, 1, 2] + target[:, 2] * rot[:, 2, 2]
-    norm = np.sqrt(target[:, 0] ** 2 + target[:, 1] ** 2 + target[:, 2] ** 2) + 1e-12
-    zx, zy, zz = target[:, 0] / norm, target[:, 1] / norm, target[:, 2] / norm
-    cx, cy = np.cos(yaw), np.sin(yaw)
+    current_thrust = tx * rot[0][2] + ty * rot[1][2] + tz * rot[2][2]
+    norm = math.sqrt(tx * tx + ty * ty + tz * tz) + 1e-12
+    zx, zy, zz = tx / norm, ty / norm, tz / norm
+    cx, cy = math.cos(yaw), math.sin(yaw)
     yx, yy, yz = -zz * cy, zz * cx, zx * cy - zy * cx  # z_des x (cos yaw, sin yaw, 0)
-    ynorm = np.sqrt(yx * yx + yy * yy + yz * yz) + 1e-12
+    ynorm = math.sqrt(yx * yx + yy * yy + yz * yz) + 1e-12
     yx, yy, yz = yx / ynorm, yy / ynorm, yz / ynorm
     xx, xy, xz = yy * zz - yz * zy, yz * zx - yx * zz, yx * zy - yy * zx
-    des = np.empty((n, 3, 3))
-    des[:, 0, 0], des[:, 1, 0], des[:, 2, 0] = xx, xy, xz
-    des[:, 0, 1], des[:, 1, 1], des[:, 2, 1] = yx, yy, yz
-    des[:, 0, 2], des[:, 1, 2], des[:, 2, 2] = zx, zy, zz
+    des = ((xx, yx, zx), (xy, yy, zy), (xz, yz, zz))
     # e_R = 1/2 vee(R_des^T R - R^T R_des)
-    m = np.zeros((n, 3, 3))
-    for a in range(3):
-        for b in range(3):
-            for c in range(3):
-                m[:, a, b] += des[:, c, a] * rot[:, c, b] - rot[:, c, a] * des[:, c, b]
-    e_rx, e_ry, e_rz = 0.5 * m[:, 2, 1], 0.5 * m[:, 0, 2], 0.5 * m[:, 1, 0]
+    m21 = 0.0
+    m02 = 0.0
+    m10 = 0.0
+    for c in range(3):
+        m21 += des[c][2] * rot[c][1] - rot[c][2] * des[c][1]
+        m02 += des[c][0] * rot[c][2] - rot[c][0] * des[c][2]
+        m10 += des[c][1] * rot[c][0] - rot[c][1] * des[c][0]
+    e_rx, e_ry, e_rz = 0.5 * m21, 0.5 * m02, 0.5 * m10
 
-    omega = np.radians(gyro_dps)
-    ew_x = np.radians(values_sp[:, sp.RATE_ROLL]) - omega[:, 0]
-    ew_y = -np.radians(values_sp[:, sp.RATE_PITCH]) - omega[:, 1]
-    ew_z = np.radians(values_sp[:, sp.RATE_YAW]) - omega[:, 2]
-    d_x = (ew_x - memory[:, 6]) / dt
-    d_y = (ew_y - memory[:, 7]) / dt
-    memory[:, 6], memory[:, 7] = ew_x, ew_y
-    memory[:, 3] = _clamp(memory[:, 3] - e_rx * dt, values[:, gidx[M_IR_M_XY]])
-    memory[:, 4] = _clamp(memory[:, 4] - e_ry * dt, values[:, gidx[M_IR_M_XY]])
-    memory[:, 5] = _clamp(memory[:, 5] - e_rz * dt, values[:, gidx[M_IR_M_Z]])
-    moment_x = -values[:, gidx[M_KR_XY]] * e_rx + values[:, gidx[M_KW_XY]] * ew_x + values[:, gidx[M_KI_M_XY]] * memory[:, 3] + values[:, gidx[M_KD_OMEGA]] * d_x
-    moment_y = -values[:, gidx[M_KR_XY]] * e_ry + values[:, gidx[M_KW_XY]] * ew_y + values[:, gidx[M_KI_M_XY]] * memory[:, 4] + values[:, gidx[M_KD_OMEGA]] * d_y
-    moment_z = -values[:, gidx[M_KR_Z]] * e_rz + values[:, gidx[M_KW_Z]] * ew_z + values[:, gidx[M_KI_M_Z]] * memory[:, 5]
+    ew_x = math.radians(values_sp[i, sp.RATE_ROLL]) - math.radians(gyro_dps[0])
+    ew_y = -math.radians(values_sp[i, sp.RATE_PITCH]) - math.radians(gyro_dps[1])
+    ew_z = math.radians(values_sp[i, sp.RATE_YAW]) - math.radians(gyro_dps[2])
+    d_x = (ew_x - memory[i, 6]) / dt
+    d_y = (ew_y - memory[i, 7]) / dt
+    memory[i, 6], memory[i, 7] = ew_x, ew_y
+    memory[i, 3] = _clamp(memory[i, 3] - e_rx * dt, values[i, g[M_IR_M_XY]])
+    memory[i, 4] = _clamp(memory[i, 4] - e_ry * dt, values[i, g[M_IR_M_XY]])
+    memory[i, 5] = _clamp(memory[i, 5] - e_rz * dt, values[i, g[M_IR_M_Z]])
+    kr_xy, kw_xy, ki_m_xy, kd_omega = values[i, g[M_KR_XY]], values[i, g[M_KW_XY]], values[i, g[M_KI_M_XY]], values[i, g[M_KD_OMEGA]]
+    moment_x = -kr_xy * e_rx + kw_xy * ew_x + ki_m_xy * memory[i, 3] + kd_omega * d_x
+    moment_y = -kr_xy * e_ry + kw_xy * ew_y + ki_m_xy * memory[i, 4] + kd_omega * d_y
+    moment_z = -values[i, g[M_KR_Z]] * e_rz + values[i, g[M_KW_Z]] * ew_z + values[i, g[M_KI_M_Z]] * memory[i, 5]
 
+    if modes[i, sp.MODE_Z] == sp.DISABLE:
+        thrust = values_sp[i, sp.THRUST]
+    else:
+        thrust = values[i, g[M_MASS_THRUST]] * current_thrust
     limit = k[kc.MELLINGER_LIMIT]
-    thrust = np.where(modes[:, sp.MODE_Z] == sp.DISABLE, values_sp[:, sp.THRUST], values[:, gidx[M_MASS_THRUST]] * current_thrust)
-    off = thrust <= 0.0
-    keep = np.where(off, 0.0, 1.0)
-    control[:, 0] = _clamp(moment_x, limit) * keep
-    control[:, 1] = _clamp(-moment_y, limit) * keep
-    control[:, 2] = _clamp(-moment_z, limit) * keep
-    control[:, 3] = np.minimum(np.maximum(thrust, 0.0), k[kc.CMD_MAX])
-    memory[:, :] = memory * keep.reshape(n, 1)
+    control[i, 0] = _clamp(moment_x, limit)
+    control[i, 1] = _clamp(-moment_y, limit)
+    control[i, 2] = _clamp(-moment_z, limit)
+    control[i, 3] = min(max(thrust, 0.0), k[kc.CMD_MAX])

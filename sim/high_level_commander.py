@@ -31,6 +31,8 @@ class HighLevelCommander:
         self.state = np.full(n, IDLE, dtype=np.int64)
         self.segments = Segments(n, starts)
         self.has_trajectory = np.zeros(n, dtype=bool)
+        self.finished = np.ones(n, dtype=bool)  # (N,) trajectory finished (true at boot, without one)
+        self._null_modes, self._null_values = sp.null_setpoints(n)
         self._one = np.zeros(n, dtype=bool)
 
     def _mask(self, i: int) -> np.ndarray:
@@ -47,6 +49,7 @@ class HighLevelCommander:
             array[i] = row
         self.segments.plan(self._mask(i), t, *full, duration=max(float(duration), 1e-3), linear=linear)
         self.has_trajectory[i] = True
+        self.finished[i] = False
 
     def current_goal(self, i: int, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Drone i's planned (x, y, z, yaw), velocity and acceleration (each (4,)) at time t."""
@@ -106,28 +109,30 @@ class HighLevelCommander:
         """A low-level setpoint took over these drones (crtpCommanderHighLevelStop)."""
         self.state[mask] = DISABLED
 
-    def setpoints(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(inject mask (N,), modes (N,7), values (N,21), finished (N,)) for this 100 Hz step.
+    def setpoints(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(inject mask (N,), modes (N,7), values (N,21)) for this 100 Hz step.
 
         FLYING and LANDING drones get the segment's position, velocity, acceleration and yaw; IDLE
         drones get the null setpoint; DISABLED drones get nothing. A finished landing goes IDLE.
         """
-        position, velocity, acceleration, finished = self.segments.evaluate(t)
-        landed = (self.state == LANDING) & finished
-        self.state[landed] = IDLE
-        modes, values = sp.null_setpoints(self.state.shape[0])
+        modes, values = self._null_modes.copy(), self._null_values.copy()
         moving = (self.state == FLYING) | (self.state == LANDING)
-        modes[moving, sp.MODE_X] = sp.ABS
-        modes[moving, sp.MODE_Y] = sp.ABS
-        modes[moving, sp.MODE_Z] = sp.ABS
-        modes[moving, sp.MODE_YAW] = sp.ABS
-        values[moving, sp.POS_X:sp.POS_Z + 1] = position[moving, :3]
-        values[moving, sp.VEL_X:sp.VEL_Z + 1] = velocity[moving, :3]
-        values[moving, sp.ACC_X:sp.ACC_Z + 1] = acceleration[moving, :3]
-        values[moving, sp.ATT_YAW] = np.degrees(position[moving, 3])
-        values[moving, sp.RATE_YAW] = np.degrees(velocity[moving, 3])
-        inject = self.state != DISABLED
-        return inject, modes, values, finished | ~self.has_trajectory
+        if np.any(moving):
+            position, velocity, acceleration, finished = self.segments.evaluate(t)
+            self.finished = finished | ~self.has_trajectory
+            landed = (self.state == LANDING) & finished
+            self.state[landed] = IDLE
+            moving &= ~landed
+            modes[moving, sp.MODE_X] = sp.ABS
+            modes[moving, sp.MODE_Y] = sp.ABS
+            modes[moving, sp.MODE_Z] = sp.ABS
+            modes[moving, sp.MODE_YAW] = sp.ABS
+            values[moving, sp.POS_X:sp.POS_Z + 1] = position[moving, :3]
+            values[moving, sp.VEL_X:sp.VEL_Z + 1] = velocity[moving, :3]
+            values[moving, sp.ACC_X:sp.ACC_Z + 1] = acceleration[moving, :3]
+            values[moving, sp.ATT_YAW] = np.degrees(position[moving, 3])
+            values[moving, sp.RATE_YAW] = np.degrees(velocity[moving, 3])
+        return self.state != DISABLED, modes, values
 
     def active(self) -> np.ndarray:
         """(N,) True while FLYING or LANDING (supervisor.info bit 8)."""

@@ -70,9 +70,9 @@ class Segments:
         d2 = np.zeros_like(powers)
         d2[:, 2:] = _POWERS[2:] * (_POWERS[2:] - 1) * powers[:, :-2]
         c = self.coefficients
-        position = np.einsum("ndk,nk->nd", c, powers)
-        velocity = np.einsum("ndk,nk->nd", c, d1) / self.duration[:, None]
-        acceleration = np.einsum("ndk,nk->nd", c, d2) / self.duration[:, None] ** 2
+        position = (c @ powers[:, :, None])[:, :, 0]
+        velocity = (c @ d1[:, :, None])[:, :, 0] / self.duration[:, None]
+        acceleration = (c @ d2[:, :, None])[:, :, 0] / self.duration[:, None] ** 2
         held = finished[:, None]
         velocity = np.where(held, 0.0, velocity)
         acceleration = np.where(held, 0.0, acceleration)

@@ -40,6 +40,18 @@ _MOTORS_ALLOWED = (READY_TO_FLY, FLYING, WARNING_LEVEL_OUT, LANDED)
 _CAN_FLY = (READY_TO_FLY, FLYING, WARNING_LEVEL_OUT, LANDED)
 
 
+def _state_table(states: tuple[int, ...]) -> np.ndarray:
+    """Lookup table over state numbers: True for the listed states."""
+    table = np.zeros(CRASHED + 1, dtype=bool)
+    table[list(states)] = True
+    return table
+
+
+_IS_ARMED = _state_table(_ARMED_STATES)
+_IS_MOTORS_ALLOWED = _state_table(_MOTORS_ALLOWED)
+_IS_CAN_FLY = _state_table(_CAN_FLY)
+
+
 class Supervisor:
     """Supervisor state (N,) and the timers behind it; all times are sim seconds.
 
@@ -127,11 +139,11 @@ class Supervisor:
 
     def motors_allowed(self) -> np.ndarray:
         """(N,) True in the states where the firmware lets the motors run."""
-        return np.isin(self.state, _MOTORS_ALLOWED) & ~self.emergency
+        return _IS_MOTORS_ALLOWED[self.state] & ~self.emergency
 
     def can_fly(self) -> np.ndarray:
         """(N,) True where the high-level commander may inject setpoints (and is not blocked)."""
-        return np.isin(self.state, _CAN_FLY) & ~self.emergency
+        return _IS_CAN_FLY[self.state] & ~self.emergency
 
     def level_out(self) -> np.ndarray:
         """(N,) True while the supervisor overrides the setpoint to level the drone (Warning, level out)."""
@@ -142,7 +154,7 @@ class Supervisor:
         s = self.state
         bits = np.zeros(s.shape[0], dtype=np.uint16)
         bits |= np.where(s == PRE_FLIGHT_CHECKS_PASSED, BIT_CAN_BE_ARMED, 0).astype(np.uint16)
-        bits |= np.where(np.isin(s, _ARMED_STATES), BIT_ARMED, 0).astype(np.uint16)
+        bits |= np.where(_IS_ARMED[s], BIT_ARMED, 0).astype(np.uint16)
         bits |= np.where(self.auto_arm, BIT_AUTO_ARMED, 0).astype(np.uint16)
         bits |= np.where(self.can_fly(), BIT_CAN_FLY, 0).astype(np.uint16)
         bits |= np.where((s == FLYING) | (s == WARNING_LEVEL_OUT), BIT_FLYING, 0).astype(np.uint16)

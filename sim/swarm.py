@@ -92,8 +92,6 @@ class CrazyflieSwarm:
         self._motor_cmd = np.zeros((n, 4))
         self._specific_force = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
         self._control = np.zeros((n, 4))
-        self._control_pid = np.zeros((n, 4))
-        self._control_mel = np.zeros((n, 4))
         self._integ = np.zeros((n, N_AXES))
         self._prev = np.zeros((n, N_AXES))
         self._desired = np.zeros((n, 4))
@@ -139,7 +137,7 @@ class CrazyflieSwarm:
         run_main_loop(
             ticks, self._tick, modes, values, self.estimator.position, self.estimator.velocity, est_quat,
             firmware_rpy_deg(est_quat), self._pos, self._vel, self._quat, self._omega, self._motor_thrust,
-            self._motor_cmd, allowed, self._control, self._control_pid, self._control_mel, self._integ, self._prev,
+            self._motor_cmd, allowed, self._control, self._integ, self._prev,
             self._desired, self._mel_memory, self._prev_modes, self._controller_type, self.params.values,
             self._gidx_pid, self._gidx_mel, self._k, self._specific_force, self._acc_sum, self._gyro_sum,
         )
@@ -171,7 +169,7 @@ class CrazyflieSwarm:
         self._link_up &= ~link_lost
         if np.any(power_lost):
             self.battery.cut(power_lost)
-        inject, modes, values, _ = self.hl.setpoints(t)
+        inject, modes, values = self.hl.setpoints(t)
         self.commander.set(inject & self.supervisor.can_fly(), modes, values, cmd.PRIORITY_HIGHLEVEL, t)
         if self._tick % self._ticks_per_supervisor == 0:
             self._supervisor_step(t)
@@ -508,8 +506,7 @@ class CrazyflieSwarm:
     @property
     def supervisor_info(self) -> np.ndarray:
         """(N,) supervisor.info bitfields (uint16)."""
-        finished = self.hl.segments.evaluate(self.t)[3]
-        return self._read_only(self.supervisor.info(self.hl.active(), finished | ~self.hl.has_trajectory, self.hl.state == DISABLED))
+        return self._read_only(self.supervisor.info(self.hl.active(), self.hl.finished, self.hl.state == DISABLED))
 
     @property
     def loco_mode(self) -> np.ndarray:
