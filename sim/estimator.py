@@ -177,7 +177,7 @@ class KalmanEstimator:
         Then the process noise of dt worth of 1 kHz firmware loops is added.
         """
         if not dt > 0:
-            raise EstimatorInputError(f"prediction interval must be positive, got {dt} s")
+            raise EstimatorInputError(f"prediction interval must be positive, got {dt} s; pass the time since the last predict")
         acc = np.array(acc, dtype=float).reshape(self.n, 3)
         gyro = np.asarray(gyro, dtype=float).reshape(self.n, 3)
         self._acc[:] = acc
@@ -225,7 +225,9 @@ class KalmanEstimator:
             return
         drone = np.asarray(batch.drone, dtype=int)
         if drone.min() < 0 or drone.max() >= self.n:
-            raise EstimatorInputError(f"TDoA batch names drone {drone.max()} but this estimator has {self.n} drones")
+            raise EstimatorInputError(
+                f"TDoA batch names drone {drone.max()} but this estimator has {self.n} drones; measure with the same swarm size"
+            )
         rank = _round_of(drone)
         rounds = int(rank.max()) + 1
         anchors = np.zeros((rounds, self.n, 2, 3))  # (R, N, 2, 3): anchor A then B of each drone's measurement
@@ -351,12 +353,14 @@ class KalmanEstimator:
         self._P = covariance
 
     def _mask_argument(self, mask: np.ndarray) -> np.ndarray:
+        """`mask` as a bool array (N,), or an EstimatorInputError naming the expected shape."""
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (self.n,):
             raise EstimatorInputError(f"mask must have shape ({self.n},), got {mask.shape}")
         return mask
 
     def _positions_argument(self, positions: np.ndarray) -> np.ndarray:
+        """`positions` as finite floats (N, 3), or an EstimatorInputError naming the expected shape."""
         positions = np.asarray(positions, dtype=float)
         if positions.shape != (self.n, 3) or not np.all(np.isfinite(positions)):
             raise EstimatorInputError(f"positions must be finite with shape ({self.n}, 3), got shape {positions.shape}")

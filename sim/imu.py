@@ -1,10 +1,14 @@
-"""The simulated BMI088 IMU of N Crazyflies: noisy, biased accelerometer and gyro readings, and their averaging."""
+"""The simulated BMI088 IMU of N Crazyflies: noisy, biased accelerometer and gyro readings."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from firmware_params.lps_params import ImuParams, load_estimator_params
+
+
+class ImuInputError(ValueError):
+    """An IMU request that cannot be served (a non-positive sample interval)."""
 
 
 class Imu:
@@ -48,12 +52,12 @@ class Imu:
         standard deviation D / sqrt(2 dt), so one call per 10 ms gives the same statistics
         as ten calls per millisecond averaged, and the caller picks whichever is cheaper.
         """
+        if not dt > 0:
+            raise ImuInputError(f"IMU sample interval must be positive, got {dt} s; pass the time the reading averages over")
         acc = np.array(specific_force_body, dtype=float)
         gyro = np.array(omega_body, dtype=float)
         if not self.noise_on:
             return acc, gyro
-        if dt <= 0:
-            raise ValueError(f"IMU sample interval must be positive, got {dt} s")
         p = self.params
         normals = self.rng.standard_normal((4, self.n, 3))
         root_dt = np.sqrt(dt)
@@ -64,33 +68,3 @@ class Imu:
         gyro += self._gyro_bias + normals[3] * (p.gyro_noise_density * white_scale)
         return acc, gyro
 
-
-class ImuAverage:
-    """Mean of the IMU readings between two Kalman predictions, as the firmware's sub-sampler keeps it.
-
-    The estimator task collects every 1 kHz reading and predicts at 100 Hz with their mean; if
-    no reading arrived since the last prediction the previous mean is used again.
-    """
-
-    def __init__(self, n: int):
-        self._acc_sum = np.zeros((n, 3))  # (N, 3)
-        self._gyro_sum = np.zeros((n, 3))  # (N, 3)
-        self._count = 0
-        self._acc_mean = np.zeros((n, 3))
-        self._gyro_mean = np.zeros((n, 3))
-
-    def add(self, acc: np.ndarray, gyro: np.ndarray) -> None:
-        """Accumulate one reading (acc (N, 3) m/s^2, gyro (N, 3) rad/s)."""
-        self._acc_sum += acc
-        self._gyro_sum += gyro
-        self._count += 1
-
-    def take(self) -> tuple[np.ndarray, np.ndarray]:
-        """The mean (acc (N, 3), gyro (N, 3)) since the last take, and start a new average."""
-        if self._count:
-            np.multiply(self._acc_sum, 1.0 / self._count, out=self._acc_mean)
-            np.multiply(self._gyro_sum, 1.0 / self._count, out=self._gyro_mean)
-            self._acc_sum.fill(0.0)
-            self._gyro_sum.fill(0.0)
-            self._count = 0
-        return self._acc_mean.copy(), self._gyro_mean.copy()

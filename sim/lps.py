@@ -34,6 +34,7 @@ class TdoaBatch:
 
     @property
     def count(self) -> int:
+        """Number of measurements M."""
         return int(self.drone.shape[0])
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from firmware_params import load_anchors
-from firmware_params.lps_params import load_estimator_params
+from firmware_params import ConfigError, load_anchors
+from firmware_params.lps_params import DEFAULT_ESTIMATOR_PARAMS, load_estimator_params
 from sim.estimator import EstimatorInputError, KalmanEstimator
 from sim.imu import Imu
 from sim.lps import TdoaBatch, Tdoa3Lps
@@ -277,3 +277,23 @@ def test_wrong_shapes_are_refused_with_the_expected_shape():
         estimator.reset(np.array([True, True]), np.zeros((3, 3)))
     with pytest.raises(EstimatorInputError, match="drone 5"):
         estimator.update_tdoa(single([0, 0, 0], [1, 1, 1], 0.1, drone=5))
+
+
+def test_estimator_file_with_a_negative_noise_is_refused_naming_the_key(tmp_path):
+    path = tmp_path / "estimator.yaml"
+    path.write_text(DEFAULT_ESTIMATOR_PARAMS.read_text().replace("pNAcc_z: 1.0", "pNAcc_z: -1.0"))
+    with pytest.raises(ConfigError, match="kalman.pNAcc_z: must be positive"):
+        load_estimator_params(path)
+
+
+def test_estimator_file_converts_the_imu_datasheet_units_to_si(tmp_path):
+    text = DEFAULT_ESTIMATOR_PARAMS.read_text()
+    for key in ("gyro_noise_density_dps_per_rthz", "acc_noise_density_ug_per_rthz", "acc_bias_initial_std_mg"):
+        start = text.index(key + ":")
+        text = text[:start] + f"{key}: 1.0" + text[text.index("\n", start):]
+    path = tmp_path / "estimator.yaml"
+    path.write_text(text)
+    imu = load_estimator_params(path).imu
+    assert imu.gyro_noise_density == pytest.approx(np.pi / 180)  # 1 deg/s/sqrt(Hz)
+    assert imu.acc_noise_density == pytest.approx(9.80665e-6)  # 1 ug/sqrt(Hz)
+    assert imu.acc_bias_initial_std == pytest.approx(9.80665e-3)  # 1 mg

@@ -1,4 +1,4 @@
-"""The simulated BMI088: white noise from the noise densities, residual biases that drift, and IMU averaging."""
+"""The simulated BMI088: white noise from the noise densities, residual biases that drift."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from firmware_params.lps_params import load_estimator_params
-from sim.imu import Imu, ImuAverage
+from sim.imu import Imu, ImuInputError
 
 PARAMS = load_estimator_params().imu
 HOVER = np.array([0.0, 0.0, 9.81])
@@ -76,21 +76,7 @@ def test_same_seed_gives_identical_readings():
         np.testing.assert_array_equal(a[1], b[1])
 
 
-def test_average_is_the_mean_of_the_readings_since_the_last_take():
-    average = ImuAverage(2)
-    average.add(np.ones((2, 3)), np.zeros((2, 3)))
-    average.add(3 * np.ones((2, 3)), np.ones((2, 3)))
-    acc, gyro = average.take()
-    np.testing.assert_array_equal(acc, 2.0)
-    np.testing.assert_array_equal(gyro, 0.5)
-    average.add(np.full((2, 3), 5.0), np.zeros((2, 3)))
-    np.testing.assert_array_equal(average.take()[0], 5.0)
 
-
-def test_average_repeats_the_last_mean_when_no_reading_arrived():
-    average = ImuAverage(1)
-    average.add(np.full((1, 3), 7.0), np.full((1, 3), 0.2))
-    average.take()
-    acc, gyro = average.take()
-    np.testing.assert_array_equal(acc, 7.0)
-    np.testing.assert_array_equal(gyro, 0.2)
+def test_a_non_positive_sample_interval_is_refused():
+    with pytest.raises(ImuInputError, match="must be positive"):
+        Imu(1, np.random.default_rng(7)).sample(HOVER[None], np.zeros((1, 3)), 0.0)

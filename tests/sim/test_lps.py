@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from firmware_params import AnchorLayout, load_anchors
-from firmware_params.lps_params import load_lps_params
+from firmware_params import AnchorLayout, ConfigError, load_anchors
+from firmware_params.lps_params import DEFAULT_LPS_PARAMS, load_lps_params
 from sim.lps import LpsConfigError, Tdoa3Lps
 
 CENTRE = np.array([2.0, 1.5, 1.0])
@@ -172,3 +172,17 @@ def test_same_seed_gives_identical_measurements():
     second = run(Tdoa3Lps(load_anchors(), np.random.default_rng(42), outlier_rate=0.05), positions, 1.0)
     for name, values in first.items():
         np.testing.assert_array_equal(values, second[name])
+
+
+def test_lps_model_file_with_an_unknown_key_is_refused_naming_the_key(tmp_path):
+    path = tmp_path / "lps.yaml"
+    path.write_text(DEFAULT_LPS_PARAMS.read_text() + "packet_los: 0.1\n")
+    with pytest.raises(ConfigError, match="packet_los: unknown key"):
+        load_lps_params(path)
+
+
+def test_lps_model_file_refuses_a_packet_loss_that_drops_everything(tmp_path):
+    path = tmp_path / "lps.yaml"
+    path.write_text(DEFAULT_LPS_PARAMS.read_text().replace("packet_loss: 0.05", "packet_loss: 1.0"))
+    with pytest.raises(ConfigError, match="packet_loss: must be below 1"):
+        load_lps_params(path)
