@@ -12,13 +12,14 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import rerun as rr
+import rerun.blueprint as rrb
 
 from cfswarm import viz_paths as paths
 from cfswarm.tick import Event, Tick
 from cfswarm.viz_batch import SceneScales, TickBatch
 from cfswarm.viz_blueprint import swarm_blueprint
 from cfswarm.viz_record import record_scene, record_ticks
-from cfswarm.viz_scene import drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
+from cfswarm.viz_scene import FieldLike, FloorGrid, drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
 from cfswarm.viz_viewer import ViewerUnavailable, ensure_viewer
 from firmware_params import AnchorLayout, load_crazyflie_constants
 
@@ -59,7 +60,7 @@ class RerunViz:
         arena_min: np.ndarray,
         arena_max: np.ndarray,
         anchors: AnchorLayout | None,
-        field,
+        field: FieldLike | None,
         psi_ref: float | None,
         sources: np.ndarray | None,
         mission_name: str,
@@ -110,7 +111,7 @@ class RerunViz:
         self._log_scene(anchors, floor, psi_ref)
         self._log_styles(plots)
 
-    def _open_sink(self, target: str, blueprint) -> None:
+    def _open_sink(self, target: str, blueprint: rrb.Blueprint) -> None:
         """Connect to (or start) the local viewer for "live", or start writing a .rrd file."""
         if target == "live":
             try:
@@ -129,7 +130,7 @@ class RerunViz:
             raise VizError(f"cannot write the recording {target}: folder {path.parent} does not exist; create it first")
         self.recording.save(path, default_blueprint=blueprint)
 
-    def _log_scene(self, anchors: AnchorLayout | None, floor, psi_ref: float | None) -> None:
+    def _log_scene(self, anchors: AnchorLayout | None, floor: FloorGrid | None, psi_ref: float | None) -> None:
         """The static scene: axes convention, arena box and floor, anchors, field heat map, level curve, sources."""
         rec = self.recording
         lo, hi = self.arena_min, self.arena_max

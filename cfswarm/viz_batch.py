@@ -8,6 +8,7 @@ sends one column chunk per entity with `rerun.send_columns`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,8 @@ LINK_RADIUS_M = 0.012  # drawn radius of a neighbour link with a_ij = 1
 TRAIL_EVERY_TICKS = 5  # one trail sample every this many ticks
 TRAIL_SAMPLES = 50  # points per trail (with 50 Hz ticks: 5 s of history at 10 Hz)
 LEVELS = {"info": "INFO", "warning": "WARN", "error": "ERROR"}
+
+Sender = Callable[..., None]  # send(entity, columns, rows=None): one column chunk on the flight-time timeline
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,7 @@ class TickBatch:
         self.capacity = capacity
         self.scales = scales
         n, k = n_agents, capacity
+        # one row per tick: t (K,), vectors (K, N, 3), per-drone scalars (K, N), swarm scalars (K,)
         self.t = np.empty(k)
         self.positions = np.empty((k, n, 3))
         self.velocities = np.empty((k, n, 3))
@@ -106,8 +110,7 @@ class TickBatch:
         """Send the batch to Rerun as one column chunk per entity, then empty it."""
         k, n = self.size, self.n_agents
         if k == 0:
-            if self.events:
-                self._send_events(recording)
+            self._send_events(recording)
             return
         times = self.t[:k]
         per_tick = np.full(k, n)
@@ -159,7 +162,7 @@ class TickBatch:
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(norm > 0.0, gradient / norm * length, 0.0)
 
-    def _send_trails(self, send) -> None:
+    def _send_trails(self, send: Sender) -> None:
         """Trails: every TRAIL_EVERY_TICKS ticks, each drone's last TRAIL_SAMPLES sampled positions as a strip."""
         k, n = self.size, self.n_agents
         tick_numbers = self.ticks_seen + np.arange(k)
@@ -176,7 +179,7 @@ class TickBatch:
         self.trail_history = sequence[-TRAIL_SAMPLES:].copy()
         send(paths.DRONE_TRAILS, rr.LineStrips3D.columns(strips=strips).partition(np.full(sampled.size, n)), sampled)
 
-    def _send_links(self, send) -> None:
+    def _send_links(self, send: Sender) -> None:
         """Neighbour links: one segment per pair with a_ij > 0 (5.6), its radius proportional to a_ij."""
         k = self.size
         counts = np.array([pairs.size for pairs, _ in self.links])  # (K,) one entry per tick, not per agent
@@ -190,13 +193,13 @@ class TickBatch:
             rr.LineStrips3D.columns(strips=segments, radii=LINK_RADIUS_M * weights).partition(counts),
         )
 
-    def _send_plots(self, send) -> None:
+    def _send_plots(self, send: Sender) -> None:
         """Time series: per drone (one series each) and for the swarm (one series)."""
         k, n = self.size, self.n_agents
         per_tick = np.full(k, n)
         positions = self.positions[:k]
 
-        def scalars(values: np.ndarray, counts: np.ndarray):
+        def scalars(values: np.ndarray, counts: np.ndarray) -> rr.ComponentColumnList:
             return rr.Scalars.columns(scalars=values.ravel()).partition(counts)
 
         send(paths.PLOT_SPEED, scalars(np.linalg.norm(self.velocities[:k], axis=-1), per_tick))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -13,6 +14,14 @@ HEATMAP_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
 HEATMAP_RGB = np.array(
     [[40, 20, 90], [40, 90, 140], [30, 150, 135], [110, 200, 80], [250, 230, 40]], dtype=float
 )
+
+
+class FieldLike(Protocol):
+    """What the scene needs of a scalar field: values (M,) and gradients (M, 3) at points q (M, 3)."""
+
+    def value(self, q: np.ndarray) -> np.ndarray: ...
+
+    def gradient(self, q: np.ndarray) -> np.ndarray: ...
 
 
 def drone_colours(n_agents: int) -> np.ndarray:
@@ -59,7 +68,7 @@ class FloorGrid:
         return np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, self.z)], axis=-1)
 
 
-def sample_floor(field, arena_min: np.ndarray, arena_max: np.ndarray, z: float) -> FloorGrid:
+def sample_floor(field: FieldLike, arena_min: np.ndarray, arena_max: np.ndarray, z: float) -> FloorGrid:
     """Evaluate the field's value and gradient on a HEATMAP_CELL_M grid over the arena floor at height z."""
     nx = max(2, int(np.ceil((arena_max[0] - arena_min[0]) / HEATMAP_CELL_M)) + 1)
     ny = max(2, int(np.ceil((arena_max[1] - arena_min[1]) / HEATMAP_CELL_M)) + 1)
