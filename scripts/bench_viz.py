@@ -38,12 +38,13 @@ def bench_mission(n_agents: int, flock_s: float, agent_model: str) -> Mission:
     return parse_mission(raw, "bench_viz", "source-seeking", None)
 
 
-def fly_once(mission: Mission, record: Path, rrd: Path | None) -> tuple[float, int]:
-    """Wall time (s) of one whole mission recorded to `record` (as `cfswarm fly` always records), with the
-    visualization writing rrd when given; and the number of ticks flown."""
+def fly_once(mission: Mission, record: Path, rrd: Path | None) -> tuple[float, float, int]:
+    """Wall and CPU time (s, CPU of every thread of this process, Rerun's encoder threads included) of one
+    whole mission recorded to `record` (as `cfswarm fly` always records), with the visualization writing
+    rrd when given; and the number of ticks flown."""
     anchors = load_anchors(mission.anchors_file)
     transport = open_sim_transport(mission.sim, mission.starts, anchors, realtime=False)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     recorder = Recorder(record, mission.raw, mission.sim.seed)
     viz = None
     if rrd is not None:
@@ -56,10 +57,10 @@ def fly_once(mission: Mission, record: Path, rrd: Path | None) -> tuple[float, i
     recorder.close()
     if viz is not None:
         viz.close()
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - start_cpu
     if not result.completed:
         raise SystemExit(f"the benchmark mission did not complete ({result.abort_reason}); fix the mission first")
-    return elapsed, read(record).num_rows // mission.n_agents
+    return elapsed, cpu, read(record).num_rows // mission.n_agents
 
 
 def main() -> None:
@@ -70,21 +71,23 @@ def main() -> None:
     parser.add_argument("--agent-model", default="point_mass")
     args = parser.parse_args()
     mission = bench_mission(args.agents, args.flock_s, args.agent_model)
-    without, with_viz = [], []
+    runs: dict[bool, list[tuple[float, float]]] = {False: [], True: []}
     with tempfile.TemporaryDirectory() as folder:
         rrd, record = Path(folder) / "bench.rrd", Path(folder) / "bench.arrows"
         for _ in range(args.repeats):  # alternate, so both see the same machine load
-            seconds, ticks = fly_once(mission, record, None)
-            without.append(seconds)
-            seconds, _ = fly_once(mission, record, rrd)
-            with_viz.append(seconds)
+            for with_viz in (False, True):
+                wall, cpu, ticks = fly_once(mission, record, rrd if with_viz else None)
+                runs[with_viz].append((wall, cpu))
         size_mb = rrd.stat().st_size / 1e6
-    base, viz = min(without), min(with_viz)
-    print(f"mission: {mission.name}, {args.agents} {args.agent_model} drones, {ticks} ticks at {mission.rate_hz:.0f} Hz")
-    print(f"without --viz        : {base:8.3f} s  ({base / ticks * 1e6:7.1f} us/tick)")
-    print(f"with --viz FILE.rrd  : {viz:8.3f} s  ({viz / ticks * 1e6:7.1f} us/tick), recording {size_mb:.1f} MB")
-    print(f"ratio with/without   : {viz / base:8.2f}x  (budget 2x)")
-
+    best = {key: np.min(np.array(values), axis=0) for key, values in runs.items()}  # (wall, cpu) each
+    print(f"mission: {mission.name}, {args.agents} {args.agent_model} drones, {ticks} ticks at {mission.rate_hz:.0f} Hz, "
+          f"best of {args.repeats}")
+    for label, key in (("without --viz      ", False), ("with --viz FILE.rrd", True)):
+        wall, cpu = best[key]
+        print(f"{label}: wall {wall:7.3f} s ({wall / ticks * 1e6:7.1f} us/tick)   cpu {cpu:7.3f} s")
+    print(f"recording: {size_mb:.1f} MB")
+    print(f"ratio with/without: wall {best[True][0] / best[False][0]:.2f}x, cpu {best[True][1] / best[False][1]:.2f}x "
+          "(budget 2x)")
 
 if __name__ == "__main__":
     main()
