@@ -15,7 +15,9 @@ import numpy as np
 
 from cfswarm.graph import scatter_sum
 
-MAX_CONDITION = 1e8  # of the equilibrated normal matrix, i.e. about 1e4 on the data matrix Phi_i
+MAX_CONDITION = 1e4  # of the equilibrated normal matrix, i.e. 100 on the data matrix Phi_i: beyond it
+# (a nearly collinear neighbourhood) measurement noise is amplified more than a hundredfold and
+# the thesis's fallback is the safer answer
 
 
 @dataclass(frozen=True)

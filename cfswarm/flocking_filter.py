@@ -9,9 +9,9 @@ Navigation modes:
 - "per_agent" (default): every agent applies the mission law to its own gradient estimate at its
   own measured position (Algorithm 2/3 step 3). This is what the flight experiment does and
   needs no central knowledge of the field, so it also runs with estimated gradients.
-- "shared": one virtual gamma-agent (5.8) integrated by the ground station, followed through
-  the dynamic navigational feedback (5.10); with estimated gradients it uses the flock's mean
-  estimate, i.e. the estimate at the flock's centroid to first order.
+- "shared": one virtual gamma-agent (5.8) integrated by the ground station on the flock's
+  mean field estimate, followed through the dynamic navigational feedback (5.10); it is kept
+  within r of the flock it takes its estimates from (see _step_gamma).
 """
 
 from __future__ import annotations
@@ -111,9 +111,7 @@ class FlockingFilter:
         if self.params.navigation == "per_agent":
             u += self.law.acceleration(sign * state.psi[index], gradient, hessian, v)
         else:
-            u_r = self.gamma.step(
-                dt, self.law, float(np.mean(sign * state.psi[index])), gradient.mean(axis=0), hessian.mean(axis=0)
-            )
+            u_r = self._step_gamma(dt, x, sign * state.psi[index], gradient, hessian)
             u += self.params.c1 * (self.gamma.position - x) + self.params.c2 * (self.gamma.velocity - v) + u_r
 
         p_old = self.p[index]
@@ -131,6 +129,32 @@ class FlockingFilter:
         ok_full = np.zeros(n, dtype=bool)
         ok_full[index] = gradient_ok
         return FilterOutput(self._references(acceleration), gradient_full, index[pairs], weights, ok_full)
+
+    def _step_gamma(self, dt: float, x: np.ndarray, signed_psi: np.ndarray, gradient: np.ndarray,
+                    hessian: np.ndarray) -> np.ndarray:
+        """Advance the shared gamma-agent on what the flock knows of the field; returns u_r (m,).
+
+        With a known Hessian (true or estimated) the flock's mean gradient is carried from its
+        centroid to q_r by a first-order Taylor step; with the identity stand-in that step would
+        have the wrong scale, so the mean is used as it is. Either way q_r is kept within r of
+        the centroid: nobody measures the field farther out, and a gamma-agent that ran ahead of
+        a lagging flock would otherwise coast past the source on the flock's gradient.
+        """
+        centroid = x.mean(axis=0)
+        mean_gradient = gradient.mean(axis=0)
+        mean_hessian = hessian.mean(axis=0)
+        offset = self.gamma.position - centroid
+        psi = float(signed_psi.mean())
+        if self.params.hessian != "identity":
+            mean_gradient = mean_gradient + mean_hessian @ offset
+            psi += float(gradient.mean(axis=0) @ offset)
+        u_r = self.gamma.step(dt, self.law, psi, mean_gradient, mean_hessian, self.params.max_speed)
+        lead = self.gamma.position - centroid
+        distance = float(np.linalg.norm(lead))
+        limit = self.params.potential.r
+        if distance > limit:
+            self.gamma.position = centroid + lead * (limit / distance)
+        return u_r
 
     def _field_knowledge(self, x: np.ndarray, signed_psi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gradient (K, m), Hessian (K, m, m) of the signed field at the agents, and where they are genuine."""

@@ -82,9 +82,15 @@ class GammaAgent:
     position: np.ndarray  # (m,)
     velocity: np.ndarray  # (m,)
 
-    def step(self, dt: float, law: MissionLaw, psi: float, gradient: np.ndarray, hessian: np.ndarray) -> np.ndarray:
-        """Advance the gamma-agent one tick (semi-implicit Euler) and return its acceleration u_r (m,)."""
+    def step(self, dt: float, law: MissionLaw, psi: float, gradient: np.ndarray, hessian: np.ndarray,
+             max_speed: float = np.inf) -> np.ndarray:
+        """Advance the gamma-agent one tick (semi-implicit Euler, speed capped like the drones') and return u_r (m,)."""
         u_r = law.acceleration(np.array([psi]), gradient[None], hessian[None], self.velocity[None])[0]
-        self.velocity = self.velocity + dt * u_r
+        velocity = self.velocity + dt * u_r
+        speed = float(np.linalg.norm(velocity))
+        if speed > max_speed:
+            velocity *= max_speed / speed
+        u_r = (velocity - self.velocity) / dt
+        self.velocity = velocity
         self.position = self.position + dt * self.velocity
         return u_r

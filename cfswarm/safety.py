@@ -49,6 +49,7 @@ class SafetySupervisor:
         self.min_agents = min_agents
         self.lost: np.ndarray | None = None
         self.newly_lost = np.zeros(0, dtype=bool)
+        self._intervening: dict[str, np.ndarray] = {}
 
     def preflight(self, state: SwarmState, health: LinkHealth, converged: np.ndarray) -> list[str]:
         """Every reason not to take off (empty when all is well), one line per problem."""
@@ -120,10 +121,10 @@ class SafetySupervisor:
         velocity = refs.velocity.copy()
         acceleration = refs.acceleration.copy()
         speed = np.linalg.norm(velocity, axis=1)
-        fast = active & (speed > self.limits.max_speed_mps)
+        fast = active & (speed > self.limits.max_speed_mps * (1.0 + 1e-9))
         if fast.any():
             velocity[fast] *= (self.limits.max_speed_mps / speed[fast])[:, None]
-            events.append(Event(t, "warning", f"reference speed clamped to {self.limits.max_speed_mps} m/s for drones {np.flatnonzero(fast).tolist()}"))
+        self._report_onset("speed", fast, t, f"reference speed clamped to {self.limits.max_speed_mps} m/s", events)
         accel = np.linalg.norm(acceleration, axis=1)
         hard = active & (accel > self.limits.max_accel_mps2)
         if hard.any():
@@ -134,11 +135,17 @@ class SafetySupervisor:
             velocity[out] = np.where(fenced[out] != position[out], 0.0, velocity[out])
             acceleration[out] = np.where(fenced[out] != position[out], 0.0, acceleration[out])
             position = np.where(active[:, None], fenced, position)
-            events.append(Event(t, "warning", f"geofence: references of drones {np.flatnonzero(out).tolist()} held inside the arena"))
+        self._report_onset("geofence", out, t, "geofence: reference held inside the arena", events)
         pushed = self._separate(position, active)
-        if pushed.any():
-            events.append(Event(t, "warning", f"separation: references of drones {np.flatnonzero(pushed).tolist()} pushed apart"))
+        self._report_onset("separation", pushed, t, "separation: references pushed apart", events)
         return References(position, velocity, acceleration)
+
+    def _report_onset(self, kind: str, mask: np.ndarray, t: float, text: str, events: list[Event]) -> None:
+        """One warning when an intervention starts for a drone, not one per tick while it lasts."""
+        previous = self._intervening.get(kind, np.zeros_like(mask))
+        for i in np.flatnonzero(mask & ~previous):
+            events.append(Event(t, "warning", f"drone {i}: {text}", int(i)))
+        self._intervening[kind] = mask.copy()
 
     def _separate(self, position: np.ndarray, active: np.ndarray) -> np.ndarray:
         """Push apart (in place) active references closer than the minimum separation; (N,) True where moved."""
