@@ -7,6 +7,7 @@ through the same logging code.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from cfswarm import viz_paths as paths
+from cfswarm.sim_config import FaultPlan
 from cfswarm.tick import Event, Tick
 from cfswarm.viz_batch import SceneScales, TickBatch
 from cfswarm.viz_blueprint import swarm_blueprint
@@ -66,12 +68,14 @@ class RerunViz:
         mission_name: str,
         simulated: bool,
         ticks_per_batch: int | None = None,
+        faults: FaultPlan | None = None,
     ) -> None:
         """Open the sink and log the static scene.
 
         arena_min, arena_max: (3,) corners of the arena; field: an object with value(q (M, 3)) -> (M,)
         and gradient(q) -> (M, 3), or None; sources: (K, 2) or (K, 3) source positions, or None;
-        ticks_per_batch: ticks gathered per send (default: short for the viewer, longer for a file).
+        ticks_per_batch: ticks gathered per send (default: short for the viewer, longer for a file);
+        faults: the simulation's injected faults, announced in the event log at their flight times.
         """
         if n_agents < 1:
             raise VizError(f"cannot visualize {n_agents} drones; the mission needs at least one agent")
@@ -110,6 +114,9 @@ class RerunViz:
         self.recording.send_recording_name(f"{mission_name} ({'simulated' if simulated else 'flight'})")
         self._log_scene(anchors, floor, psi_ref)
         self._log_styles(plots)
+        if faults is not None:
+            for event in fault_events(faults):
+                self.batch.add_event(event)
 
     def _open_sink(self, target: str, blueprint: rrb.Blueprint) -> None:
         """Connect to (or start) the local viewer for "live", or start writing a .rrd file."""
@@ -241,6 +248,25 @@ class RerunViz:
 
     def __exit__(self, *exc_info) -> None:
         self.close()
+
+
+def fault_events(faults: FaultPlan) -> list[Event]:
+    """The event-log lines announcing a simulation's injected faults (mission file table [sim.faults]).
+
+    Steady faults (loss rates, latency, outliers, a low battery) are announced at t = 0; a drone
+    loss at its time; an LPS outage at its start and its end.
+    """
+    events = []
+    for item in dataclasses.fields(FaultPlan):
+        value = getattr(faults, item.name)
+        if not isinstance(value, tuple) and value != item.default:
+            events.append(Event(0.0, "warning", f"injected fault: sim.faults.{item.name} = {value}"))
+    for start, end in faults.lps_outages:
+        events.append(Event(float(start), "warning", f"injected fault: LPS outage until {end:.1f} s"))
+        events.append(Event(float(end), "info", "injected fault: LPS outage over"))
+    for loss in faults.drone_lost:
+        events.append(Event(float(loss.t), "warning", f"injected fault: drone {loss.agent} loses its {loss.kind}", loss.agent))
+    return events
 
 
 def render_record(table: pa.Table, target: str, mission: dict) -> None:

@@ -53,6 +53,7 @@ def record_scene(table: pa.Table, mission: dict) -> dict:
         sources=parsed.field.sources(),
         mission_name=parsed.name,
         simulated=simulated,
+        faults=parsed.sim.faults if simulated else None,
     )
 
 

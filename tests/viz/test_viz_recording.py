@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from cfswarm import viz_paths as paths
+from cfswarm.sim_config import DroneLoss, FaultPlan
 from cfswarm.tick import Event
 from cfswarm.viz import RerunViz, VizError
 from cfswarm.viz_batch import TRAIL_EVERY_TICKS, TRAIL_SAMPLES
@@ -137,6 +138,17 @@ def test_logged_events_appear_at_their_time(tmp_path, flight):
     index = texts.index(["cf2: drone 2 lost its link"])
     assert events.values("TextLog:level")[index] == ["ERROR"]
     assert events.sorted_times()[index] == pytest.approx(0.5)
+
+
+def test_injected_faults_are_announced_at_their_flight_times(tmp_path, flight):
+    faults = FaultPlan(setpoint_loss=0.1, lps_outages=((0.4, 0.8),), drone_lost=(DroneLoss(2, 0.6),))
+    contents = record(tmp_path / "faults.rrd", flight[:60], faults=faults)
+    events = contents[paths.EVENTS]
+    announced = dict(zip((row[0] for row in events.values("TextLog:text")), events.sorted_times()))
+    assert announced["injected fault: sim.faults.setpoint_loss = 0.1"] == pytest.approx(0.0)
+    assert announced["injected fault: LPS outage until 0.8 s"] == pytest.approx(0.4)
+    assert announced["injected fault: LPS outage over"] == pytest.approx(0.8)
+    assert announced["cf2: injected fault: drone 2 loses its link"] == pytest.approx(0.6)
 
 
 def test_real_flights_have_no_true_positions(tmp_path, flight):

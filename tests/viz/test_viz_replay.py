@@ -91,6 +91,18 @@ def test_replay_logs_the_recorded_events_as_the_live_flight_did(live, replayed):
     assert replayed[paths.EVENTS].sorted_times().tolist() == live[paths.EVENTS].sorted_times().tolist()
 
 
+def test_replay_announces_the_recorded_missions_injected_faults(flight, mission_raw, tmp_path):
+    faulty = {**mission_raw, "sim": {**mission_raw["sim"], "faults": {"lps_outages": [[0.5, 1.0]]}}}
+    recorder = Recorder(tmp_path / "faulty.arrows", faulty, seed=3)
+    for tick in flight:
+        recorder.append(tick)
+    recorder.close()
+    table = read(tmp_path / "faulty.arrows")
+    render_record(table, str(tmp_path / "faulty.rrd"), metadata(table)["mission"])
+    texts = [row[0] for row in read_recording(tmp_path / "faulty.rrd")[paths.EVENTS].values("TextLog:text")]
+    assert "injected fault: LPS outage until 1.0 s" in texts and "injected fault: LPS outage over" in texts
+
+
 def test_a_record_with_a_missing_drone_row_is_refused(table, tmp_path):
     cut = table.slice(1)  # tick 0 loses drone 0
     with pytest.raises(RecordLayoutError, match="every drone"):
