@@ -73,11 +73,13 @@ class GenericCommanderService:
         elif kind == TYPE_MANUAL:
             crtp.require_length(body, MANUAL.size, what="manual setpoint")
             roll, pitch, yawrate, thrust_percent, rate_mode = MANUAL.unpack(body)
+            crtp.require_finite((roll, pitch, yawrate), "manual setpoint")
             swarm.send_manual(drone, roll, pitch, yawrate, thrust_percent, bool(rate_mode))
         elif kind in (TYPE_VELOCITY_WORLD_LEGACY, TYPE_ZDISTANCE_LEGACY, TYPE_HOVER_LEGACY,
                       TYPE_POSITION, TYPE_VELOCITY_WORLD, TYPE_ZDISTANCE, TYPE_HOVER):
             crtp.require_length(body, FOUR_FLOATS.size, what=f"setpoint type {kind}")
             a, b, c, d = FOUR_FLOATS.unpack(body)
+            crtp.require_finite((a, b, c, d), f"setpoint type {kind}")
             if kind == TYPE_POSITION:
                 swarm.send_position(drone, a, b, c, d)
             elif kind == TYPE_VELOCITY_WORLD:
@@ -111,5 +113,6 @@ class LegacyCommanderService:
             raise crtp.MalformedPacket(f"legacy commander channel {channel} is not used")
         crtp.require_length(payload, LEGACY_RPYT.size, what="roll/pitch/yaw/thrust setpoint")
         roll, pitch, yawrate, thrust = LEGACY_RPYT.unpack(payload)
+        crtp.require_finite((roll, pitch, yawrate), "roll/pitch/yaw/thrust setpoint")
         self.swarm.send_legacy_rpyt(drone, roll, pitch, yawrate, thrust)  # the sim negates the yaw rate as the firmware does
         return []

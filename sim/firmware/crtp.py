@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 MAX_PAYLOAD = 30  # bytes after the header (CRTP_MAX_DATA_SIZE)
@@ -74,3 +76,13 @@ def require_length(payload: bytes, minimum: int, maximum: int | None = None, wha
     if not minimum <= len(payload) <= maximum:
         expected = str(minimum) if minimum == maximum else f"{minimum}..{maximum}"
         raise MalformedPacket(f"{what}: {len(payload)} bytes, expected {expected}")
+
+
+def require_finite(values: Iterable[float], what: str) -> None:
+    """Raise MalformedPacket if any decoded float is NaN or infinite.
+
+    The firmware would pass such a value on to its controller; the emulator refuses it so one
+    corrupt datagram cannot poison the simulated physics (cflib never sends one).
+    """
+    if not all(math.isfinite(v) for v in values):
+        raise MalformedPacket(f"{what} carries a non-finite number")

@@ -80,6 +80,7 @@ class HighLevelCommanderService:
         if command in (CMD_TAKEOFF, CMD_LAND):
             crtp.require_length(body, TAKEOFF_LAND_V1.size, what="takeoff/land")
             group, height, duration = TAKEOFF_LAND_V1.unpack(body)
+            crtp.require_finite((height, duration), "takeoff/land")
             if not self._in_group(drone, group):
                 return 0
             call = swarm.hl_takeoff if command == CMD_TAKEOFF else swarm.hl_land
@@ -87,6 +88,7 @@ class HighLevelCommanderService:
         if command in (CMD_TAKEOFF_2, CMD_LAND_2):
             crtp.require_length(body, TAKEOFF_LAND_2.size, what="takeoff/land")
             group, height, yaw, use_current_yaw, duration = TAKEOFF_LAND_2.unpack(body)
+            crtp.require_finite((height, yaw, duration), "takeoff/land")
             if not self._in_group(drone, group):
                 return 0
             call = swarm.hl_takeoff if command == CMD_TAKEOFF_2 else swarm.hl_land
@@ -94,6 +96,7 @@ class HighLevelCommanderService:
         if command in (CMD_TAKEOFF_WITH_VELOCITY, CMD_LAND_WITH_VELOCITY):
             crtp.require_length(body, WITH_VELOCITY.size, what="takeoff/land with velocity")
             group, height, relative, yaw, use_current_yaw, velocity = WITH_VELOCITY.unpack(body)
+            crtp.require_finite((height, yaw, velocity), "takeoff/land with velocity")
             if not self._in_group(drone, group):
                 return 0
             current_z = float(np.asarray(swarm.est_position)[drone, 2])
@@ -108,12 +111,14 @@ class HighLevelCommanderService:
         if command == CMD_GO_TO:
             crtp.require_length(body, GO_TO_V1.size, what="go-to")
             group, relative, x, y, z, yaw, duration = GO_TO_V1.unpack(body)
+            crtp.require_finite((x, y, z, yaw, duration), "go-to")
             if not self._in_group(drone, group):
                 return 0
             return swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), False)
         if command == CMD_GO_TO_2:
             crtp.require_length(body, GO_TO_2.size, what="go-to")
             group, relative, linear, x, y, z, yaw, duration = GO_TO_2.unpack(body)
+            crtp.require_finite((x, y, z, yaw, duration), "go-to")
             if not self._in_group(drone, group):
                 return 0
             return swarm.hl_go_to(drone, x, y, z, yaw, duration, bool(relative), bool(linear))

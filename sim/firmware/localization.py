@@ -30,7 +30,9 @@ class LocalizationService:
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
         if channel == CHANNEL_EXTERNAL_POSITION:
             crtp.require_length(payload, 12, what="external position")
-            self.swarm.external_position(drone, *struct.unpack("<fff", payload))
+            position = struct.unpack("<fff", payload)
+            crtp.require_finite(position, "external position")
+            self.swarm.external_position(drone, *position)
             return []
         if channel != CHANNEL_GENERIC:
             raise crtp.MalformedPacket(f"localization channel {channel} is not emulated")
@@ -42,7 +44,9 @@ class LocalizationService:
             anchor_id, lpp = payload[1], payload[2:]
             queued = True  # other LPP types only concern the anchor's own radio; they are queued alike
             if lpp[0] == LPP_ANCHOR_POSITION and len(lpp) == LPP_ANCHOR_POSITION_BYTES:
-                queued = bool(self.swarm.set_anchor_position(drone, anchor_id, *struct.unpack_from("<fff", lpp, 1)))
+                position = struct.unpack_from("<fff", lpp, 1)
+                crtp.require_finite(position, "anchor position")
+                queued = bool(self.swarm.set_anchor_position(drone, anchor_id, *position))
             return [crtp.frame(crtp.PORT_LOCALIZATION, CHANNEL_GENERIC, bytes((GENERIC_LPP_SHORT, anchor_id, queued)))]
         if kind == GENERIC_EMERGENCY_STOP:
             self.swarm.emergency_stop(drone)
@@ -53,6 +57,7 @@ class LocalizationService:
         if kind == GENERIC_EXTERNAL_POSE:
             crtp.require_length(payload, 1 + 28, what="external pose")
             x, y, z = struct.unpack_from("<fff", payload, 1)
+            crtp.require_finite((x, y, z), "external pose")
             self.swarm.external_position(drone, x, y, z)  # the simulated estimator fuses position only
             return []
         raise crtp.MalformedPacket(f"localization packet type {kind} is not emulated")

@@ -104,8 +104,9 @@ class ParamService:
             return None
         (value,) = struct.unpack_from(entry.fmt, payload, 2)
         try:
+            crtp.require_finite((value,), f"write of {entry.complete_name}")
             self.store.set(drone, entry.complete_name, value)
-        except ParamError:
+        except (ParamError, crtp.MalformedPacket):
             self.refused_writes += 1
             # Echo what the drone now holds, so the client's cache (and its read-back) sees the refusal.
             return payload[:2] + pack_value(entry, self.store.get(drone, entry.complete_name))
@@ -191,7 +192,8 @@ class ParamService:
             return head + bytes((crtp.EINVAL,))
         (value,) = struct.unpack_from(entry.fmt, rest, 1)
         try:
+            crtp.require_finite((value,), f"write of {complete_name}")
             self.store.set(drone, complete_name, value)
-        except ParamError:
+        except (ParamError, crtp.MalformedPacket):
             return head + bytes((crtp.EINVAL,))
         return head + bytes((0,))

@@ -159,7 +159,9 @@ def compress_quaternions(quaternions_xyzw: np.ndarray) -> np.ndarray:
     ascending index, each a sign bit (relative to the largest) and a 9-bit magnitude.
     """
     q = np.asarray(quaternions_xyzw, dtype=float)
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    norm = np.linalg.norm(q, axis=1, keepdims=True)
+    usable = np.isfinite(norm) & (norm > 0)
+    q = np.where(usable, q / np.where(usable, norm, 1.0), [0.0, 0.0, 0.0, 1.0])  # a broken estimate logs as level
     largest = np.argmax(np.abs(q), axis=1)
     largest_negative = q[np.arange(q.shape[0]), largest] < 0
     packed = largest.astype(np.uint64)

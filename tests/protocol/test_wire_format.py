@@ -190,3 +190,15 @@ def test_datagram_with_more_than_30_payload_bytes_is_malformed():
 
 def test_header_reserved_bits_are_ignored():
     assert crtp.parse(b"\xfd\x00") == crtp.Packet(15, 1, b"\x00")
+
+
+def test_setpoint_carrying_a_nan_is_dropped_and_counted_not_flown():
+    from sim.firmware import EmulatedFirmware
+    from sim.serve import default_starts
+    from sim.swarm import CrazyflieSwarm
+
+    swarm = CrazyflieSwarm(1, default_starts(1), np.random.default_rng(3))
+    firmware = EmulatedFirmware(swarm, 1)
+    assert firmware.receive(0, b"\x3c" + struct.pack("<fffH", 0.0, 0.0, float("nan"), 30000)) == []
+    swarm.step(0.5)
+    assert firmware.dropped[0] == 1 and np.isfinite(swarm.truth_position).all()
