@@ -4,11 +4,17 @@ The stabilizer loop runs every drone through its controller, mixer and rigid bod
 a few drones the per-call overhead of numpy would dominate, so that loop is compiled. cache=True
 keeps start-up short after the first run (the first compile takes a minute or two); fastmath is
 off so results stay bit-identical from run to run.
+
+numba's on-disk cache checks only the caller's own source file, not the kernels it calls from
+other modules, so the cache directory is keyed by a hash of every kernel module: editing any of
+them recompiles instead of silently running stale machine code.
 """
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable
+from pathlib import Path
 
 try:
     import numba
@@ -16,6 +22,14 @@ except ImportError as exc:
     raise ImportError(
         "the Crazyflie simulator compiles its 1 kHz loop with numba, which is not installed; run `pip install numba`"
     ) from exc
+
+KERNEL_MODULES = (
+    "compiled.py", "kernel_constants.py", "setpoint.py", "pid.py", "controller_pid.py",
+    "controller_mellinger.py", "power_distribution.py", "dynamics.py", "stabilizer.py",
+)
+_HERE = Path(__file__).resolve().parent
+_SOURCE_HASH = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in KERNEL_MODULES)).hexdigest()[:16]
+numba.config.CACHE_DIR = str(_HERE / "__pycache__" / f"numba-{_SOURCE_HASH}")
 
 
 def kernel(function: Callable) -> Callable:

@@ -4,8 +4,8 @@ State (truth, world frame, z up), rows of (N, .) arrays: position (N,3) m, veloc
 attitude quaternion (N,4 xyzw, body to world), body rates (N,3) rad/s, motor thrusts (N,4) N.
 Thrust per motor follows the firmware's battery-compensated model: desired T = cmd/65535 *
 THRUST_MAX, 0 below THRUST_MIN; yaw torque is T * THRUST2TORQUE with M1/M3 (CCW) pushing the body
-clockwise. The floor is z = 0: a drone whose thrust cannot lift it rests there level (yaw kept)
-and still.
+clockwise. The floor is z = 0: a drone whose thrust cannot lift it rests there still, level
+(yaw kept) when it came down on its feet, as it fell when it came down on its side or back.
 """
 
 from __future__ import annotations
@@ -14,6 +14,8 @@ import math
 
 from sim import kernel_constants as kc
 from sim.compiled import kernel
+
+FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands on its feet
 
 
 @kernel
@@ -56,14 +58,16 @@ def dynamics_step(i, pos, vel, quat, omega, motor_thrust, motor_cmd, specific_fo
 
     lifting = az > 0.0
     if pos[i, 2] <= 0.0 and not lifting:
-        # resting on the floor: level (yaw kept), still, the floor carrying the weight
-        yaw_half = 0.5 * math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        # resting on the floor, still, the floor carrying the weight: on its feet it settles level
+        # (yaw kept); tipped past FEET_DOWN_COS it lies as it fell (on its side or back, tumbled)
         pos[i, 2] = 0.0
         for axis in range(3):
             vel[i, axis] = 0.0
             omega[i, axis] = 0.0
-        quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3] = 0.0, 0.0, math.sin(yaw_half), math.cos(yaw_half)
-        x, y, z, w = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+        if r22 > FEET_DOWN_COS:
+            yaw_half = 0.5 * math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+            quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3] = 0.0, 0.0, math.sin(yaw_half), math.cos(yaw_half)
+            x, y, z, w = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
         ax, ay, az = 0.0, 0.0, 0.0
     else:
         vel[i, 0] = vx + ax * dt

@@ -104,6 +104,7 @@ class CrazyflieSwarm:
         self._tick = 0
         self._target_time = 0.0
         self._link_up = np.ones(n, dtype=bool)
+        self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
         self._last_packet = np.zeros(n)
         self._gyro_reading = np.zeros((n, 3))
         self._acc_reading = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
@@ -296,7 +297,13 @@ class CrazyflieSwarm:
         return self._send_setpoint(i, cmd.manual_setpoint(roll, pitch, yawrate, thrust_percent, rate))
 
     def send_legacy_rpyt(self, i: int, roll: float, pitch: float, yawrate: float, thrust: float) -> bool | None:
-        """Legacy RPYT setpoint (port 3) as the firmware decodes it: thrust 0..60000, yaw rate negated."""
+        """Legacy RPYT setpoint (port 3) as the firmware decodes it: thrust 0..60000, yaw rate negated.
+
+        Thrust lock: after boot the thrust is forced to 0 until one packet with thrust 0 arrives.
+        """
+        if self._link_up[i] and self._thrust_locked[i]:
+            self._thrust_locked[i] = thrust != 0
+            thrust = 0.0
         return self._send_setpoint(i, cmd.legacy_rpyt_setpoint(roll, pitch, yawrate, thrust))
 
     def notify_setpoint_stop(self, i: int) -> None:

@@ -78,10 +78,13 @@ def test_streamed_references_move_the_drones(airborne):
     assert airborne.flying().all()
 
 
-def test_land_brings_every_drone_down_and_the_motors_stop():
+def test_land_after_streaming_brings_every_drone_down_and_the_motors_stop():
     transport = _transport()
     transport.takeoff(0.5, 1.5)
     for _ in range(100):
+        transport.advance(0.02)
+    for _ in range(50):
+        transport.send(References.hold(STARTS + [0.0, 0.0, 0.5]))
         transport.advance(0.02)
     transport.land(1.5)
     for _ in range(200):

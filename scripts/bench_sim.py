@@ -1,0 +1,147 @@
+"""Benchmark of the simulated Crazyflie swarm: real-time factor of the full SIL pipeline, and start-up time.
+
+For each swarm size: 1 kHz physics, the firmware-rate controller, LPS + Kalman filter, and the
+flocking filter (cfswarm.flocking_filter, the thesis' source-seeking mission) at 50 Hz through
+CrazyflieTransport, recording off, as fast as the machine allows. Printed as ratios measured in
+this run: simulated time over wall time (the real-time factor), the share of wall time each
+part of the pipeline takes, the cost relative to the point-mass model on the same scenario,
+and the start-up time of a fresh process (import, construct, first step; numba cache warm).
+
+    python scripts/bench_sim.py [--agents 3 100 1000] [--duration 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from cfswarm.flocking_filter import FlockingFilter
+from cfswarm.mission import load_mission
+from cfswarm.sim_config import SimConfig
+from cfswarm.swarm_state import SwarmState
+from firmware_params import load_anchors, load_param_file
+
+RATE_HZ = 50.0
+SPACING_M = 0.6
+TAKEOFF_S = 3.0
+TARGETS = {3: 100.0, 100: 20.0, 1000: 1.0}
+STARTUP_TARGETS = {3: 1.0, 1000: 5.0}
+
+STARTUP_SNIPPET = """
+import time
+t0 = time.perf_counter()
+import numpy as np
+from cfswarm.sim_config import SimConfig
+from sim.crazyflie_transport import CrazyflieTransport
+n = {n}
+side = int(np.ceil(np.sqrt(n)))
+grid = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:n] * {spacing}
+transport = CrazyflieTransport(SimConfig(seed=1), np.column_stack([grid, np.zeros(n)]), None, realtime=False)
+transport.connect()
+transport.advance(0.01)
+print(time.perf_counter() - t0)
+"""
+
+
+def grid_starts(n: int) -> np.ndarray:
+    """(N, 3) resting positions on a square grid SPACING_M apart, on the floor."""
+    side = int(np.ceil(np.sqrt(n)))
+    grid = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:n] * SPACING_M
+    return np.column_stack([grid + 0.5, np.zeros(n)])
+
+
+class Stopwatch:
+    """Accumulated wall time per named part of the pipeline."""
+
+    def __init__(self):
+        self.totals: dict[str, float] = {}
+
+    def wrap(self, owner: object, name: str, label: str) -> None:
+        """Time every call of owner.name under `label` (an instance attribute shadows the method)."""
+        method = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self.totals[label] = self.totals.get(label, 0.0) + time.perf_counter() - start
+
+        setattr(owner, name, timed)
+
+
+def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, float]]:
+    """Wall seconds of duration_s simulated flocking with n agents of agent_model, and the per-part split."""
+    from sim import open_sim_transport
+
+    mission = load_mission("source-seeking")
+    transport = open_sim_transport(SimConfig(agent_model=agent_model, seed=1), grid_starts(n), None, realtime=False)
+    transport.connect()
+    transport.configure(load_param_file(), load_anchors())
+    transport.takeoff(mission.takeoff_height_m, TAKEOFF_S - 1.0)
+    transport.advance(TAKEOFF_S)
+    flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
+    field_rng = np.random.default_rng(2)
+    watch = Stopwatch()
+    if agent_model == "crazyflie":
+        swarm = transport.swarm
+        watch.wrap(swarm, "_run_ticks", "1 kHz loop (compiled)")
+        watch.wrap(swarm.estimator, "predict", "Kalman predict")
+        watch.wrap(swarm.estimator, "update_tdoa", "Kalman TDoA update")
+        watch.wrap(swarm.lps, "measure", "LPS model")
+    dt = 1.0 / RATE_HZ
+    steps = int(round(duration_s * RATE_HZ))
+    flocking_s = 0.0
+    start = time.perf_counter()
+    for _ in range(steps):
+        state = transport.states()
+        psi = mission.field.measure(np.nan_to_num(state.positions), field_rng)
+        tick_start = time.perf_counter()
+        output = flocking.step(dt, SwarmState(state.t, state.positions, state.velocities, state.valid, psi))
+        flocking_s += time.perf_counter() - tick_start
+        transport.send(output.references)
+        transport.advance(dt)
+    wall = time.perf_counter() - start
+    watch.totals["flocking filter"] = flocking_s
+    transport.close()
+    return wall, watch.totals
+
+
+def startup_seconds(n: int) -> float:
+    """Start-up of a fresh interpreter: imports, swarm construction, connect and the first step."""
+    code = STARTUP_SNIPPET.format(n=n, spacing=SPACING_M)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(result.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--agents", type=int, nargs="+", default=[3, 100, 1000])
+    parser.add_argument("--duration", type=float, default=60.0, help="simulated seconds of flocking per swarm size")
+    args = parser.parse_args()
+    fly("crazyflie", 1, 0.1)  # loads the compiled loop from numba's cache before anything is timed
+    for n in args.agents:
+        startup = startup_seconds(n)
+        wall, parts = fly("crazyflie", n, args.duration)
+        point_mass_wall, _ = fly("point_mass", n, args.duration)
+        factor = args.duration / wall
+        target = TARGETS.get(n)
+        verdict = "" if target is None else f" (target >= {target:g}x: {'met' if factor >= target else 'NOT met'})"
+        print(f"{n} drones, {args.duration:g} s simulated: real-time factor {factor:.2f}x{verdict}")
+        for label, seconds in sorted(parts.items(), key=lambda item: -item[1]):
+            print(f"    {label:24s} {seconds / wall:6.1%} of wall time")
+        transport_only = args.duration / max(wall - parts["flocking filter"], 1e-9)
+        print(f"    transport path alone: {transport_only:.2f}x real time")
+        print(f"    cost relative to the point-mass model: {wall / point_mass_wall:.1f}x")
+        startup_target = STARTUP_TARGETS.get(n)
+        startup_verdict = "" if startup_target is None else f" (target <= {startup_target:g} s: {'met' if startup <= startup_target else 'NOT met'})"
+        print(f"    start-up (fresh process): {startup:.2f} s{startup_verdict}")
+    print("crazyflow: not installable from this machine's package index, so no comparison run")
+
+
+if __name__ == "__main__":
+    main()
