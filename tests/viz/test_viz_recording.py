@@ -9,7 +9,7 @@ from cfswarm import viz_paths as paths
 from cfswarm.sim_config import DroneLoss, FaultPlan
 from cfswarm.tick import Event
 from cfswarm.viz import RerunViz, VizError
-from cfswarm.viz_batch import TRAIL_EVERY_TICKS, TRAIL_SAMPLES
+from cfswarm.viz_batch import LINK_RADIUS_M, TRAIL_EVERY_TICKS, TRAIL_SAMPLES
 from rrd_contents import read_recording
 from synthetic_flight import log_flight, synthetic_ticks, viz_arguments
 
@@ -113,13 +113,13 @@ def test_trail_ends_at_the_drones_current_position(recording, flight):
     assert np.allclose([strip[-1] for strip in last], sampled_tick.state.positions, atol=1e-6)
 
 
-def test_links_join_exactly_the_pairs_with_positive_adjacency(recording, flight):
+def test_links_join_exactly_the_pairs_with_positive_adjacency_as_thick_as_it(recording, flight):
     rows = recording[paths.NEIGHBOUR_LINKS].values("LineStrips3D:strips")
     radii = recording[paths.NEIGHBOUR_LINKS].values("LineStrips3D:radii")
     for tick, strips, widths in zip(flight, rows, radii):
         upper = np.triu(tick.adjacency, 1)
         assert len(strips) == np.count_nonzero(upper > 0)
-        assert np.allclose(sorted(widths), sorted(upper[upper > 0] * max(widths) / upper.max()), rtol=1e-5)
+        assert np.allclose(sorted(widths), sorted(LINK_RADIUS_M * upper[upper > 0]), rtol=1e-5)
 
 
 def test_events_are_logged_once_each_with_their_levels(recording, flight):
