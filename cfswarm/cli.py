@@ -144,9 +144,8 @@ def _default_record_path(name: str) -> Path:
 def _open_transport(args: argparse.Namespace, mission):
     if args.sim:
         import sim
-        from firmware_params import load_anchors
 
-        return sim.open_sim_transport(mission.sim, mission.starts, load_anchors(mission.anchors_file), realtime=not args.fast)
+        return sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=not args.fast)
     from cfswarm.cflib_transport import CflibTransport
 
     uris = [uri.strip() for uri in args.uris.split(",") if uri.strip()]
@@ -159,11 +158,10 @@ def _open_viz(target: str | None, mission):
     if target != "live" and not target.endswith(".rrd"):
         raise MissionError("--viz", None, f"expected live, a path ending in .rrd, or none; got {target!r}")
     from cfswarm.viz import RerunViz
-    from firmware_params import load_anchors
 
     psi_ref = mission.psi_ref
     return RerunViz(target, n_agents=mission.n_agents, arena_min=mission.arena_min, arena_max=mission.arena_max,
-                    anchors=load_anchors(mission.anchors_file), field=mission.field, psi_ref=psi_ref,
+                    anchors=mission.anchors, field=mission.field, psi_ref=psi_ref,
                     sources=_sources3(mission), mission_name=mission.name, simulated=True)
 
 

@@ -20,11 +20,13 @@ from cfswarm.flocking import PairPotential
 from cfswarm.flocking_filter import GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, FlockingParams
 from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
-from firmware_params import DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, ConfigError
+from firmware_params import (DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, AnchorLayout, ConfigError,
+                             check_params_against_firmware, load_anchors, load_param_file)
 
 BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
 AGENT_MODELS = ("crazyflie", "point_mass", "unicycle")
 URI_SCHEMES = ("radio://", "usb://", "serial://", "udp://", "debug://")
+ANCHOR_HULL_TOLERANCE_M = 0.5  # TDoA fixes degrade quickly outside the anchors' hull
 
 
 class MissionError(ConfigError):
@@ -69,6 +71,8 @@ class Mission:
     uris: tuple[str | None, ...]
     params_file: Path
     anchors_file: Path
+    params: dict[str, float]
+    anchors: AnchorLayout
     base_dir: Path | None = None
     raw: dict = field(repr=False, default_factory=dict)
 
@@ -376,10 +380,22 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     wsec = _sub(source, raw, "firmware", {"params", "anchors"})
     params_file = _resolve(wsec, "params", DEFAULT_FLIGHT_PARAMS, base_dir)
     anchors_file = _resolve(wsec, "anchors", DEFAULT_ANCHORS, base_dir)
+    params = load_param_file(params_file)
+    check_params_against_firmware(params, params_file)
+    anchors = load_anchors(anchors_file)
+    if sim.agent_model == "crazyflie":
+        low = anchors.positions.min(axis=0) - ANCHOR_HULL_TOLERANCE_M
+        high = anchors.positions.max(axis=0) + ANCHOR_HULL_TOLERANCE_M
+        for index, start in enumerate(starts_arr):
+            if np.any(start[:2] < low[:2]) or np.any(start[:2] > high[:2]):
+                raise MissionError(source, f"agents[{index}].start",
+                                   f"{start.tolist()} lies outside the LPS anchors of {anchors_file} "
+                                   f"(they span {np.round(low + ANCHOR_HULL_TOLERANCE_M, 2).tolist()}.."
+                                   f"{np.round(high - ANCHOR_HULL_TOLERANCE_M, 2).tolist()}): no usable position fix")
     title = msec.string("name", name) or name
     return Mission(title, source, kind, duration, rate, height, takeoff_duration, hold, land_duration, dimension,
                    field_, law, flocking, arena_min, arena_max, safety, sim, starts_arr, tuple(uris),
-                   params_file, anchors_file, base_dir, raw)
+                   params_file, anchors_file, params, anchors, base_dir, raw)
 
 
 def _resolve(section: _Section, name: str, default: Path, base_dir: Path | None) -> Path:

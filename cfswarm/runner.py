@@ -22,7 +22,6 @@ from cfswarm.safety import SafetyAbort
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.tick import Event, Tick
 from cfswarm.transport import Transport
-from firmware_params import load_anchors, load_param_file
 
 PHASES = ("connect", "configure", "preflight", "takeoff", "flock", "land", "done")
 CONVERGENCE_TIMEOUT_S = 15.0
@@ -158,9 +157,7 @@ class MissionRunner:
         self.transport.connect(self.connect_timeout_s)
         self._record_tick(self._measure(), self.hold, None)
         self._set_phase("configure")
-        params = load_param_file(self.mission.params_file)
-        anchors = load_anchors(self.mission.anchors_file)
-        self.transport.configure(params, anchors)
+        self.transport.configure(self.mission.params, self.mission.anchors)
         self._record_tick(self._measure(), self.hold, None)
 
     def _preflight(self) -> None:

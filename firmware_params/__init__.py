@@ -6,10 +6,11 @@ the loaders here validate what they read and name the file and key on any error.
 
 from firmware_params.anchors import AnchorLayout, load_anchors, DEFAULT_ANCHORS
 from firmware_params.errors import ConfigError, DATA_DIR
-from firmware_params.param_file import load_param_file, DEFAULT_FLIGHT_PARAMS
+from firmware_params.param_file import check_params_against_firmware, load_param_file, DEFAULT_FLIGHT_PARAMS
 
 __all__ = [
     "AnchorLayout",
+    "check_params_against_firmware",
     "ConfigError",
     "DATA_DIR",
     "DEFAULT_ANCHORS",

@@ -8,6 +8,7 @@ from pathlib import Path
 import yaml
 
 from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.param_table import ParamSpec, load_param_table
 
 DEFAULT_FLIGHT_PARAMS = DATA_DIR / "flight.yaml"
 
@@ -47,3 +48,26 @@ def load_param_file(path: str | Path | None = None) -> dict[str, float]:
             raise ConfigError(path, f"params.{name}.{key}", "must be finite")
         values[name] = value
     return values
+
+
+def check_params_against_firmware(values: dict[str, float], source: str | Path,
+                                  table: tuple[ParamSpec, ...] | None = None) -> None:
+    """Refuse params the firmware does not have, read-only ones, and values their type cannot hold."""
+    specs = {spec.full_name: spec for spec in (table if table is not None else load_param_table())}
+    for name, value in values.items():
+        spec = specs.get(name)
+        if spec is None:
+            group = name.split(".")[0]
+            known = sorted(n for n in specs if n.startswith(group + "."))
+            hint = f" (known in {group}: {', '.join(known)})" if known else ""
+            raise ConfigError(source, f"params.{name}", f"the firmware has no such param{hint}")
+        if spec.readonly:
+            raise ConfigError(source, f"params.{name}", "is read-only in the firmware and cannot be written")
+        if not spec.is_float:
+            if value != int(value):
+                raise ConfigError(source, f"params.{name}", f"is an integer param, got {value!r}")
+            bits = {"<B": 8, "<H": 16, "<L": 32, "<Q": 64, "<b": 8, "<h": 16, "<i": 32, "<q": 64}[spec.struct_format]
+            signed = spec.struct_format[1].islower()
+            low, high = (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1) if signed else (0, 2**bits - 1)
+            if not low <= value <= high:
+                raise ConfigError(source, f"params.{name}", f"{value!r} does not fit its type ({low}..{high})")
