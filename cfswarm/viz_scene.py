@@ -8,7 +8,7 @@ from typing import Protocol
 import numpy as np
 
 HEATMAP_CELL_M = 0.05  # floor grid spacing of the heat map and the level curve
-GOLDEN_RATIO_CONJUGATE = 0.618033988749895  # hue step that keeps successive drone colours far apart
+GOLDEN_RATIO_CONJUGATE = (5.0**0.5 - 1.0) / 2.0  # hue step that keeps successive drone colours far apart
 # Colour stops (value in 0..1 -> sRGB) of the heat map: dark blue (low) through teal and green to yellow (high).
 HEATMAP_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
 HEATMAP_RGB = np.array(
