@@ -48,7 +48,7 @@ BODY_AXES_RGB = np.array([[230, 40, 40], [40, 200, 40], [40, 80, 230]], dtype=np
 
 
 class VizError(RuntimeError):
-    """The visualization cannot start or cannot read what it was given; the flight itself is unaffected."""
+    """The visualization cannot start, or was handed data it cannot show; fly without --viz or fix what it names."""
 
 
 class RerunViz:
