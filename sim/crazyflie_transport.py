@@ -47,11 +47,9 @@ class CrazyflieTransport(Transport):
         self.n_agents = int(starts.shape[0])
         self.realtime = realtime
         self.rng = np.random.default_rng(config.seed)
-        swarm_rng, link_rng = self.rng.spawn(2)
         self.swarm = CrazyflieSwarm(
-            self.n_agents, starts, swarm_rng, anchors, config.faults, lps_noise=config.lps_noise, imu_noise=config.imu_noise
+            self.n_agents, starts, self.rng, anchors, config.faults, lps_noise=config.lps_noise, imu_noise=config.imu_noise
         )
-        self._link_rng = link_rng
         self._uplink = DelayLine(config.faults.latency_s)
         self._downlink: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
         self._last_state = (np.full((self.n_agents, 3), np.nan), np.full((self.n_agents, 3), np.nan))
@@ -168,7 +166,7 @@ class CrazyflieTransport(Transport):
         wire = [np.clip(np.trunc(a * FULL_STATE_SCALE), -INT16_MAX - 1, INT16_MAX) / FULL_STATE_SCALE for a in arrays]
         mask = self._mask(mask)
         self._sent += mask
-        delivered = mask & (self._link_rng.random(self.n_agents) >= self.config.faults.setpoint_loss)
+        delivered = self.swarm.faults.setpoints_delivered(mask)
         self._dropped += mask & ~delivered
         if self.config.faults.latency_s > 0:
             self._uplink.put(self.swarm.t, (delivered, *wire))
@@ -223,7 +221,7 @@ class CrazyflieTransport(Transport):
     def _snapshot(self) -> None:
         """One telemetry round: the estimate of every drone whose packet arrives, queued behind the latency."""
         t = self.swarm.t
-        received = self.swarm.link_up & (self._link_rng.random(self.n_agents) >= self.config.faults.telemetry_loss)
+        received = self.swarm.link_up & self.swarm.faults.telemetry_received()
         self._downlink.append((t, received, np.array(self.swarm.est_position), np.array(self.swarm.est_velocity)))
         if t >= self._next_variance_sample - 1e-9:
             self._variance_history.append(np.array(self.swarm.kalman_variance))

@@ -40,7 +40,6 @@ class ParamStore:
         self.values = np.tile(self.defaults, (n, 1))  # (N, P)
         self._persisted: list[dict[str, float]] = [dict() for _ in range(n)]
         self._listeners: dict[str, list[ParamListener]] = {}
-        self.write_count = 0
 
     def names(self) -> list[str]:
         """All param names in TOC order, as `group.name`."""
@@ -114,7 +113,6 @@ class ParamStore:
     def _write(self, i: int, spec: ParamSpec, value: float) -> float:
         stored = self._stored_as(spec, value)
         self.values[i, self._index[spec.full_name]] = stored
-        self.write_count += 1
         for listener in self._listeners.get(spec.full_name, ()):
             listener(i, stored)
         return stored

@@ -105,7 +105,7 @@ class CrazyflieSwarm:
         self._target_time = 0.0
         self._link_up = np.ones(n, dtype=bool)
         self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
-        self._last_packet = np.zeros(n)
+        self._last_packet = np.full(n, -np.inf)  # (N,) sim time of the last packet received
         self._gyro_reading = np.zeros((n, 3))
         self._acc_reading = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
         self._supervisor_step(0.0)
@@ -520,6 +520,12 @@ class CrazyflieSwarm:
         """(N,) log loco.mode: the mode ranging runs in (auto locks onto the anchors' mode)."""
         mode = self.params.column("loco.mode")
         return self._read_only(np.where(mode == 0, LOCO_MODES[self.anchors.mode], mode).astype(np.uint8))
+
+    @property
+    def radio_connected(self) -> np.ndarray:
+        """(N,) radio.isConnected: a packet arrived within RADIO_ACTIVITY_TIMEOUT_MS (1 s)."""
+        recent = self.t - self._last_packet < self.constants.radio_activity_timeout_s
+        return self._read_only(recent & self._link_up)
 
     @property
     def link_up(self) -> np.ndarray:

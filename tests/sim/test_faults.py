@@ -64,3 +64,13 @@ def test_delay_line_releases_items_after_the_latency_in_order():
     line.put(1.01, "b")
     assert line.pop_due(1.04) == []
     assert line.pop_due(1.06) == ["a", "b"]
+
+
+def test_radio_counts_as_connected_only_while_packets_arrive():
+    swarm = CrazyflieSwarm(1, STARTS[:1], np.random.default_rng(3), lps_noise=False, imu_noise=False)
+    assert not swarm.radio_connected[0]
+    swarm.emergency_stop_keepalive(0)
+    swarm.step(0.5)
+    assert swarm.radio_connected[0]
+    swarm.step(0.6)
+    assert not swarm.radio_connected[0]
