@@ -1,83 +1,282 @@
-"""The onboard error-state extended Kalman filter of N simulated Crazyflies, batched over drones.
+"""The onboard error-state extended Kalman filter of N simulated Crazyflies.
 
 It follows the structure of the firmware's kalman_core: the state is the world position, the
 body-frame velocity and a small attitude error about a reference quaternion; the IMU drives
 the prediction (100 Hz, IMU averaged in between), process noise is added at the firmware's
-1 kHz loop rate, TDoA and position measurements are sequential scalar updates, and after the
-updates the attitude error is folded into the quaternion. Every array has the drones on its
-first axis: covariances are (N, 9, 9), and the scalar updates of different drones run
-together, one measurement per drone per round.
+1 kHz loop rate, TDoA and position measurements are sequential scalar updates, each followed
+by the covariance bounds, and after the updates the attitude error is folded into the
+quaternion. The state of all drones lives in arrays with the drones on the first axis
+(covariances (N, 9, 9)); the filter steps are compiled kernels (sim.compiled) that walk the
+drones, and a drone's measurements in time order, because the 9x9 algebra of one scalar
+update costs far less than the numpy call overhead of doing it batched over drones.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from firmware_params.lps_params import EstimatorParams, KalmanParams, load_estimator_params
+from sim.compiled import kernel
 from sim.lps import TdoaBatch
 
-STATE_SIZE = 9
-IDENTITY3 = np.eye(3)
-POSITION = slice(0, 3)
-VELOCITY = slice(3, 6)
-ATTITUDE_ERROR = slice(6, 9)
+STATE_SIZE = 9  # x, y, z (world), px, py, pz (body velocity), d0, d1, d2 (attitude error)
 
-# skew(v).reshape(9) == v @ SKEW_BASIS, skew(v) @ u == cross(v, u)
-SKEW_BASIS = np.zeros((3, 9))
-SKEW_BASIS[0, 5], SKEW_BASIS[0, 7] = -1.0, 1.0
-SKEW_BASIS[1, 2], SKEW_BASIS[1, 6] = 1.0, -1.0
-SKEW_BASIS[2, 1], SKEW_BASIS[2, 3] = -1.0, 1.0
-
-# (q ⊗ (0, u)).reshape(4) == (u @ RIGHT_PRODUCT_BASIS).reshape(4, 4) @ q, quaternions (w, x, y, z)
-RIGHT_PRODUCT_BASIS = np.zeros((3, 16))
-for _row, _col, _axis, _sign in (
-    (0, 1, 0, -1), (0, 2, 1, -1), (0, 3, 2, -1),
-    (1, 0, 0, 1), (1, 2, 2, 1), (1, 3, 1, -1),
-    (2, 0, 1, 1), (2, 1, 2, -1), (2, 3, 0, 1),
-    (3, 0, 2, 1), (3, 1, 1, 1), (3, 2, 0, -1),
-):
-    RIGHT_PRODUCT_BASIS[_axis, 4 * _row + _col] = _sign
-
-# rotation_matrix(q).reshape(9) == outer(q, q).reshape(16) @ QUATERNION_TO_ROTATION for a unit q (w, x, y, z)
-QUATERNION_TO_ROTATION = np.zeros((16, 9))
-for _entry, _terms in enumerate((
-    ((0, 0, 1), (1, 1, 1), (2, 2, -1), (3, 3, -1)),
-    ((1, 2, 2), (0, 3, -2)),
-    ((1, 3, 2), (0, 2, 2)),
-    ((1, 2, 2), (0, 3, 2)),
-    ((0, 0, 1), (1, 1, -1), (2, 2, 1), (3, 3, -1)),
-    ((2, 3, 2), (0, 1, -2)),
-    ((1, 3, 2), (0, 2, -2)),
-    ((2, 3, 2), (0, 1, 2)),
-    ((0, 0, 1), (1, 1, -1), (2, 2, -1), (3, 3, 1)),
-)):
-    for _i, _j, _weight in _terms:
-        QUATERNION_TO_ROTATION[4 * _i + _j, _entry] = _weight
-
+# Slots of the constants vector the kernels read (filled from KalmanParams in KalmanEstimator).
+K_GRAVITY = 0
+K_MAX_COVARIANCE = 1
+K_MIN_COVARIANCE = 2
+K_GATE_SQUARED = 3
+K_OPEN_LEVEL = 4
+K_ACCEPT_DRAIN = 5
+K_MAX_POSITION = 6
+K_MAX_VELOCITY = 7
+N_CONSTANTS = 8
 
 
 class EstimatorInputError(ValueError):
     """Estimator input with the wrong shape or a meaningless value."""
 
 
-def skew(vectors: np.ndarray) -> np.ndarray:
-    """Cross-product matrices (N, 3, 3) of vectors (N, 3)."""
-    return (vectors @ SKEW_BASIS).reshape(-1, 3, 3)
+@kernel
+def _bound_covariance(p, k):
+    """Symmetrise one covariance p (9, 9) and keep it within MIN/MAX_COVARIANCE (NaN becomes the maximum)."""
+    high, low = k[K_MAX_COVARIANCE], k[K_MIN_COVARIANCE]
+    for a in range(STATE_SIZE):
+        for b in range(a, STATE_SIZE):
+            value = 0.5 * (p[a, b] + p[b, a])
+            if math.isnan(value) or value > high:
+                value = high
+            elif a == b and value < low:
+                value = low
+            p[a, b] = value
+            p[b, a] = value
 
 
-def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
-    """Body-to-world rotation matrices (N, 3, 3) of unit quaternions (N, 4) ordered (w, x, y, z)."""
-    outer = quaternions[:, :, None] * quaternions[:, None, :]
-    return (outer.reshape(-1, 16) @ QUATERNION_TO_ROTATION).reshape(-1, 3, 3)
+@kernel
+def _rotate_quaternion(q, i, tx, ty, tz):
+    """q[i] := q[i] ⊗ exp(theta / 2), normalised, for the body-frame rotation vector theta; q rows are (w, x, y, z)."""
+    angle = math.sqrt(tx * tx + ty * ty + tz * tz)
+    half_sinc = 0.5 if angle == 0.0 else math.sin(0.5 * angle) / angle
+    dw, dx, dy, dz = math.cos(0.5 * angle), tx * half_sinc, ty * half_sinc, tz * half_sinc
+    w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+    nw = w * dw - x * dx - y * dy - z * dz
+    nx = w * dx + x * dw + y * dz - z * dy
+    ny = w * dy - x * dz + y * dw + z * dx
+    nz = w * dz + x * dy - y * dx + z * dw
+    norm = math.sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+    q[i, 0], q[i, 1], q[i, 2], q[i, 3] = nw / norm, nx / norm, ny / norm, nz / norm
 
 
-def rotate_quaternions(quaternions: np.ndarray, rotation_vectors: np.ndarray) -> np.ndarray:
-    """q ⊗ exp(theta / 2) for quaternions (N, 4) (w, x, y, z) and body-frame rotation vectors theta (N, 3), normalised."""
-    angle = np.sqrt((rotation_vectors * rotation_vectors).sum(axis=1))
-    half_sinc = np.sin(0.5 * angle) / np.maximum(angle, 1e-300)  # sin(angle / 2) / angle, 1/2 at 0
-    product = ((rotation_vectors * half_sinc[:, None]) @ RIGHT_PRODUCT_BASIS).reshape(-1, 4, 4)
-    rotated = np.cos(0.5 * angle)[:, None] * quaternions + (product @ quaternions[:, :, None])[:, :, 0]
-    return rotated / np.sqrt((rotated * rotated).sum(axis=1))[:, None]
+@kernel
+def _rotation_matrix(q, rotation, i):
+    """rotation[i] := the body-to-world matrix of the unit quaternion q[i] (w, x, y, z)."""
+    w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+    rotation[i, 0, 0] = w * w + x * x - y * y - z * z
+    rotation[i, 0, 1] = 2.0 * (x * y - w * z)
+    rotation[i, 0, 2] = 2.0 * (x * z + w * y)
+    rotation[i, 1, 0] = 2.0 * (x * y + w * z)
+    rotation[i, 1, 1] = w * w - x * x + y * y - z * z
+    rotation[i, 1, 2] = 2.0 * (y * z - w * x)
+    rotation[i, 2, 0] = 2.0 * (x * z - w * y)
+    rotation[i, 2, 1] = 2.0 * (y * z + w * x)
+    rotation[i, 2, 2] = w * w - x * x - y * y + z * z
+
+
+@kernel
+def _predict(state, q, rotation, covariance, acc, gyro, flying, dt, noise, k):
+    """kalmanCorePredict and the process noise for every drone (shapes as in KalmanEstimator).
+
+    With theta = gyro dt the linearisation is
+        A = [[I, R dt, -R [v]x dt], [0, I - [theta]x, -g [R^T e_z]x dt], [0, 0, exp(-[theta]x)]]
+    (exp to second order); P := A P A^T exploits its zero blocks. The state moves with the
+    rotated body velocity, the specific force (only its z axis when flying), gravity and the
+    Coriolis term; the reference quaternion turns by theta. Then noise (9,) is added to the
+    diagonal and the covariance bounded.
+    """
+    g = k[K_GRAVITY]
+    transition = np.zeros((STATE_SIZE, STATE_SIZE))
+    product = np.zeros((STATE_SIZE, STATE_SIZE))
+    half_dt2 = 0.5 * dt * dt
+    for i in range(state.shape[0]):
+        r = rotation[i]
+        p = covariance[i]
+        vx, vy, vz = state[i, 3], state[i, 4], state[i, 5]
+        tx, ty, tz = gyro[i, 0] * dt, gyro[i, 1] * dt, gyro[i, 2] * dt
+        ax, ay, az = acc[i, 0], acc[i, 1], acc[i, 2]
+        if flying[i]:
+            ax, ay = 0.0, 0.0
+
+        transition[:, :] = 0.0
+        for a in range(3):
+            transition[a, a] = 1.0
+            for b in range(3):
+                transition[a, 3 + b] = r[a, b] * dt
+            transition[a, 6] = (vy * r[a, 2] - vz * r[a, 1]) * dt  # row a of -R [v]x is v x R_a
+            transition[a, 7] = (vz * r[a, 0] - vx * r[a, 2]) * dt
+            transition[a, 8] = (vx * r[a, 1] - vy * r[a, 0]) * dt
+        transition[3, 3], transition[3, 4], transition[3, 5] = 1.0, tz, -ty
+        transition[4, 3], transition[4, 4], transition[4, 5] = -tz, 1.0, tx
+        transition[5, 3], transition[5, 4], transition[5, 5] = ty, -tx, 1.0
+        c = -g * dt
+        transition[3, 7], transition[3, 8] = -c * r[2, 2], c * r[2, 1]
+        transition[4, 6], transition[4, 8] = c * r[2, 2], -c * r[2, 0]
+        transition[5, 6], transition[5, 7] = -c * r[2, 1], c * r[2, 0]
+        theta_sq = tx * tx + ty * ty + tz * tz
+        transition[6, 6] = 1.0 + 0.5 * (tx * tx - theta_sq)
+        transition[6, 7] = tz + 0.5 * tx * ty
+        transition[6, 8] = -ty + 0.5 * tx * tz
+        transition[7, 6] = -tz + 0.5 * ty * tx
+        transition[7, 7] = 1.0 + 0.5 * (ty * ty - theta_sq)
+        transition[7, 8] = tx + 0.5 * ty * tz
+        transition[8, 6] = ty + 0.5 * tz * tx
+        transition[8, 7] = -tx + 0.5 * tz * ty
+        transition[8, 8] = 1.0 + 0.5 * (tz * tz - theta_sq)
+
+        for a in range(STATE_SIZE):  # product = A P; A's row a is zero before column 3 (6 from row 6) but for I
+            first = 3 if a < 6 else 6
+            for b in range(STATE_SIZE):
+                total = p[a, b] if a < 3 else 0.0
+                for m in range(first, STATE_SIZE):
+                    total += transition[a, m] * p[m, b]
+                product[a, b] = total
+        for a in range(STATE_SIZE):  # P = (A P) A^T, symmetric by construction
+            for b in range(a, STATE_SIZE):
+                first = 3 if b < 6 else 6
+                total = product[a, b] if b < 3 else 0.0
+                for m in range(first, STATE_SIZE):
+                    total += product[a, m] * transition[b, m]
+                p[a, b] = total
+                p[b, a] = total
+
+        bx, by, bz = vx * dt + ax * half_dt2, vy * dt + ay * half_dt2, vz * dt + az * half_dt2
+        state[i, 0] += r[0, 0] * bx + r[0, 1] * by + r[0, 2] * bz
+        state[i, 1] += r[1, 0] * bx + r[1, 1] * by + r[1, 2] * bz
+        state[i, 2] += r[2, 0] * bx + r[2, 1] * by + r[2, 2] * bz - g * half_dt2
+        state[i, 3] = vx + ax * dt - (ty * vz - tz * vy) - g * dt * r[2, 0]
+        state[i, 4] = vy + ay * dt - (tz * vx - tx * vz) - g * dt * r[2, 1]
+        state[i, 5] = vz + az * dt - (tx * vy - ty * vx) - g * dt * r[2, 2]
+        _rotate_quaternion(q, i, tx, ty, tz)
+        _rotation_matrix(q, rotation, i)
+
+        for a in range(STATE_SIZE):
+            p[a, a] += noise[a]
+        _bound_covariance(p, k)
+
+
+@kernel
+def _scalar_update(state, covariance, i, h0, h1, h2, error, variance, gated, level, k):
+    """One scalar measurement of drone i with H = (h0, h1, h2) on position (kalmanCoreScalarUpdate).
+
+    K = P H^T / (H P H^T + R); state += K error; P -= K (H P), then the bounds. The firmware
+    writes the covariance step in Joseph form; for the optimal gain it equals this symmetric
+    form. With gated, the TDoA outlier filter (KalmanEstimator's docstring) decides first.
+    Returns whether the sample was used.
+    """
+    p = covariance[i]
+    ph = np.empty(STATE_SIZE)
+    for a in range(STATE_SIZE):
+        ph[a] = p[a, 0] * h0 + p[a, 1] * h1 + p[a, 2] * h2
+    innovation_variance = h0 * ph[0] + h1 * ph[1] + h2 * ph[2] + variance
+    if gated:
+        good = error * error <= k[K_GATE_SQUARED] * innovation_variance
+        is_open = level[i] >= k[K_OPEN_LEVEL]
+        if good:
+            level[i] = max(level[i] - k[K_ACCEPT_DRAIN], 0.0)
+        else:
+            level[i] = min(level[i] + 1.0, k[K_OPEN_LEVEL])
+        if not (good or is_open):
+            return False
+    scale = 1.0 / innovation_variance
+    for a in range(STATE_SIZE):
+        state[i, a] += ph[a] * scale * error
+    for a in range(STATE_SIZE):
+        gain = ph[a] * scale
+        for b in range(STATE_SIZE):
+            p[a, b] -= gain * ph[b]
+    _bound_covariance(p, k)
+    return True
+
+
+@kernel
+def _update_tdoa(state, covariance, level, drone, pos_a, pos_b, distance_diff, std, k):
+    """The TDoA measurements (M,), in order, each on its drone: model |p - pos_b| - |p - pos_a|.
+
+    Jacobian (p - pos_b)/|p - pos_b| - (p - pos_a)/|p - pos_a| at the current estimate, so
+    every update relinearises after the previous one. A difference longer than the anchors'
+    separation is impossible and dropped before the outlier filter sees it.
+    """
+    for m in range(drone.shape[0]):
+        i = drone[m]
+        ax, ay, az = state[i, 0] - pos_a[m, 0], state[i, 1] - pos_a[m, 1], state[i, 2] - pos_a[m, 2]
+        bx, by, bz = state[i, 0] - pos_b[m, 0], state[i, 1] - pos_b[m, 1], state[i, 2] - pos_b[m, 2]
+        to_a = math.sqrt(ax * ax + ay * ay + az * az)
+        to_b = math.sqrt(bx * bx + by * by + bz * bz)
+        sx, sy, sz = pos_b[m, 0] - pos_a[m, 0], pos_b[m, 1] - pos_a[m, 1], pos_b[m, 2] - pos_a[m, 2]
+        separation = math.sqrt(sx * sx + sy * sy + sz * sz)
+        if to_a == 0.0 or to_b == 0.0 or abs(distance_diff[m]) > separation:
+            continue
+        error = distance_diff[m] - (to_b - to_a)
+        _scalar_update(
+            state, covariance, i, bx / to_b - ax / to_a, by / to_b - ay / to_a, bz / to_b - az / to_a,
+            error, std[m] * std[m], True, level, k,
+        )
+
+
+@kernel
+def _update_position(state, covariance, mask, positions, variance, level, k):
+    """External positions (N, 3) of the drones in mask (N,): three scalar updates each (kalmanCoreUpdateWithPosition)."""
+    for i in range(state.shape[0]):
+        if mask[i]:
+            for axis in range(3):
+                h = np.zeros(3)
+                h[axis] = 1.0
+                _scalar_update(
+                    state, covariance, i, h[0], h[1], h[2], positions[i, axis] - state[i, axis], variance[i], False, level, k
+                )
+
+
+@kernel
+def _finalize(state, q, rotation, covariance, k):
+    """kalmanCoreFinalize for every drone with a nonzero attitude error; returns the drones out of bounds (N,).
+
+    The error delta is folded into the quaternion (q := q ⊗ exp(delta / 2)) and reset to zero;
+    the covariance follows through the reset Jacobian G = I - [delta / 2]x on the attitude
+    rows and columns. A drone whose position or velocity left the supervisor's bounds is
+    flagged for re-initialisation.
+    """
+    n = state.shape[0]
+    lost = np.zeros(n, dtype=np.bool_)
+    reset_jacobian = np.zeros((3, 3))
+    rows = np.zeros((3, STATE_SIZE))
+    for i in range(n):
+        d0, d1, d2 = 0.5 * state[i, 6], 0.5 * state[i, 7], 0.5 * state[i, 8]
+        if d0 != 0.0 or d1 != 0.0 or d2 != 0.0:
+            p = covariance[i]
+            reset_jacobian[0, 0], reset_jacobian[0, 1], reset_jacobian[0, 2] = 1.0, d2, -d1
+            reset_jacobian[1, 0], reset_jacobian[1, 1], reset_jacobian[1, 2] = -d2, 1.0, d0
+            reset_jacobian[2, 0], reset_jacobian[2, 1], reset_jacobian[2, 2] = d1, -d0, 1.0
+            for a in range(3):
+                for b in range(STATE_SIZE):
+                    rows[a, b] = (
+                        reset_jacobian[a, 0] * p[6, b] + reset_jacobian[a, 1] * p[7, b] + reset_jacobian[a, 2] * p[8, b]
+                    )
+            for a in range(3):
+                for b in range(STATE_SIZE):
+                    p[6 + a, b] = rows[a, b]
+            for a in range(STATE_SIZE):
+                c0, c1, c2 = p[a, 6], p[a, 7], p[a, 8]
+                for b in range(3):
+                    p[a, 6 + b] = c0 * reset_jacobian[b, 0] + c1 * reset_jacobian[b, 1] + c2 * reset_jacobian[b, 2]
+            _bound_covariance(p, k)
+            _rotate_quaternion(q, i, state[i, 6], state[i, 7], state[i, 8])
+            _rotation_matrix(q, rotation, i)
+            state[i, 6], state[i, 7], state[i, 8] = 0.0, 0.0, 0.0
+        for axis in range(3):
+            if abs(state[i, axis]) > k[K_MAX_POSITION] or abs(state[i, 3 + axis]) > k[K_MAX_VELOCITY]:
+                lost[i] = True
+    return lost
 
 
 class KalmanEstimator:
@@ -86,6 +285,12 @@ class KalmanEstimator:
     Call predict at the prediction rate with the IMU averaged since the last call, then
     update_tdoa / update_position with what arrived; position, velocity, acceleration and
     quaternion are then the drone's stateEstimate, variance_position its kalman.varPX/Y/Z.
+
+    TDoA outlier filter, after the idea of the firmware's: a sample within outlier_gate_sigmas
+    innovation standard deviations is good. Every sample that is not good charges the drone's
+    integrator by one, every good one drains it by outlier_accept_drain; while the integrator
+    is at outlier_open_level the filter is open and takes every sample, so an estimate that
+    drifted far away (long outage, wrong start) is pulled back instead of rejecting everything.
     """
 
     def __init__(self, n: int, initial_positions: np.ndarray, params: EstimatorParams | KalmanParams | None = None):
@@ -106,11 +311,17 @@ class KalmanEstimator:
             [p.std_initial_position_xy**2] * 2 + [p.std_initial_position_z**2] + [p.std_initial_velocity**2] * 3
             + [p.std_initial_attitude_rollpitch**2] * 2 + [p.std_initial_attitude_yaw**2]
         )
+        self._k = np.zeros(N_CONSTANTS)
+        self._k[K_GRAVITY] = p.gravity_m_s2
+        self._k[K_MAX_COVARIANCE] = p.max_covariance
+        self._k[K_MIN_COVARIANCE] = p.min_covariance
+        self._k[K_GATE_SQUARED] = p.outlier_gate_sigmas**2
+        self._k[K_OPEN_LEVEL] = p.outlier_open_level
+        self._k[K_ACCEPT_DRAIN] = p.outlier_accept_drain
+        self._k[K_MAX_POSITION] = p.max_position_m
+        self._k[K_MAX_VELOCITY] = p.max_velocity_m_s
         self._noise_cache: tuple[float, np.ndarray] | None = None
-        self._transition = np.zeros((self.n, STATE_SIZE, STATE_SIZE))
-        self._outer = np.empty((self.n, STATE_SIZE, STATE_SIZE))  # scratch for K (P H^T)^T
-        self._covariance_floor = np.where(np.eye(STATE_SIZE) > 0, p.min_covariance, -np.inf)  # (9, 9)
-        self._transition[:, POSITION, POSITION] = np.eye(3)
+        self._not_flying = np.zeros(self.n, dtype=bool)
         self.reset(np.ones(self.n, dtype=bool), initial_positions)
 
     # ----- externalised state -------------------------------------------------------------
@@ -118,17 +329,17 @@ class KalmanEstimator:
     @property
     def position(self) -> np.ndarray:
         """Estimated positions (N, 3), world frame, m (stateEstimate.x/y/z)."""
-        return self._x[:, POSITION].copy()
+        return self._x[:, 0:3].copy()
 
     @property
     def velocity(self) -> np.ndarray:
         """Estimated velocities (N, 3), world frame, m/s (stateEstimate.vx/vy/vz)."""
-        return (self._rotation @ self._x[:, VELOCITY, None])[:, :, 0]
+        return np.einsum("nij,nj->ni", self._rotation, self._x[:, 3:6])
 
     @property
     def acceleration(self) -> np.ndarray:
         """Estimated accelerations (N, 3), world frame, gravity removed, m/s^2 (stateEstimate.ax/ay/az, in SI)."""
-        world = (self._rotation @ self._acc[:, :, None])[:, :, 0]
+        world = np.einsum("nij,nj->ni", self._rotation, self._acc)
         world[:, 2] -= self.params.gravity_m_s2
         return world
 
@@ -152,17 +363,18 @@ class KalmanEstimator:
     def reset(self, mask: np.ndarray, positions: np.ndarray) -> None:
         """Re-initialise drones `mask` (N,) at `positions` (N, 3) (kalman.resetEstimation with kalman.initialX/Y/Z).
 
-        Velocity zero, level attitude with yaw 0, the firmware's initial covariance, and a
+        Velocity zero, level attitude with yaw 0, the firmware's initial covariance as its first
+        bounds check leaves it (the 100 m initial xy deviation capped at MAX_COVARIANCE), and a
         fresh outlier filter; rows of `positions` outside the mask are ignored.
         """
         mask = self._mask_argument(mask)
         positions = self._positions_argument(positions)
         self._x[mask] = 0.0
-        self._x[mask, POSITION] = positions[mask]
+        self._x[mask, 0:3] = positions[mask]
         self._initial_positions[mask] = positions[mask]
         self._q[mask] = (1.0, 0.0, 0.0, 0.0)
         self._rotation[mask] = np.eye(3)
-        self._P[mask] = np.diag(self._initial_variance)
+        self._P[mask] = np.diag(np.minimum(self._initial_variance, self.params.max_covariance))
         self._acc[mask] = (0.0, 0.0, self.params.gravity_m_s2)
         self._outlier_level[mask] = 0.0
 
@@ -178,77 +390,30 @@ class KalmanEstimator:
         """
         if not dt > 0:
             raise EstimatorInputError(f"prediction interval must be positive, got {dt} s; pass the time since the last predict")
-        acc = np.array(acc, dtype=float).reshape(self.n, 3)
-        gyro = np.asarray(gyro, dtype=float).reshape(self.n, 3)
+        acc = np.ascontiguousarray(acc, dtype=float).reshape(self.n, 3)
+        gyro = np.ascontiguousarray(gyro, dtype=float).reshape(self.n, 3)
+        flying = self._not_flying if flying is None else np.ascontiguousarray(flying, dtype=bool)
         self._acc[:] = acc
-        if flying is not None:
-            acc[np.asarray(flying, dtype=bool), :2] = 0.0
-        g = self.params.gravity_m_s2
-        rotation = self._rotation
-        velocity = self._x[:, VELOCITY]
-        theta = gyro * dt  # (N, 3) body rotation over dt
-        turn = skew(theta)  # (N, 3, 3)
-
-        transition = self._transition  # (N, 9, 9) the linearisation A; its constant blocks are set once
-        np.multiply(rotation, dt, out=transition[:, POSITION, VELOCITY])
-        np.multiply(rotation @ skew(velocity), -dt, out=transition[:, POSITION, ATTITUDE_ERROR])
-        np.subtract(IDENTITY3, turn, out=transition[:, VELOCITY, VELOCITY])
-        np.multiply(skew(rotation[:, 2, :]), -g * dt, out=transition[:, VELOCITY, ATTITUDE_ERROR])
-        # exp(-[theta]x) to second order: I - [theta]x + [theta]x^2 / 2, with [theta]x^2 = theta theta^T - |theta|^2 I
-        attitude = transition[:, ATTITUDE_ERROR, ATTITUDE_ERROR]
-        np.multiply(theta[:, :, None], 0.5 * theta[:, None, :], out=attitude)
-        attitude -= turn
-        attitude += IDENTITY3 * (1.0 - 0.5 * (theta * theta).sum(axis=1))[:, None, None]
-        self._P = transition @ self._P @ transition.transpose(0, 2, 1)
-
-        body_step = velocity * dt + acc * (0.5 * dt * dt)
-        self._x[:, POSITION] += np.einsum("nij,nj->ni", rotation, body_step)
-        self._x[:, 2] -= 0.5 * g * dt * dt
-        coriolis = np.einsum("nij,nj->ni", turn, velocity)  # (gyro x velocity) dt
-        self._x[:, VELOCITY] += (acc * dt - g * dt * rotation[:, 2, :]) - coriolis
-        self._q = rotate_quaternions(self._q, theta)
-        self._rotation = rotation_matrices(self._q)
-
-        self._P += self._process_noise(dt)
-        self._bound_covariance()
+        _predict(self._x, self._q, self._rotation, self._P, acc, gyro, flying, float(dt), self._process_noise(dt), self._k)
 
     def update_tdoa(self, batch: TdoaBatch) -> None:
-        """Fuse TDoA measurements (kalman_core's TDoA model) and fold the attitude error into the quaternion.
+        """Fuse TDoA measurements (kalman_core's TDoA model) in batch order, then fold the attitude errors in.
 
-        Model h(p) = |p - pos_b| - |p - pos_a|, Jacobian (p - pos_b)/|p - pos_b| - (p - pos_a)/|p - pos_a|,
-        relinearised before every scalar update. A drone's measurements are applied in
-        time order, one per round; a round updates all drones that have a measurement in it.
-        Outlier rejection: a difference longer than the anchors' separation is impossible and
-        dropped; otherwise see _outlier_accept.
+        Each drone's measurements are applied in the batch's (time) order, each relinearised
+        at the estimate the previous one left; see the class docstring for the outlier filter.
         """
         if batch.count == 0:
             return
-        drone = np.asarray(batch.drone, dtype=int)
+        drone = np.ascontiguousarray(batch.drone, dtype=np.int64)
         if drone.min() < 0 or drone.max() >= self.n:
             raise EstimatorInputError(
                 f"TDoA batch names drone {drone.max()} but this estimator has {self.n} drones; measure with the same swarm size"
             )
-        rank = _round_of(drone)
-        rounds = int(rank.max()) + 1
-        anchors = np.zeros((rounds, self.n, 2, 3))  # (R, N, 2, 3): anchor A then B of each drone's measurement
-        anchors[rank, drone, 0] = batch.pos_a
-        anchors[rank, drone, 1] = batch.pos_b
-        measured = np.zeros((rounds, self.n))
-        measured[rank, drone] = batch.distance_diff
-        variance = np.ones((rounds, self.n))
-        variance[rank, drone] = batch.std**2
-        separation = np.sqrt(((batch.pos_b - batch.pos_a) ** 2).sum(axis=1))
-        possible = np.zeros((rounds, self.n), dtype=bool)
-        possible[rank, drone] = np.abs(batch.distance_diff) <= separation
-        for r in range(rounds):
-            offsets = self._x[:, None, POSITION] - anchors[r]  # (N, 2, 3)
-            distances = np.sqrt((offsets * offsets).sum(axis=2))  # (N, 2)
-            units = offsets / np.maximum(distances, 1e-9)[:, :, None]
-            jacobian = units[:, 1] - units[:, 0]  # (N, 3)
-            error = measured[r] - (distances[:, 1] - distances[:, 0])
-            usable = possible[r] & (distances.min(axis=1) > 0)
-            self._scalar_update(jacobian, error, variance[r], usable, gate=True)
-        self._bound_covariance()
+        _update_tdoa(
+            self._x, self._P, self._outlier_level, drone,
+            np.ascontiguousarray(batch.pos_a, dtype=float), np.ascontiguousarray(batch.pos_b, dtype=float),
+            np.ascontiguousarray(batch.distance_diff, dtype=float), np.ascontiguousarray(batch.std, dtype=float), self._k,
+        )
         self._finalize()
 
     def update_position(self, mask: np.ndarray, positions: np.ndarray, std: float | np.ndarray | None = None) -> None:
@@ -261,72 +426,20 @@ class KalmanEstimator:
         if not mask.any():
             return
         std = self.params.ext_pos_std_m if std is None else std
-        variance = np.broadcast_to(np.asarray(std, dtype=float) ** 2, (self.n,))
-        for axis in range(3):
-            jacobian = np.zeros((self.n, 3))
-            jacobian[:, axis] = 1.0
-            error = positions[:, axis] - self._x[:, axis]
-            self._scalar_update(jacobian, error, variance, mask, gate=False)
-        self._bound_covariance()
+        variance = np.ascontiguousarray(np.broadcast_to(np.asarray(std, dtype=float) ** 2, (self.n,)))
+        _update_position(self._x, self._P, mask, np.ascontiguousarray(positions), variance, self._outlier_level, self._k)
         self._finalize()
 
     # ----- internals ----------------------------------------------------------------------
 
-    def _scalar_update(self, jacobian: np.ndarray, error: np.ndarray, variance: np.ndarray, usable: np.ndarray, gate: bool) -> None:
-        """One scalar measurement per drone (N,) whose H is jacobian (N, 3) on position; drones not usable are untouched.
-
-        Kalman gain K = P H^T / (H P H^T + R); state += K error; P -= K (H P). The firmware
-        writes the covariance step in Joseph form; for the optimal gain it equals this
-        symmetric form, which float64 keeps positive definite at these sizes.
-        """
-        ph = np.einsum("nij,nj->ni", self._P[:, :, POSITION], jacobian)  # (N, 9) P H^T
-        innovation_variance = (jacobian * ph[:, POSITION]).sum(axis=1) + variance  # (N,)
-        accept = usable & self._outlier_accept(error, innovation_variance, usable) if gate else usable
-        gain = ph * (accept / innovation_variance)[:, None]  # (N, 9), zero where not accepted
-        self._x += gain * error[:, None]
-        np.multiply(gain[:, :, None], ph[:, None, :], out=self._outer)
-        self._P -= self._outer
-
-    def _outlier_accept(self, error: np.ndarray, innovation_variance: np.ndarray, usable: np.ndarray) -> np.ndarray:
-        """Which TDoA samples (N,) to use, after the idea of the firmware's TDoA outlier filter.
-
-        A sample within outlier_gate_sigmas innovation standard deviations is good. Every
-        usable sample that is not good charges the drone's integrator by one, every good one
-        drains it by outlier_accept_drain; while the integrator is at outlier_open_level or
-        above the filter is open and takes every usable sample, so an estimate that drifted
-        far away (long outage, wrong start) is pulled back instead of rejecting everything.
-        """
-        p = self.params
-        good = error * error <= (p.outlier_gate_sigmas**2) * innovation_variance
-        level = self._outlier_level
-        is_open = level >= p.outlier_open_level
-        charged = np.where(good, np.maximum(level - p.outlier_accept_drain, 0.0), np.minimum(level + 1.0, p.outlier_open_level))
-        self._outlier_level = np.where(usable, charged, level)
-        return good | is_open
-
     def _finalize(self) -> None:
-        """Fold the attitude error into the reference quaternion and reset it to zero (kalmanCoreFinalize).
-
-        The covariance follows the reset: attitude rows and columns go through
-        G = I - skew(delta / 2), the error-state reset Jacobian. A drone whose position or
-        velocity left the supervisor's bounds is re-initialised where it last started.
-        """
-        delta = self._x[:, ATTITUDE_ERROR]
-        reset_jacobian = np.eye(3) - 0.5 * skew(delta)  # (N, 3, 3)
-        self._P[:, ATTITUDE_ERROR, :] = reset_jacobian @ self._P[:, ATTITUDE_ERROR, :]
-        self._P[:, :, ATTITUDE_ERROR] = self._P[:, :, ATTITUDE_ERROR] @ reset_jacobian.transpose(0, 2, 1)
-        self._q = rotate_quaternions(self._q, delta)
-        self._rotation = rotation_matrices(self._q)
-        self._x[:, ATTITUDE_ERROR] = 0.0
-        p = self.params
-        lost = (np.abs(self._x[:, POSITION]) > p.max_position_m).any(axis=1) | (
-            np.abs(self._x[:, VELOCITY]) > p.max_velocity_m_s
-        ).any(axis=1)
+        """Fold the attitude errors into the quaternions; re-initialise drones that left the supervisor's bounds."""
+        lost = _finalize(self._x, self._q, self._rotation, self._P, self._k)
         if lost.any():
             self.reset(lost, self._initial_positions)
 
     def _process_noise(self, dt: float) -> np.ndarray:
-        """Covariance (9, 9), diagonal, added over dt: the firmware adds (noise * step)^2 terms on every 1 kHz loop."""
+        """Variance (9,) added over dt: the firmware adds (noise * step)^2 terms on every 1 kHz loop."""
         if self._noise_cache is not None and self._noise_cache[0] == dt:
             return self._noise_cache[1]
         p = self.params
@@ -338,23 +451,15 @@ class KalmanEstimator:
         velocity_z = (p.pNAcc_z * step + p.pNVel) ** 2
         attitude_rp = (p.mNGyro_rollpitch * step + p.pNAtt) ** 2
         attitude_yaw = (p.mNGyro_yaw * step + p.pNAtt) ** 2
-        noise = np.diag(loops * np.array(
+        noise = loops * np.array(
             [position_xy, position_xy, position_z, velocity_xy, velocity_xy, velocity_z, attitude_rp, attitude_rp, attitude_yaw]
-        ))
+        )
         self._noise_cache = (dt, noise)
         return noise
 
-    def _bound_covariance(self) -> None:
-        """Symmetrise P and keep it within the firmware's MIN/MAX_COVARIANCE (NaN becomes the maximum)."""
-        covariance = self._P + self._P.transpose(0, 2, 1)
-        covariance *= 0.5
-        np.fmin(covariance, self.params.max_covariance, out=covariance)
-        np.maximum(covariance, self._covariance_floor, out=covariance)
-        self._P = covariance
-
     def _mask_argument(self, mask: np.ndarray) -> np.ndarray:
         """`mask` as a bool array (N,), or an EstimatorInputError naming the expected shape."""
-        mask = np.asarray(mask, dtype=bool)
+        mask = np.ascontiguousarray(mask, dtype=bool)
         if mask.shape != (self.n,):
             raise EstimatorInputError(f"mask must have shape ({self.n},), got {mask.shape}")
         return mask
@@ -365,16 +470,3 @@ class KalmanEstimator:
         if positions.shape != (self.n, 3) or not np.all(np.isfinite(positions)):
             raise EstimatorInputError(f"positions must be finite with shape ({self.n}, 3), got shape {positions.shape}")
         return positions
-
-
-def _round_of(drone: np.ndarray) -> np.ndarray:
-    """Round (M,) of each measurement of drones (M,): a drone's r-th measurement, in the given (time) order, is in round r."""
-    m = drone.size
-    by_drone = np.argsort(drone, kind="stable")
-    sorted_drone = drone[by_drone]
-    starts = np.ones(m, dtype=bool)
-    starts[1:] = sorted_drone[1:] != sorted_drone[:-1]
-    index = np.arange(m)
-    rank = np.empty(m, dtype=int)
-    rank[by_drone] = index - np.maximum.accumulate(np.where(starts, index, 0))
-    return rank

@@ -8,6 +8,7 @@ import numpy as np
 
 from firmware_params import AnchorLayout
 from firmware_params.lps_params import LpsParams, load_lps_params
+from sim.compiled import kernel
 
 
 class LpsConfigError(ValueError):
@@ -81,8 +82,8 @@ class Tdoa3Lps:
         self._multipath_amplitude = self.std_m * np.sqrt((1.0 - p.white_variance_share) / 2.0) * np.sqrt(2.0 / features)
         self._wavevectors = rng.normal(0.0, 1.0 / p.multipath_correlation_length_m, (k, features, 3))  # (K, F, 3)
         self._phases = rng.uniform(0.0, 2.0 * np.pi, (k, features))  # (K, F)
-        self._wavevectors_flat = self._wavevectors.reshape(-1, 3).T.copy()  # (3, K * F)
-        self._phases_flat = self._phases.reshape(-1)  # (K * F,)
+        self._wavevectors_flat = self._wavevectors.reshape(-1, 3).T.astype(np.float32)  # (3, K * F)
+        self._phases_flat = self._phases.reshape(-1).astype(np.float32)  # (K * F,)
         self._heard_latest: np.ndarray | None = None  # (N, K) bool: tag holds anchor k's newest packet
 
     @property
@@ -106,7 +107,7 @@ class Tdoa3Lps:
         probability; each measurement carries white noise, the multipath error of both anchors
         at the tag's position, and with probability outlier_rate a large extra error.
         """
-        true_positions = np.asarray(true_positions, dtype=float)
+        true_positions = np.ascontiguousarray(true_positions, dtype=float)
         n = true_positions.shape[0]
         if self._heard_latest is None:
             self._heard_latest = np.zeros((n, self.anchors.count), dtype=bool)
@@ -131,85 +132,64 @@ class Tdoa3Lps:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Which tag pairs which anchors for packets (E,) sent by tx_anchors at tx_times: (drone, a, b, time), each (M,).
 
-        A tag that receives event e from anchor b pairs it with a random anchor a != b whose
-        latest packet before e it also received (the firmware checks the sequence number
-        anchor b reports for a against the one it stored). Done for all events at once: for
-        each event and anchor, the last earlier event of that anchor in this window decides,
-        or else what the tag held when the window started.
+        A tag that receives anchor b's packet pairs it with a random anchor a != b whose latest
+        packet it also received (the firmware checks the sequence number anchor b reports for a
+        against the one it stored); see _pair_packets.
         """
         heard = self._heard_latest  # (N, K)
         n, k = heard.shape
         e = tx_anchors.size
-        if e == 0:
-            empty = np.zeros(0, dtype=int)
-            return empty, empty, empty, np.zeros(0)
         if self.noise_on:
             received = (self.rng.random((e, n)) >= self.params.packet_loss) & listening  # (E, N)
         else:
-            received = np.broadcast_to(listening, (e, n))
-        sent_by = tx_anchors[:, None] == np.arange(k)[None, :]  # (E, K)
-        last_event = np.maximum.accumulate(np.where(sent_by, np.arange(e)[:, None], -1), axis=0)  # (E, K) inclusive
-        before = np.vstack([np.full((1, k), -1), last_event[:-1]])  # (E, K): last event of anchor k before e
-        held = np.where(
-            (before >= 0)[:, None, :], received[np.maximum(before, 0)].transpose(0, 2, 1), heard[None, :, :]
-        )  # (E, N, K)
-        held &= ~sent_by[:, None, :]
-        scores = np.where(held, self.rng.random((e, n, k)), -1.0)
-        choice = scores.argmax(axis=2)  # (E, N)
-        pairs = received & held.any(axis=2)  # (E, N)
-        final = last_event[-1]  # (K,)
-        self._heard_latest = np.where(final >= 0, received[np.maximum(final, 0)].T, heard)
-        event, drone = np.nonzero(pairs)
-        return drone, choice[event, drone], tx_anchors[event], tx_times[event]
+            received = np.ascontiguousarray(np.broadcast_to(listening, (e, n)))
+        scores = self.rng.random((e, n, k))
+        drone = np.empty(e * n, dtype=np.int64)
+        partner = np.empty(e * n, dtype=np.int64)
+        event = np.empty(e * n, dtype=np.int64)
+        count = _pair_packets(heard, tx_anchors, received, scores, drone, partner, event)
+        event = event[:count]
+        return drone[:count], partner[:count], tx_anchors[event], tx_times[event]
 
     def _transmissions(self, until: float) -> tuple[np.ndarray, np.ndarray]:
         """Times (E,) and anchor indices (E,) of all packets sent before `until`, in time order."""
-        times, anchors = [], []
         half_width = self.params.tx_randomisation_s
-        while True:
-            due = np.flatnonzero(self._next_tx < until)
-            if due.size == 0:
-                break
-            times.append(self._next_tx[due].copy())
-            anchors.append(due)
-            self._next_tx[due] += self._period + self.rng.uniform(-half_width, half_width, due.size)
-        if not times:
-            return np.zeros(0), np.zeros(0, dtype=int)
-        times_flat = np.concatenate(times)
-        order = np.argsort(times_flat, kind="stable")
-        return times_flat[order], np.concatenate(anchors)[order]
+        shortest = self._period - half_width
+        rounds = max(int(np.floor((until - self._next_tx.min()) / shortest)) + 1, 0)
+        jitter = self.rng.uniform(-half_width, half_width, (rounds, self._next_tx.size))  # (R, K)
+        times = np.empty(jitter.size)
+        anchors = np.empty(jitter.size, dtype=np.int64)
+        count = _schedule(self._next_tx, self._period, until, jitter, times, anchors)
+        order = np.argsort(times[:count], kind="stable")
+        return times[:count][order], anchors[:count][order]
 
     def _distance_differences(self, tag_positions: np.ndarray, drone: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Measured |p - B| - |p - A| (M,) for tags drone (M,) at tag_positions (N, 3) and anchor indices a, b (M,)."""
-        positions = tag_positions[drone]  # (M, 3)
-        to_b = np.sqrt(((positions - self._true_positions[b]) ** 2).sum(axis=1))
-        to_a = np.sqrt(((positions - self._true_positions[a]) ** 2).sum(axis=1))
-        truth = to_b - to_a
-        if not self.noise_on or truth.size == 0:
-            return truth
-        m = truth.size
-        field = self._multipath(tag_positions)  # (N, K)
-        error = field[drone, b] - field[drone, a]
-        error += self.rng.standard_normal(m) * self._white_std
+        m = drone.size
+        if not self.noise_on or m == 0:
+            exact = np.zeros((tag_positions.shape[0], self.anchors.count))
+            return _differences(tag_positions, drone, a, b, self._true_positions, exact)
+        distance_diff = _differences(tag_positions, drone, a, b, self._true_positions, self._multipath(tag_positions))
+        distance_diff += self.rng.standard_normal(m) * self._white_std
         if self.outlier_rate > 0:
             outlier = self.rng.random(m) < self.outlier_rate
             size = self.rng.uniform(self.params.outlier_min_m, self.params.outlier_max_m, m)
             sign = np.where(self.rng.random(m) < 0.5, -1.0, 1.0)
-            error += np.where(outlier, size * sign, 0.0)
-        return truth + error
+            distance_diff += np.where(outlier, size * sign, 0.0)
+        return distance_diff
 
     def _multipath(self, tag_positions: np.ndarray) -> np.ndarray:
         """Range error (N, K) of every anchor at tag positions (N, 3): a random smooth field per anchor.
 
         A sum of random cosines (random Fourier features of a Gaussian kernel with the
         configured correlation length) whose variance is the multipath share of the error.
-        The cosines are taken in float32 (the firmware's precision, and numpy's vectorised
-        float32 cosine is an order of magnitude faster); their error, ~1e-7 of the amplitude,
+        The phases and cosines are float32 (the firmware's precision; numpy's vectorised float32
+        cosine is an order of magnitude faster than float64): the error, ~1e-6 of the amplitude,
         is far below anything a TDoA measurement resolves.
         """
         k, features = self._phases.shape
-        phase = (tag_positions @ self._wavevectors_flat + self._phases_flat).astype(np.float32)  # (N, K * F)
-        return np.cos(phase).reshape(-1, k, features).sum(axis=2, dtype=np.float64) * self._multipath_amplitude
+        phase = tag_positions.astype(np.float32) @ self._wavevectors_flat + self._phases_flat  # (N, K * F) float32
+        return np.cos(phase).reshape(-1, k, features).sum(axis=2).astype(np.float64) * self._multipath_amplitude
 
     def _anchor_index(self, ids: np.ndarray) -> np.ndarray:
         """Layout indices of anchor ids; names the first id the layout does not have."""
@@ -220,3 +200,69 @@ class Tdoa3Lps:
                 f"anchor {ids[missing][0]} is not in the layout {self.anchors.source}; add it to the anchor file"
             )
         return matches.argmax(axis=1)
+
+
+@kernel
+def _schedule(next_tx, period, until, jitter, times, anchors):
+    """Packets sent before `until`: fills times and anchors (unsorted), advances next_tx (K,); returns how many.
+
+    Each anchor sends at next_tx and then every period + jitter (one row of jitter (R, K) per send).
+    """
+    count = 0
+    for anchor in range(next_tx.shape[0]):
+        sent = 0
+        while next_tx[anchor] < until:
+            times[count] = next_tx[anchor]
+            anchors[count] = anchor
+            count += 1
+            next_tx[anchor] += period + jitter[sent, anchor]
+            sent += 1
+    return count
+
+
+@kernel
+def _pair_packets(heard, tx_anchors, received, scores, drone, partner, event):
+    """Pair every received packet (E events, N tags) with a partner anchor; returns the number of pairs.
+
+    heard (N, K) says whether a tag holds anchor k's newest packet and is updated as packets
+    arrive; a tag that receives event e (received (E, N)) pairs it with the anchor a != b it
+    holds that has the highest score (E, N, K) (uniform draws: a random choice, the firmware's
+    default matching). Outputs drone, partner, event (>= E*N,) in event-major, tag-ascending order.
+    """
+    count = 0
+    n, k = heard.shape
+    for e in range(tx_anchors.shape[0]):
+        sender = tx_anchors[e]
+        for i in range(n):
+            if received[e, i]:
+                best = -1
+                best_score = -1.0
+                for a in range(k):
+                    if a != sender and heard[i, a] and scores[e, i, a] > best_score:
+                        best = a
+                        best_score = scores[e, i, a]
+                if best >= 0:
+                    drone[count] = i
+                    partner[count] = best
+                    event[count] = e
+                    count += 1
+        for i in range(n):
+            heard[i, sender] = received[e, i]
+    return count
+
+
+@kernel
+def _differences(tag_positions, drone, a, b, anchor_positions, range_error):
+    """|p - B| + error_B - |p - A| - error_A (M,) for tags drone (M,), anchors a, b (M,), range_error (N, K)."""
+    out = np.empty(drone.shape[0])
+    for m in range(drone.shape[0]):
+        i = drone[m]
+        to_a = 0.0
+        to_b = 0.0
+        for axis in range(3):
+            da = tag_positions[i, axis] - anchor_positions[a[m], axis]
+            db = tag_positions[i, axis] - anchor_positions[b[m], axis]
+            to_a += da * da
+            to_b += db * db
+        out[m] = (np.sqrt(to_b) + range_error[i, b[m]]) - (np.sqrt(to_a) + range_error[i, a[m]])
+    return out

@@ -175,9 +175,8 @@ def test_reset_reinitialises_only_the_masked_drones():
     np.testing.assert_array_equal(estimator.position, [[0.5, 0.5, 0.0], kept_position])
     np.testing.assert_array_equal(estimator.velocity[0], 0.0)
     np.testing.assert_array_equal(estimator.quaternion[0], [0.0, 0.0, 0.0, 1.0])
-    np.testing.assert_allclose(
-        estimator.variance_position[0], [KALMAN.std_initial_position_xy**2] * 2 + [KALMAN.std_initial_position_z**2]
-    )
+    initial = np.minimum([KALMAN.std_initial_position_xy**2] * 2 + [KALMAN.std_initial_position_z**2], KALMAN.max_covariance)
+    np.testing.assert_allclose(estimator.variance_position[0], initial)
     np.testing.assert_array_equal(estimator.variance_position[1], kept_variance)
 
 
@@ -189,9 +188,9 @@ def test_reset_drone_converges_again_on_lps():
     assert np.linalg.norm(errors[-100:], axis=-1).max() < 0.25
 
 
-def test_first_predictions_cap_the_huge_initial_variance_at_the_firmware_maximum():
+def test_initial_variance_is_capped_at_the_firmware_maximum_covariance():
     estimator = KalmanEstimator(1, np.zeros((1, 3)))
-    estimator.predict(DT, [[0.0, 0.0, G]], [[0.0, 0.0, 0.0]])
+    assert KALMAN.std_initial_position_xy**2 > KALMAN.max_covariance
     assert estimator.variance_position[0, 0] == KALMAN.max_covariance
 
 
