@@ -7,6 +7,7 @@ the CLI turns it into exit code 2 and nothing flies. Built-in missions ship in c
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +23,7 @@ from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, 
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from firmware_params import (DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, AnchorLayout, ConfigError,
                              check_params_against_firmware, load_anchors, load_param_file)
+from firmware_params.param_file import check_params_against_anchors
 
 BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
 AGENT_MODELS = ("crazyflie", "point_mass", "unicycle")
@@ -127,12 +129,21 @@ def load_mission(name_or_path: str | Path) -> Mission:
             name_or_path, None, f"no such mission file or built-in mission (built-in: {', '.join(builtin_missions())})"
         )
     try:
-        raw = tomllib.loads(path.read_text())
+        text = path.read_text()
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise MissionError(path, None, f"not valid TOML: {exc}") from None
+        raise MissionError(path, _toml_error_line(exc, text), f"not valid TOML: {exc}; fix the syntax on that line") from None
     except UnicodeDecodeError:
         raise MissionError(path, None, "not a text file (expected TOML)") from None
+    except IsADirectoryError:
+        raise MissionError(path, None, "is a directory; give the path of a mission file (.toml)") from None
     return parse_mission(raw, str(path), path.stem, path.parent)
+
+
+def _toml_error_line(exc: tomllib.TOMLDecodeError, text: str) -> str:
+    """`line N` where the TOML syntax error is (its message says so; at the end of the document, the last line)."""
+    found = re.search(r"at line (\d+)", str(exc))
+    return f"line {found.group(1) if found else max(1, len(text.splitlines()))}"
 
 
 class _Section:
@@ -233,6 +244,12 @@ def _field_term(section: _Section, kind: str) -> QuadraticField | GaussianField:
     return GaussianField(center, weights, amplitude)
 
 
+def _arena_grid(arena_min: np.ndarray, arena_max: np.ndarray, height: float) -> np.ndarray:
+    """(41*41, 3) points spanning the arena's floor plan at the flight height, where the field is sampled."""
+    grid = np.stack(np.meshgrid(np.linspace(arena_min[0], arena_max[0], 41), np.linspace(arena_min[1], arena_max[1], 41)), -1)
+    return np.column_stack([grid.reshape(-1, 2), np.full(41 * 41, height)])
+
+
 def _parse_field(source: str, raw: dict, arena_min: np.ndarray, arena_max: np.ndarray, height: float) -> ScalarField:
     term_keys = {"kind", "center", "weights", "amplitude", "offset"}
     sec = _sub(source, raw, "field", term_keys | {"sense", "noise_snr_db", "terms"})
@@ -256,9 +273,7 @@ def _parse_field(source: str, raw: dict, arena_min: np.ndarray, arena_max: np.nd
     default_sense = "max" if kind in ("gaussian", "sum") else "min"
     sense = sec.choice("sense", ("min", "max"), default_sense)
     snr = sec.optional_number("noise_snr_db")
-    grid = np.stack(np.meshgrid(np.linspace(arena_min[0], arena_max[0], 41), np.linspace(arena_min[1], arena_max[1], 41)), -1)
-    points = np.column_stack([grid.reshape(-1, 2), np.full(41 * 41, height)])
-    power = float(np.mean(shape.value(points) ** 2))
+    power = float(np.mean(shape.value(_arena_grid(arena_min, arena_max, height)) ** 2))
     return ScalarField(shape, sense, snr, power if power > 0 else 1.0)
 
 
@@ -299,6 +314,13 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         raise msec.error("takeoff_height_m", f"must be below the arena ceiling ({arena_max[2]} m)")
 
     field_ = _parse_field(source, raw, arena_min, arena_max, height)
+    if kind != SOURCE_SEEKING:
+        values = field_.value(_arena_grid(arena_min, arena_max, height))  # (41*41,)
+        low, high = float(values.min()), float(values.max())
+        if not low <= psi_ref <= high:
+            raise msec.error("psi_ref", f"the field never takes the value {psi_ref} inside the arena (it spans "
+                                        f"{low:.3g}..{high:.3g} there): there is no level curve to follow; "
+                                        "pick a psi_ref in that range")
 
     fsec = _sub(source, raw, "flocking", {"d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range"})
     d = fsec.number("d", positive=True)
@@ -307,7 +329,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         raise fsec.error("r", f"the interaction range r ({r}) must be >= the spacing d ({d})")
     epsilon = fsec.number("epsilon", 0.1, positive=True)
     h = fsec.number("h", 0.2, low=0.0)
-    if h >= 1.0:
+    if not 0.0 < h < 1.0:
         raise fsec.error("h", f"the bump parameter must lie in (0, 1), got {h}")
     a = fsec.number("a", 5.0, positive=True)
     b = fsec.number("b", a, positive=True)
@@ -338,6 +360,9 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         raise ssec.error("min_separation_m", f"must be below the flocking spacing d ({d} m), got {safety.min_separation_m}")
     if 2 * safety.geofence_margin_m >= float(np.min(arena_max[:2] - arena_min[:2])):
         raise ssec.error("geofence_margin_m", "leaves no room inside the arena")
+    if kind == LEVEL_MONITORING and speed >= safety.max_speed_mps:
+        raise msec.error("speed", f"the speed along the curve ({speed} m/s) must be below safety.max_speed_mps "
+                                  f"({safety.max_speed_mps} m/s), which caps every reference; lower it or raise the cap")
     flocking = FlockingParams(**{**flocking.__dict__, "max_speed": safety.max_speed_mps})
 
     sim = _parse_sim(source, raw)
@@ -359,8 +384,9 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         uri = sec.string("uri")
         if uri is not None and not uri.startswith(URI_SCHEMES):
             raise sec.error("uri", f"must start with one of {', '.join(URI_SCHEMES)}, got {uri!r}")
-        if uri is not None and uri in uris:
-            raise sec.error("uri", f"duplicate agent: {uri} is also agents[{uris.index(uri)}]")
+        same = [i for i, other in enumerate(uris) if other is not None and _same_drone(uri, other)] if uri else []
+        if same:
+            raise sec.error("uri", f"duplicate agent: {uri} is also agents[{same[0]}]; every drone needs its own URI")
         starts.append(start)
         uris.append(uri)
     starts_arr = np.array(starts)
@@ -383,6 +409,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     params = load_param_file(params_file)
     check_params_against_firmware(params, params_file)
     anchors = load_anchors(anchors_file)
+    check_params_against_anchors(params, params_file, anchors)
     if sim.agent_model == "crazyflie":
         low = anchors.positions.min(axis=0) - ANCHOR_HULL_TOLERANCE_M
         high = anchors.positions.max(axis=0) + ANCHOR_HULL_TOLERANCE_M
@@ -393,6 +420,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
                                    f"(they span {np.round(low + ANCHOR_HULL_TOLERANCE_M, 2).tolist()}.."
                                    f"{np.round(high - ANCHOR_HULL_TOLERANCE_M, 2).tolist()}): no usable position fix")
     title = msec.string("name", name) or name
+    msec.string("description")
     return Mission(title, source, kind, duration, rate, height, takeoff_duration, hold, land_duration, dimension,
                    field_, law, flocking, arena_min, arena_max, safety, sim, starts_arr, tuple(uris),
                    params_file, anchors_file, params, anchors, base_dir, raw)
@@ -406,8 +434,17 @@ def _resolve(section: _Section, name: str, default: Path, base_dir: Path | None)
     if not path.is_absolute() and base_dir is not None:
         path = base_dir / path
     if not path.exists():
-        raise section.error(name, f"file {path} does not exist")
+        raise section.error(name, f"file {path} does not exist; paths are relative to the mission file")
+    if not path.is_file():
+        raise section.error(name, f"{path} is not a file; give the path of the {name} file itself")
     return path
+
+
+def _same_drone(uri: str, other: str) -> bool:
+    """Whether two URIs name one drone: radio addresses are hex, so radio URIs compare without case."""
+    if uri.startswith("radio://") and other.startswith("radio://"):
+        return uri.lower() == other.lower()
+    return uri == other
 
 
 def _parse_sim(source: str, raw: dict) -> SimConfig:

@@ -7,13 +7,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.errors import ConfigError, DATA_DIR, read_yaml
 
 DEFAULT_ANCHORS = DATA_DIR / "anchors" / "arena.yaml"
-LOCO_MODES = ("twr", "tdoa2", "tdoa3")
+# The anchor file's mode -> the firmware's loco.mode value (0 is auto) ([FW] locodeck.c, crazyflie-facts F.3).
+LOCO_MODE_PARAM = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
+LOCO_MODES = tuple(LOCO_MODE_PARAM)
 MAX_ANCHOR_ID = 255
+TDOA2_SLOTS = 8  # TDoA2 anchors own the fixed TDMA slots 0..7; anchor 0 is the master (crazyflie-facts F.3)
 
 
 @dataclass(frozen=True)
@@ -36,12 +38,7 @@ class AnchorLayout:
 def load_anchors(path: str | Path | None = None) -> AnchorLayout:
     """Read an anchor file (firmware_params/anchors/*.yaml) and check it can locate a tag in 3-D."""
     path = Path(path) if path is not None else DEFAULT_ANCHORS
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(path, None, "anchor file not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
+    data = read_yaml(path, "anchor file")
     if not isinstance(data, dict):
         raise ConfigError(path, None, "expected a mapping with 'type', 'version', 'mode' and 'anchors'")
     unknown = set(data) - {"type", "version", "mode", "anchors"}
@@ -68,7 +65,7 @@ def load_anchors(path: str | Path | None = None) -> AnchorLayout:
         ):
             raise ConfigError(path, f"anchors.{key}", "position must be a list of three numbers [x, y, z] in metres")
         if not all(math.isfinite(v) for v in value):
-            raise ConfigError(path, f"anchors.{key}", "position must be finite")
+            raise ConfigError(path, f"anchors.{key}", "position must be finite; give the measured [x, y, z] in metres")
         ids.append(key)
         positions.append([float(v) for v in value])
     layout = AnchorLayout(np.array(ids, dtype=int), np.array(positions, dtype=float), mode, str(path))
@@ -80,16 +77,22 @@ def _check_geometry(layout: AnchorLayout, path: Path) -> None:
     """Refuse layouts that cannot give a 3-D fix: too few anchors, coincident or coplanar ones."""
     needed = 4 if layout.mode == "twr" else 5
     if layout.count < needed:
-        raise ConfigError(path, "anchors", f"{layout.mode} needs at least {needed} anchors for a 3-D fix, got {layout.count}")
-    if layout.mode == "tdoa2" and layout.count > 8:
-        raise ConfigError(path, "anchors", "tdoa2 supports at most 8 anchors (8 TDMA slots); use tdoa3")
+        raise ConfigError(path, "anchors", f"{layout.mode} needs at least {needed} anchors for a 3-D fix, got {layout.count}; add anchors")
+    if layout.mode == "tdoa2" and layout.count > TDOA2_SLOTS:
+        raise ConfigError(path, "anchors", f"tdoa2 supports at most {TDOA2_SLOTS} anchors ({TDOA2_SLOTS} TDMA slots); use tdoa3")
+    if layout.mode == "tdoa2" and np.any(layout.ids >= TDOA2_SLOTS):
+        bad = int(layout.ids[layout.ids >= TDOA2_SLOTS][0])
+        raise ConfigError(path, f"anchors.{bad}", f"tdoa2 anchor ids are the TDMA slots 0..{TDOA2_SLOTS - 1}; "
+                                                  "renumber the anchor or use tdoa3")
+    if layout.mode == "tdoa2" and not np.any(layout.ids == 0):
+        raise ConfigError(path, "anchors", "tdoa2 needs anchor 0, the master that clocks the TDMA slots; add it or use tdoa3")
     if layout.mode == "twr" and layout.count > 8:
-        raise ConfigError(path, "anchors", "twr supports at most 8 anchors")
+        raise ConfigError(path, "anchors", "twr supports at most 8 anchors; remove some or use tdoa3")
     gaps = np.linalg.norm(layout.positions[:, None, :] - layout.positions[None, :, :], axis=-1)
     np.fill_diagonal(gaps, np.inf)
     if gaps.min() < 0.1:
         i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
-        raise ConfigError(path, f"anchors.{layout.ids[j]}", f"lies within 0.1 m of anchor {layout.ids[i]}")
+        raise ConfigError(path, f"anchors.{layout.ids[j]}", f"lies within 0.1 m of anchor {layout.ids[i]}: two anchors cannot share a spot; check both positions")
     centred = layout.positions - layout.positions.mean(axis=0)
     spread = np.linalg.svd(centred, compute_uv=False)
     if spread[-1] < 0.1 * spread[0]:

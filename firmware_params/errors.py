@@ -1,8 +1,15 @@
-"""The error every configuration loader raises, naming the file, the key and what is wrong."""
+"""The error every configuration loader raises, naming the file, the key and what is wrong.
+
+Also the strict YAML read the loaders share, so a syntax error names its line and a key given
+twice (which PyYAML would silently resolve to the last value) is refused.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 DATA_DIR = Path(__file__).resolve().parent
 
@@ -16,3 +23,53 @@ class ConfigError(ValueError):
         self.problem = problem
         where = f"{self.source}: {key}" if key else self.source
         super().__init__(f"{where}: {problem}")
+
+
+def read_yaml(path: Path, what: str) -> Any:
+    """The parsed YAML document in `path` (a `what`, e.g. "param file"), refusing what a pilot cannot see.
+
+    A missing file, a directory, a binary file, a syntax error (named by its line) and a mapping key
+    given twice (named by its dotted key) are ConfigErrors; PyYAML alone would keep the last duplicate.
+    """
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(path, None, f"{what} not found") from None
+    except IsADirectoryError:
+        raise ConfigError(path, None, f"is a directory; give the path of the {what} itself") from None
+    except UnicodeDecodeError:
+        raise ConfigError(path, None, f"not a text file (expected a YAML {what})") from None
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f"line {mark.line + 1}" if mark is not None else None
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError(path, line, f"not valid YAML ({problem}); fix the syntax on that line") from None
+    duplicate = _first_duplicate_key(root, "")
+    if duplicate is not None:
+        key, line, first_line = duplicate
+        raise ConfigError(path, key, f"is given twice (lines {first_line} and {line}); keep one")
+    return yaml.safe_load(text)
+
+
+def _first_duplicate_key(node: yaml.Node | None, prefix: str) -> tuple[str, int, int] | None:
+    """(dotted key, its line, the line it was first given on) of the first key repeated in one mapping."""
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[str, int] = {}
+        for key_node, value_node in node.value:
+            name = key_node.value if isinstance(key_node, yaml.ScalarNode) else "?"
+            full = f"{prefix}.{name}" if prefix else name
+            line = key_node.start_mark.line + 1
+            if name in seen:
+                return full, line, seen[name]
+            seen[name] = line
+            found = _first_duplicate_key(value_node, full)
+            if found is not None:
+                return found
+    elif isinstance(node, yaml.SequenceNode):
+        for index, item in enumerate(node.value):
+            found = _first_duplicate_key(item, f"{prefix}[{index}]")
+            if found is not None:
+                return found
+    return None

@@ -5,23 +5,20 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import yaml
+import numpy as np
 
-from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.anchors import LOCO_MODE_PARAM, AnchorLayout
+from firmware_params.errors import ConfigError, DATA_DIR, read_yaml
 from firmware_params.param_table import ParamSpec, load_param_table
 
 DEFAULT_FLIGHT_PARAMS = DATA_DIR / "flight.yaml"
+ENTRY_FIELDS = {"is_stored", "default_value", "stored_value"}
 
 
 def load_param_file(path: str | Path | None = None) -> dict[str, float]:
     """Read `group.name -> value` from a persistent_param_state file (stored value if stored, else default)."""
     path = Path(path) if path is not None else DEFAULT_FLIGHT_PARAMS
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(path, None, "param file not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
+    data = read_yaml(path, "param file")
     if not isinstance(data, dict):
         raise ConfigError(path, None, "expected cflib's persistent-param format (type, version, params)")
     if data.get("type") != "persistent_param_state":
@@ -35,8 +32,12 @@ def load_param_file(path: str | Path | None = None) -> dict[str, float]:
     for name, entry in params.items():
         if not isinstance(name, str) or name.count(".") != 1 or not all(name.split(".")):
             raise ConfigError(path, f"params.{name}", "param names are 'group.name'")
-        if not isinstance(entry, dict) or set(entry) - {"is_stored", "default_value", "stored_value"}:
+        if not isinstance(entry, dict):
             raise ConfigError(path, f"params.{name}", "expected {is_stored, default_value, stored_value}")
+        unknown = sorted(set(entry) - ENTRY_FIELDS)
+        if unknown:
+            raise ConfigError(path, f"params.{name}.{unknown[0]}",
+                              f"unknown field (a param entry has {', '.join(sorted(ENTRY_FIELDS))})")
         stored = entry.get("is_stored", False)
         if not isinstance(stored, bool):
             raise ConfigError(path, f"params.{name}.is_stored", "must be true or false")
@@ -60,14 +61,33 @@ def check_params_against_firmware(values: dict[str, float], source: str | Path,
             group = name.split(".")[0]
             known = sorted(n for n in specs if n.startswith(group + "."))
             hint = f" (known in {group}: {', '.join(known)})" if known else ""
-            raise ConfigError(source, f"params.{name}", f"the firmware has no such param{hint}")
+            raise ConfigError(source, f"params.{name}", f"the firmware has no such param{hint}; check the spelling or remove it")
         if spec.readonly:
-            raise ConfigError(source, f"params.{name}", "is read-only in the firmware and cannot be written")
-        if not spec.is_float:
+            raise ConfigError(source, f"params.{name}", "is read-only in the firmware and cannot be written; "
+                                                        "remove it from the param file")
+        if spec.is_float:
+            largest = float(np.finfo(np.dtype(spec.struct_format)).max)
+            if abs(value) > largest:
+                raise ConfigError(source, f"params.{name}", f"{value!r} does not fit its float type "
+                                                            f"(|value| <= {largest:.7g}); check the units")
+        else:
             if value != int(value):
-                raise ConfigError(source, f"params.{name}", f"is an integer param, got {value!r}")
+                raise ConfigError(source, f"params.{name}", f"is an integer param, got {value!r}; give a whole number")
             bits = {"<B": 8, "<H": 16, "<L": 32, "<Q": 64, "<b": 8, "<h": 16, "<i": 32, "<q": 64}[spec.struct_format]
             signed = spec.struct_format[1].islower()
             low, high = (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1) if signed else (0, 2**bits - 1)
             if not low <= value <= high:
-                raise ConfigError(source, f"params.{name}", f"{value!r} does not fit its type ({low}..{high})")
+                raise ConfigError(source, f"params.{name}", f"{value!r} does not fit its type; give a value in {low}..{high}")
+
+
+def check_params_against_anchors(values: dict[str, float], source: str | Path, anchors: AnchorLayout) -> None:
+    """Refuse a loco.mode that contradicts the anchor file's mode: the tag would listen for the wrong protocol."""
+    mode = values.get("loco.mode")
+    if mode is None or mode == 0:
+        return
+    expected = LOCO_MODE_PARAM[anchors.mode]
+    if mode != expected:
+        names = {code: name for name, code in LOCO_MODE_PARAM.items()}
+        raise ConfigError(source, "params.loco.mode",
+                          f"{mode!r} ({names.get(int(mode), 'no such mode')}) contradicts the anchors of {anchors.source}, "
+                          f"which run {anchors.mode}; set loco.mode to {expected} or 0 (auto)")
