@@ -35,7 +35,7 @@ from sim.kernel_constants import pack_kernel_constants
 from sim.lps import Tdoa3Lps
 from sim.params import ParamError, ParamStore
 from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID, run_main_loop
-from sim.supervisor import Supervisor
+from sim.supervisor import FLYING, WARNING_LEVEL_OUT, Supervisor
 
 LOCO_MODES = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
 CONTROLLER_AUTO = 0
@@ -43,7 +43,11 @@ ESTIMATOR_KALMAN = 2
 
 
 class CrazyflieSwarm:
-    """N simulated Crazyflies resting at starts (N,3) (floor at z = 0), anchors the LPS installation (None: the arena)."""
+    """N simulated Crazyflies resting at starts (N,3) (floor at z = 0), anchors the LPS installation (None: the arena).
+
+    The start positions are also written to kalman.initialX/Y/Z, as a swarm pilot does, so a
+    kalman.resetEstimation restarts each filter where its drone stands.
+    """
 
     def __init__(
         self,
@@ -132,6 +136,7 @@ class CrazyflieSwarm:
                 self._end_of_estimator_period()
 
     def _run_ticks(self, ticks: int) -> None:
+        """Run the compiled stabilizer loop `ticks` ticks with the current setpoints, estimate and motor permission."""
         modes, values = self._effective_setpoints()
         allowed = self.supervisor.motors_allowed() & self.battery.powered
         est_quat = np.ascontiguousarray(self.estimator.quaternion)
@@ -176,6 +181,7 @@ class CrazyflieSwarm:
             self._supervisor_step(t)
 
     def _supervisor_step(self, t: float) -> None:
+        """One 25 Hz supervisor update; a nonzero stabilizer.stop latches an emergency stop first."""
         stop = self.params.column("stabilizer.stop") != 0
         self.supervisor.emergency |= stop
         self.supervisor.update(
@@ -195,7 +201,7 @@ class CrazyflieSwarm:
         self._gyro_sum[:] = 0.0
         self._summed_ticks = 0
         self._acc_reading, self._gyro_reading = self.imu.sample(acc_mean, gyro_mean, dt)
-        flying = (self.supervisor.state == 3) | (self.supervisor.state == 6)
+        flying = (self.supervisor.state == FLYING) | (self.supervisor.state == WARNING_LEVEL_OUT)
         self.estimator.predict(dt, self._acc_reading, self._gyro_reading, flying)
         outage = self.faults.lps_outage(self.t - dt) | ~self.battery.powered | ~self._loco_mode_matches()
         batch = self.lps.measure(self.t - dt, dt, self._pos, outage)
