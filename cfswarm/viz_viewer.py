@@ -31,15 +31,19 @@ def viewer_listening(port: int = VIEWER_PORT) -> bool:
 
 
 def rerun_executable() -> str:
-    """The viewer binary shipped in the rerun-sdk wheel (or the `rerun` on PATH)."""
-    from_path = shutil.which("rerun")
-    if from_path is not None:
-        return from_path
+    """The viewer binary shipped in the rerun-sdk wheel, else the `rerun` on PATH.
+
+    The wheel's binary comes first: a `rerun` on PATH is often a wrapper script (pip's entry
+    point, a pyenv shim) whose child would outlive a terminate() sent to the wrapper.
+    """
     import rerun_cli
 
     bundled = Path(rerun_cli.__file__).resolve().parent / "rerun"
     if bundled.exists():
         return str(bundled)
+    from_path = shutil.which("rerun")
+    if from_path is not None:
+        return from_path
     raise ViewerUnavailable("the Rerun viewer is not installed; run `pip install rerun-sdk`")
 
 
