@@ -115,6 +115,8 @@ class DroneLink:
 
     def _close(self) -> None:
         try:
+            # Stop the ping thread first: a ping on a closing socket makes cflib join that thread from itself.
+            self.cf.link_statistics.stop()
             self.cf.close_link()
         except Exception:  # closing a broken link must not stop the others from closing
             logger.exception("closing drone %d (%s) failed", self.index, self.uri)

@@ -136,6 +136,7 @@ def bench(n: int, seconds: float) -> None:
             before = parent.recv()
             time.sleep(0.5)  # let the state log reach its rate
             result = stream(transport, seconds)
+            time.sleep(0.2)  # let the emulator process the last setpoints still in flight
             parent.send("counters")
             after = parent.recv()
             health = transport.health()

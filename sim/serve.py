@@ -62,6 +62,7 @@ class Server:
         self.send_errors = np.zeros(n_agents, dtype=np.int64)
         self.last_heard = np.full(n_agents, -np.inf)  # (N,) monotonic time of each drone's last datagram
         self.link_active = np.zeros(n_agents, dtype=bool)  # (N,) a client spoke within LINK_TIMEOUT_S
+        self.link_timeouts = np.zeros(n_agents, dtype=np.int64)  # (N,) times a silent client cost a drone its log blocks
         self.slips = 0  # times the sim fell behind wall time and skipped ahead
         self.lock = threading.Lock()  # held while the serving thread touches the swarm
         self._sockets: list[socket.socket] = []
@@ -104,6 +105,8 @@ class Server:
                 "another `cfswarm sim serve` may be running: stop it or pick another --base-port"
             ) from None
         self._selector = selector
+        with self.lock:
+            self.swarm.step(STEP_S)  # the first step loads the compiled loop: done before any client waits on it
         self._stop.clear()
         self._thread = threading.Thread(target=self._serve, name="cfswarm-sim-serve", daemon=True)
         self._thread.start()
@@ -158,6 +161,7 @@ class Server:
             for key, _ in self._selector.select(timeout):
                 self._drain(key.fileobj, key.data)
             now = time.monotonic()
+            self._expire_links(now)  # only after draining: a long step must not look like a silent client
             if now < next_step:
                 continue
             with self.lock:
@@ -173,7 +177,6 @@ class Server:
                     packets.extend(self.firmware.log_packets())
             for drone, datagram in packets:
                 self._send(drone, datagram)
-            self._expire_links(now)
             next_step += STEP_S
             if next_step < now:
                 next_step = now + STEP_S
@@ -185,6 +188,7 @@ class Server:
             with self.lock:
                 self.firmware.link_lost(drone)
         self.link_active[expired] = False
+        self.link_timeouts[expired] += 1
 
     def _drain(self, sock: socket.socket, drone: int) -> None:
         link_up = self.swarm.link_up
