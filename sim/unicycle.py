@@ -19,7 +19,7 @@ from cfswarm.lpv.parameters import load_unicycle_design
 from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
-from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, PHYSICS_DT, SETPOINT, SHUTDOWN_S, PointMassTransport
+from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
 
 
 class UnicycleTransport(PointMassTransport):
@@ -30,15 +30,16 @@ class UnicycleTransport(PointMassTransport):
         design = load_unicycle_design()
         headings = self.rng.uniform(-np.pi, np.pi, self.n_agents)  # (N,) initial yaw, seeded
         states = UnicycleTrackingLoop.states_with_handle_at(self.position[:, :2], headings, design.constants)
-        self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, PHYSICS_DT)
+        self.control_dt = design.controller_sample_time_s
+        self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, self.control_dt)
 
     def advance(self, dt: float) -> float:
-        """Let dt pass in steps of the controller's sample time PHYSICS_DT (the controller is discretised at it)."""
+        """Let dt pass in steps of the controller's sample time (the controller is discretised at it)."""
         if self._wall_start is None:
             self._wall_start = time.monotonic() - self.t
-        steps = max(1, int(round(dt / PHYSICS_DT)))
+        steps = max(1, int(round(dt / self.control_dt)))
         for _ in range(steps):
-            self._physics_step(PHYSICS_DT)
+            self._physics_step(self.control_dt)
         if self.realtime:
             delay = self._wall_start + self.t - time.monotonic()
             if delay > 0:

@@ -112,19 +112,16 @@ class SampledController:
     def n_states(self) -> int:
         return int(self.A.shape[1])
 
-    def output(self, states: np.ndarray, errors: np.ndarray, rho: np.ndarray) -> np.ndarray:
-        """(N, n_u) controls u = C(rho) x_K + D(rho) e for controller states (N, n), errors (N, n_e), rho (N,)."""
+    def matrices(self, rho: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Per-agent interpolated (A, B, C, D) at rho (N,): (N, n, n), (N, n, n_e), (N, n_u, n), (N, n_u, n_e)."""
         weights = self.scheduling.interpolation_weights(self.grid, rho)
-        C = np.einsum("kg,gij->kij", weights, self.C)
-        D = np.einsum("kg,gij->kij", weights, self.D)
-        return np.einsum("kij,kj->ki", C, states) + np.einsum("kij,kj->ki", D, errors)
+        return tuple(np.einsum("kg,gij->kij", weights, matrix) for matrix in (self.A, self.B, self.C, self.D))
 
-    def step(self, states: np.ndarray, errors: np.ndarray, rho: np.ndarray) -> np.ndarray:
-        """(N, n) next controller states x_K(k+1) = A(rho) x_K + B(rho) e."""
-        weights = self.scheduling.interpolation_weights(self.grid, rho)
-        A = np.einsum("kg,gij->kij", weights, self.A)
-        B = np.einsum("kg,gij->kij", weights, self.B)
-        return np.einsum("kij,kj->ki", A, states) + np.einsum("kij,kj->ki", B, errors)
+    def step(self, states: np.ndarray, errors: np.ndarray, rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Controls u = C x_K + D e (N, n_u) and next states x_K(k+1) = A x_K + B e (N, n), scheduled on rho (N,)."""
+        A, B, C, D = self.matrices(rho)
+        controls = np.einsum("kij,kj->ki", C, states) + np.einsum("kij,kj->ki", D, errors)
+        return controls, np.einsum("kij,kj->ki", A, states) + np.einsum("kij,kj->ki", B, errors)
 
 
 @dataclass(frozen=True)

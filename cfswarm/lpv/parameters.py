@@ -46,6 +46,7 @@ class UnicycleDesign:
     ct_thesis_gamma: float
     w_s: FirstOrderWeight
     w_ks: FirstOrderWeight
+    controller_sample_time_s: float
     dt_thesis_gamma: float
     sample_time_s: float
     w_t: FirstOrderWeight
@@ -126,6 +127,7 @@ def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
         ct_thesis_gamma=_number(ct, "thesis_gamma", path, "continuous_time", positive=True),
         w_s=ct_weight("w_s"),
         w_ks=ct_weight("w_ks"),
+        controller_sample_time_s=_number(uni, "controller_sample_time_s", path, "unicycle", positive=True),
         dt_thesis_gamma=_number(dt, "thesis_gamma", path, "discrete_time", positive=True),
         sample_time_s=_number(dt, "sample_time_s", path, "discrete_time", positive=True),
         w_t=dt_weight("w_t"),

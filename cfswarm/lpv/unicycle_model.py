@@ -69,17 +69,14 @@ def unicycle_derivative(state: np.ndarray, inputs: np.ndarray, constants: Unicyc
 
     state: (N, 5) [q_x, q_y, psi, v_n, omega]; inputs: (N, 2) [f (N), tau_psi (N m)]; returns (N, 5).
     """
-    psi, v_n, omega = state[:, 2], state[:, 3], state[:, 4]
-    return np.stack(
-        [
-            v_n * np.cos(psi),
-            v_n * np.sin(psi),
-            omega,
-            inputs[:, 0] / constants.mass_kg,
-            inputs[:, 1] / constants.yaw_inertia_kg_m2,
-        ],
-        axis=1,
-    )
+    psi, v_n = state[:, 2], state[:, 3]
+    derivative = np.empty_like(state)
+    derivative[:, 0] = v_n * np.cos(psi)
+    derivative[:, 1] = v_n * np.sin(psi)
+    derivative[:, 2] = state[:, 4]
+    derivative[:, 3] = inputs[:, 0] / constants.mass_kg
+    derivative[:, 4] = inputs[:, 1] / constants.yaw_inertia_kg_m2
+    return derivative
 
 
 def handle_point(state: np.ndarray, constants: UnicycleConstants) -> np.ndarray:

@@ -53,8 +53,7 @@ class UnicycleTrackingLoop:
         """Advance every unicycle by one sample towards references (N, 2); inactive ones (N,) brake to rest and reset."""
         rho = self.scheduling()
         errors = np.einsum("kij,kj->ki", rotation_to_body(self.states[:, 2]), references - self.handle_positions())
-        inputs = self.sampled.output(self.controller_states, errors, rho)
-        self.controller_states = self.sampled.step(self.controller_states, errors, rho)
+        inputs, self.controller_states = self.sampled.step(self.controller_states, errors, rho)
         inputs[~active] = 0.0
         self.controller_states[~active] = 0.0
         self.inputs = inputs

@@ -4,6 +4,7 @@
 unicycle:
   mass_kg: 1.0                 # assumed: m in (3.1); a 1 kg ground robot
   yaw_inertia_kg_m2: 0.05      # assumed: I_z in (3.1); 1 kg disc of about 0.3 m radius
+  controller_sample_time_s: 0.01  # the SIL runs the LPV controller discretised (zero-order hold) at 100 Hz
   handle_distance_m: 0.5       # assumed: d in (3.2), d != 0; gamma falls with d (d = 0.1 m gives 1.17, 0.5 m gives 0.86)
 scheduling:
   rho: v_t                     # thesis (3.10): the one scheduling parameter is v_t (m/s)

@@ -19,7 +19,7 @@ def fly(name: str, duration_s: float | None = None):
 
 
 def test_mission_iv_unicycles_gather_around_the_gaussian_source():
-    result = fly("mission-iv-gaussian", duration_s=120.0)
+    result = fly("mission-iv-gaussian", duration_s=100.0)
     assert result.completed and result.landed.all()
     centroid = result.final_positions[:, :2].mean(axis=0)
     np.testing.assert_allclose(centroid, [50.0, 50.0], atol=2.5)
@@ -28,7 +28,7 @@ def test_mission_iv_unicycles_gather_around_the_gaussian_source():
 
 
 def test_mission_v_unicycles_reach_the_level_curve_psi_9_and_circulate():
-    result = fly("mission-v-level-monitoring", duration_s=70.0)
+    result = fly("mission-v-level-monitoring", duration_s=60.0)
     assert result.completed
     assert result.final_psi.mean() == pytest.approx(9.0, abs=0.3)
     radius = np.linalg.norm(result.final_positions[:, :2].mean(axis=0) - [50.0, 50.0])
