@@ -114,7 +114,7 @@ class Tdoa3Lps:
         if self._heard_latest.shape[0] != n or true_positions.shape != (n, 3) or np.shape(outage) != (n,):
             raise LpsConfigError(f"this LPS serves {self._heard_latest.shape[0]} tags; pass positions (N, 3) and outage (N,) for all of them")
         tx_times, tx_anchors = self._transmissions(t + dt)
-        drone, a, b, times = self._pairings(tx_times, tx_anchors, ~np.asarray(outage, dtype=bool))
+        drone, a, b, times = self._pairings(tx_times, tx_anchors, ~np.ascontiguousarray(outage, dtype=bool))
         distance_diff = self._distance_differences(true_positions, drone, a, b)
         return TdoaBatch(
             drone=drone,
@@ -136,41 +136,30 @@ class Tdoa3Lps:
         packet it also received (the firmware checks the sequence number anchor b reports for a
         against the one it stored); see _pair_packets.
         """
-        heard = self._heard_latest  # (N, K)
-        n, k = heard.shape
+        n, k = self._heard_latest.shape
         e = tx_anchors.size
-        if self.noise_on:
-            received = (self.rng.random((e, n)) >= self.params.packet_loss) & listening  # (E, N)
-        else:
-            received = np.ascontiguousarray(np.broadcast_to(listening, (e, n)))
+        loss = self.params.packet_loss if self.noise_on else 0.0
+        arrival_draws = self.rng.random((e, n)) if self.noise_on else np.ones((e, n))
         scores = self.rng.random((e, n, k))
-        drone = np.empty(e * n, dtype=np.int64)
-        partner = np.empty(e * n, dtype=np.int64)
-        event = np.empty(e * n, dtype=np.int64)
-        count = _pair_packets(heard, tx_anchors, received, scores, drone, partner, event)
-        event = event[:count]
-        return drone[:count], partner[:count], tx_anchors[event], tx_times[event]
+        return _pair_packets(self._heard_latest, tx_anchors, tx_times, listening, arrival_draws, loss, scores)
 
     def _transmissions(self, until: float) -> tuple[np.ndarray, np.ndarray]:
         """Times (E,) and anchor indices (E,) of all packets sent before `until`, in time order."""
         half_width = self.params.tx_randomisation_s
-        shortest = self._period - half_width
-        rounds = max(int(np.floor((until - self._next_tx.min()) / shortest)) + 1, 0)
+        rounds = max(int((until - self._next_tx.min()) // (self._period - half_width)) + 1, 0)
         jitter = self.rng.uniform(-half_width, half_width, (rounds, self._next_tx.size))  # (R, K)
-        times = np.empty(jitter.size)
-        anchors = np.empty(jitter.size, dtype=np.int64)
-        count = _schedule(self._next_tx, self._period, until, jitter, times, anchors)
-        order = np.argsort(times[:count], kind="stable")
-        return times[:count][order], anchors[:count][order]
+        return _schedule(self._next_tx, self._period, until, jitter)
 
     def _distance_differences(self, tag_positions: np.ndarray, drone: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Measured |p - B| - |p - A| (M,) for tags drone (M,) at tag_positions (N, 3) and anchor indices a, b (M,)."""
         m = drone.size
         if not self.noise_on or m == 0:
             exact = np.zeros((tag_positions.shape[0], self.anchors.count))
-            return _differences(tag_positions, drone, a, b, self._true_positions, exact)
-        distance_diff = _differences(tag_positions, drone, a, b, self._true_positions, self._multipath(tag_positions))
-        distance_diff += self.rng.standard_normal(m) * self._white_std
+            return _differences(tag_positions, drone, a, b, self._true_positions, exact, np.zeros(m), 0.0)
+        white = self.rng.standard_normal(m)
+        distance_diff = _differences(
+            tag_positions, drone, a, b, self._true_positions, self._multipath(tag_positions), white, self._white_std
+        )
         if self.outlier_rate > 0:
             outlier = self.rng.random(m) < self.outlier_rate
             size = self.rng.uniform(self.params.outlier_min_m, self.params.outlier_max_m, m)
@@ -203,11 +192,13 @@ class Tdoa3Lps:
 
 
 @kernel
-def _schedule(next_tx, period, until, jitter, times, anchors):
-    """Packets sent before `until`: fills times and anchors (unsorted), advances next_tx (K,); returns how many.
+def _schedule(next_tx, period, until, jitter):
+    """Packets sent before `until`, in time order: (times (E,), anchor indices (E,)); advances next_tx (K,).
 
     Each anchor sends at next_tx and then every period + jitter (one row of jitter (R, K) per send).
     """
+    times = np.empty(jitter.size)
+    anchors = np.empty(jitter.size, dtype=np.int64)
     count = 0
     for anchor in range(next_tx.shape[0]):
         sent = 0
@@ -217,24 +208,32 @@ def _schedule(next_tx, period, until, jitter, times, anchors):
             count += 1
             next_tx[anchor] += period + jitter[sent, anchor]
             sent += 1
-    return count
+    order = np.argsort(times[:count], kind="mergesort")
+    return times[:count][order], anchors[:count][order]
 
 
 @kernel
-def _pair_packets(heard, tx_anchors, received, scores, drone, partner, event):
-    """Pair every received packet (E events, N tags) with a partner anchor; returns the number of pairs.
+def _pair_packets(heard, tx_anchors, tx_times, listening, arrival_draws, loss, scores):
+    """Pair every received packet (E events, N tags) with a partner anchor: (drone, partner, sender, time), each (M,).
 
-    heard (N, K) says whether a tag holds anchor k's newest packet and is updated as packets
-    arrive; a tag that receives event e (received (E, N)) pairs it with the anchor a != b it
-    holds that has the highest score (E, N, K) (uniform draws: a random choice, the firmware's
-    default matching). Outputs drone, partner, event (>= E*N,) in event-major, tag-ascending order.
+    A tag listening (N,) receives event e when arrival_draws[e, i] >= loss. heard (N, K) says
+    whether a tag holds anchor k's newest packet and is updated as packets arrive; a tag
+    that receives event e pairs it with the anchor a != sender it holds that has the highest
+    score (E, N, K) (uniform draws: a random choice, the firmware's default matching).
+    Output is in event-major, tag-ascending order, i.e. in time order.
     """
-    count = 0
     n, k = heard.shape
-    for e in range(tx_anchors.shape[0]):
+    events = tx_anchors.shape[0]
+    drone = np.empty(events * n, dtype=np.int64)
+    partner = np.empty(events * n, dtype=np.int64)
+    sender_of = np.empty(events * n, dtype=np.int64)
+    time_of = np.empty(events * n)
+    count = 0
+    for e in range(events):
         sender = tx_anchors[e]
         for i in range(n):
-            if received[e, i]:
+            received = listening[i] and arrival_draws[e, i] >= loss
+            if received:
                 best = -1
                 best_score = -1.0
                 for a in range(k):
@@ -244,16 +243,19 @@ def _pair_packets(heard, tx_anchors, received, scores, drone, partner, event):
                 if best >= 0:
                     drone[count] = i
                     partner[count] = best
-                    event[count] = e
+                    sender_of[count] = sender
+                    time_of[count] = tx_times[e]
                     count += 1
-        for i in range(n):
-            heard[i, sender] = received[e, i]
-    return count
+            heard[i, sender] = received
+    return drone[:count], partner[:count], sender_of[:count], time_of[:count]
 
 
 @kernel
-def _differences(tag_positions, drone, a, b, anchor_positions, range_error):
-    """|p - B| + error_B - |p - A| - error_A (M,) for tags drone (M,), anchors a, b (M,), range_error (N, K)."""
+def _differences(tag_positions, drone, a, b, anchor_positions, range_error, white, white_std):
+    """|p - B| + error_B - |p - A| - error_A + white_std * white (M,) for tags drone (M,), anchors a, b (M,).
+
+    range_error (N, K) is each anchor's range error at each tag, white (M,) standard normal draws.
+    """
     out = np.empty(drone.shape[0])
     for m in range(drone.shape[0]):
         i = drone[m]
@@ -264,5 +266,5 @@ def _differences(tag_positions, drone, a, b, anchor_positions, range_error):
             db = tag_positions[i, axis] - anchor_positions[b[m], axis]
             to_a += da * da
             to_b += db * db
-        out[m] = (np.sqrt(to_b) + range_error[i, b[m]]) - (np.sqrt(to_a) + range_error[i, a[m]])
+        out[m] = (np.sqrt(to_b) + range_error[i, b[m]]) - (np.sqrt(to_a) + range_error[i, a[m]]) + white_std * white[m]
     return out
