@@ -41,13 +41,13 @@ def load_anchors(path: str | Path | None = None) -> AnchorLayout:
     data = read_yaml(path, "anchor file")
     if not isinstance(data, dict):
         raise ConfigError(path, None, "expected a mapping with 'type', 'version', 'mode' and 'anchors'")
+    if data.get("type") != "lps_anchor_layout":
+        raise ConfigError(path, "type", f"must be 'lps_anchor_layout', got {data.get('type')!r}; is this an anchor file?")
+    if str(data.get("version")) != "1":
+        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
     unknown = set(data) - {"type", "version", "mode", "anchors"}
     if unknown:
         raise ConfigError(path, sorted(unknown)[0], "unknown key (expected type, version, mode, anchors)")
-    if data.get("type") != "lps_anchor_layout":
-        raise ConfigError(path, "type", f"must be 'lps_anchor_layout', got {data.get('type')!r}")
-    if str(data.get("version")) != "1":
-        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
     mode = data.get("mode", "tdoa3")
     if mode not in LOCO_MODES:
         raise ConfigError(path, "mode", f"must be one of {', '.join(LOCO_MODES)}, got {mode!r}")

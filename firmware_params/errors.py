@@ -45,6 +45,9 @@ def read_yaml(path: Path, what: str) -> Any:
         mark = getattr(exc, "problem_mark", None)
         line = f"line {mark.line + 1}" if mark is not None else None
         problem = getattr(exc, "problem", None) or str(exc)
+        context, context_mark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
+        if context and context_mark is not None and mark is not None and context_mark.line != mark.line:
+            problem += f", {context} that starts on line {context_mark.line + 1}"
         raise ConfigError(path, line, f"not valid YAML ({problem}); fix the syntax on that line") from None
     duplicate = _first_duplicate_key(root, "")
     if duplicate is not None:

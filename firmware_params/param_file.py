@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 from pathlib import Path
 
@@ -22,7 +23,7 @@ def load_param_file(path: str | Path | None = None) -> dict[str, float]:
     if not isinstance(data, dict):
         raise ConfigError(path, None, "expected cflib's persistent-param format (type, version, params)")
     if data.get("type") != "persistent_param_state":
-        raise ConfigError(path, "type", f"must be 'persistent_param_state', got {data.get('type')!r}")
+        raise ConfigError(path, "type", f"must be 'persistent_param_state', got {data.get('type')!r}; is this a param file?")
     if str(data.get("version")) != "1":
         raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
     params = data.get("params") or {}
@@ -58,9 +59,8 @@ def check_params_against_firmware(values: dict[str, float], source: str | Path,
     for name, value in values.items():
         spec = specs.get(name)
         if spec is None:
-            group = name.split(".")[0]
-            known = sorted(n for n in specs if n.startswith(group + "."))
-            hint = f" (known in {group}: {', '.join(known)})" if known else ""
+            close = difflib.get_close_matches(name, specs, n=3)
+            hint = f" (did you mean {' or '.join(close)}?)" if close else ""
             raise ConfigError(source, f"params.{name}", f"the firmware has no such param{hint}; check the spelling or remove it")
         if spec.readonly:
             raise ConfigError(source, f"params.{name}", "is read-only in the firmware and cannot be written; "

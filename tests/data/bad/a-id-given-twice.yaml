@@ -1,0 +1,15 @@
+# expect: anchors.3 | is given twice
+# anchor 3 twice: YAML would keep the last silently
+type: lps_anchor_layout
+version: '1'
+mode: tdoa3
+anchors:
+  0: [0.0, 0.0, 0.15]
+  1: [0.0, 0.0, 2.45]
+  2: [4.0, 0.0, 0.15]
+  3: [4.0, 0.0, 2.45]
+  4: [4.0, 3.0, 0.15]
+  5: [4.0, 3.0, 2.45]
+  6: [0.0, 3.0, 0.15]
+  7: [0.0, 3.0, 2.45]
+  3: [2.0, 1.5, 2.45]

@@ -1,0 +1,14 @@
+# expect: anchors.4 | must be finite
+# a NaN coordinate (an anchor never measured)
+type: lps_anchor_layout
+version: '1'
+mode: tdoa3
+anchors:
+  0: [0.0, 0.0, 0.15]
+  1: [0.0, 0.0, 2.45]
+  2: [4.0, 0.0, 0.15]
+  3: [4.0, 0.0, 2.45]
+  4: [.nan, 3.0, 0.15]
+  5: [4.0, 3.0, 2.45]
+  6: [0.0, 3.0, 0.15]
+  7: [0.0, 3.0, 2.45]

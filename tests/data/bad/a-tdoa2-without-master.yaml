@@ -1,0 +1,13 @@
+# expect: anchors | tdoa2 needs anchor 0
+# TDoA2 without anchor 0, the master
+type: lps_anchor_layout
+version: '1'
+mode: tdoa2
+anchors:
+  1: [0.0, 0.0, 2.45]
+  2: [4.0, 0.0, 0.15]
+  3: [4.0, 0.0, 2.45]
+  4: [4.0, 3.0, 0.15]
+  5: [4.0, 3.0, 2.45]
+  6: [0.0, 3.0, 0.15]
+  7: [0.0, 3.0, 2.45]

@@ -1,0 +1,15 @@
+# expect: anchors | twr supports at most 8 anchors
+# nine anchors in TWR
+type: lps_anchor_layout
+version: '1'
+mode: twr
+anchors:
+  0: [0.0, 0.0, 0.15]
+  1: [0.0, 0.0, 2.45]
+  2: [4.0, 0.0, 0.15]
+  3: [4.0, 0.0, 2.45]
+  4: [4.0, 3.0, 0.15]
+  5: [4.0, 3.0, 2.45]
+  6: [0.0, 3.0, 0.15]
+  7: [0.0, 3.0, 2.45]
+  8: [2.0, 1.5, 2.45]

@@ -1,0 +1,8 @@
+# expect: params.posCtlPid.xKp | does not fit its float type
+# 1e39 overflows a float32 param
+type: persistent_param_state
+version: '1'
+params:
+  stabilizer.estimator: {is_stored: true, default_value: 2, stored_value: 2}
+  stabilizer.controller: {is_stored: true, default_value: 1, stored_value: 1}
+  posCtlPid.xKp: {is_stored: true, default_value: 2.0, stored_value: 1.0e+39}
