@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import socket
+import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -84,3 +85,20 @@ def wait_until(condition: Callable[[], bool], timeout_s: float, poll_s: float = 
             return True
         time.sleep(poll_s)
     return condition()
+
+
+def read_back(link, name: str, timeout_s: float = 5.0) -> str:
+    """Ask the drone for one param and wait for its answer (cflib's cache is only what the drone said last)."""
+    seen = threading.Event()
+    group, short = name.split(".")
+
+    def on_update(_name: str, _value: str) -> None:
+        seen.set()
+
+    link.cf.param.add_update_callback(group=group, name=short, cb=on_update)
+    try:
+        link.cf.param.request_param_update(name)
+        assert seen.wait(timeout_s), f"no answer for {name}"
+    finally:
+        link.cf.param.remove_update_callback(group=group, name=short, cb=on_update)
+    return link.cf.param.get_value(name)

@@ -68,7 +68,8 @@ def test_every_drone_still_serves_cflib_after_100k_random_and_truncated_datagram
                     except ConnectionRefusedError:  # ICMP left by a reply to this socket
                         continue
                 # Pace the bursts so the kernel's receive buffers never overflow: every datagram is processed.
-                assert wait_until(lambda: int(server.received.sum()) >= before + sent, 10.0), "a drone stalled"
+                expected = before + sent
+                assert wait_until(lambda: int(server.received.sum()) >= expected, 10.0), "a drone stalled"
                 while True:
                     try:
                         sender.recv(64)  # discard replies the fuzzed requests produced

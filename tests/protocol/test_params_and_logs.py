@@ -9,24 +9,7 @@ import numpy as np
 import pytest
 from cflib.crazyflie.log import LogConfig
 
-from cflib_harness import linked, wait_until
-
-
-def read_back(link, name: str, timeout_s: float = 5.0) -> str:
-    """Ask the drone for one param and wait for its answer (cflib's cache is only what the drone said last)."""
-    seen = threading.Event()
-    group, short = name.split(".")
-
-    def on_update(_name: str, _value: str) -> None:
-        seen.set()
-
-    link.cf.param.add_update_callback(group=group, name=short, cb=on_update)
-    try:
-        link.cf.param.request_param_update(name)
-        assert seen.wait(timeout_s), f"no answer for {name}"
-    finally:
-        link.cf.param.remove_update_callback(group=group, name=short, cb=on_update)
-    return link.cf.param.get_value(name)
+from cflib_harness import linked, read_back, wait_until
 
 
 # One side-effect-free param of each type the firmware table uses, and a value different from its default.
