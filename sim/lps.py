@@ -136,12 +136,12 @@ class Tdoa3Lps:
         packet it also received (the firmware checks the sequence number anchor b reports for a
         against the one it stored); see _pair_packets.
         """
-        n, k = self._heard_latest.shape
+        n = self._heard_latest.shape[0]
         e = tx_anchors.size
         loss = self.params.packet_loss if self.noise_on else 0.0
         arrival_draws = self.rng.random((e, n)) if self.noise_on else np.ones((e, n))
-        scores = self.rng.random((e, n, k))
-        return _pair_packets(self._heard_latest, tx_anchors, tx_times, listening, arrival_draws, loss, scores)
+        choice_draws = self.rng.random((e, n))
+        return _pair_packets(self._heard_latest, tx_anchors, tx_times, listening, arrival_draws, loss, choice_draws)
 
     def _transmissions(self, until: float) -> tuple[np.ndarray, np.ndarray]:
         """Times (E,) and anchor indices (E,) of all packets sent before `until`, in time order."""
@@ -213,13 +213,13 @@ def _schedule(next_tx, period, until, jitter):
 
 
 @kernel
-def _pair_packets(heard, tx_anchors, tx_times, listening, arrival_draws, loss, scores):
+def _pair_packets(heard, tx_anchors, tx_times, listening, arrival_draws, loss, choice_draws):
     """Pair every received packet (E events, N tags) with a partner anchor: (drone, partner, sender, time), each (M,).
 
     A tag listening (N,) receives event e when arrival_draws[e, i] >= loss. heard (N, K) says
     whether a tag holds anchor k's newest packet and is updated as packets arrive; a tag
-    that receives event e pairs it with the anchor a != sender it holds that has the highest
-    score (E, N, K) (uniform draws: a random choice, the firmware's default matching).
+    that receives event e pairs it with one of the anchors != sender it holds, picked
+    uniformly by choice_draws (E, N) (the firmware's default random matching).
     Output is in event-major, tag-ascending order, i.e. in time order.
     """
     n, k = heard.shape
@@ -234,15 +234,19 @@ def _pair_packets(heard, tx_anchors, tx_times, listening, arrival_draws, loss, s
         for i in range(n):
             received = listening[i] and arrival_draws[e, i] >= loss
             if received:
-                best = -1
-                best_score = -1.0
+                held = 0
                 for a in range(k):
-                    if a != sender and heard[i, a] and scores[e, i, a] > best_score:
-                        best = a
-                        best_score = scores[e, i, a]
-                if best >= 0:
+                    if a != sender and heard[i, a]:
+                        held += 1
+                if held > 0:
+                    pick = min(int(choice_draws[e, i] * held), held - 1)
+                    for a in range(k):
+                        if a != sender and heard[i, a]:
+                            if pick == 0:
+                                partner[count] = a
+                                break
+                            pick -= 1
                     drone[count] = i
-                    partner[count] = best
                     sender_of[count] = sender
                     time_of[count] = tx_times[e]
                     count += 1
