@@ -21,6 +21,10 @@ from cfswarm.lpv.state_space import StateSpace
 # Most neighbours one agent can have in a flock with pairwise spacing near d (Olfati-Saber 2006):
 # 6 in the plane (hexagonal lattice), 12 in space; the thesis uses 6 for planar graphs (Appendix A).
 MAX_LATTICE_DEGREE = {2: 6, 3: 12}
+CHIRP_SPEED_MPS = 0.2  # speed amplitude of the identification chirp: small, inside every mission's limits
+CHIRP_LOW_HZ, CHIRP_HIGH_HZ = 0.02, 2.0
+FIT_SAMPLES_PER_CYCLE = 5
+CONVERGENCE_WAIT_S = 10.0  # longest wait for the onboard estimators to settle before the identification takeoff
 
 
 class IdentificationError(RuntimeError):
@@ -161,16 +165,18 @@ def identify_tracking_gain(mission, seed: int = 1, solver: str = DEFAULT_SOLVER,
     """Identify the SIL agents' tracking loop at the mission's hover point and return its L2 gain (p -> e_q) and model.
 
     The agents of the mission's [sim] agent_model take off at their start positions, then track a
-    chirp along x (0.02-1 Hz, speed amplitude 0.2 m/s) as full-state references at the mission's
-    rate; the best stable ARX model up to `order` is fitted and its gain comes from the bounded-real LMI.
+    chirp along x (CHIRP_LOW_HZ-CHIRP_HIGH_HZ, speed amplitude CHIRP_SPEED_MPS) as full-state
+    references at the mission's rate; the best stable ARX model up to `order` is fitted on block
+    means and its gain comes from the bounded-real LMI.
     """
     import sim
     from cfswarm.swarm_state import References
-    from firmware_params import load_param_file
+    from firmware_params import load_anchors, load_param_file
 
+    anchors = load_anchors(mission.anchors_file)
     try:
         transport = sim.open_sim_transport(mission.sim.__class__(**{**mission.sim.__dict__, "seed": seed}),
-                                           mission.starts, None, realtime=False)
+                                           mission.starts, anchors, realtime=False)
     except ModuleNotFoundError as exc:
         raise IdentificationError(
             f"the simulator for agent_model {mission.sim.agent_model!r} is not available ({exc}); "
@@ -180,11 +186,15 @@ def identify_tracking_gain(mission, seed: int = 1, solver: str = DEFAULT_SOLVER,
     n = mission.n_agents
     hover = np.column_stack([mission.starts[:, :2], np.full(n, mission.takeoff_height_m)])
     times = np.arange(0.0, excitation_s, dt)
-    position, velocity, acceleration = chirp_reference(times, 0.2, 0.02, 1.0)
+    position, velocity, acceleration = chirp_reference(times, CHIRP_SPEED_MPS, CHIRP_LOW_HZ, CHIRP_HIGH_HZ)
     errors = np.empty((n, times.size))
     with transport:
         transport.connect()
-        transport.configure(load_param_file(mission.params_file), None)
+        transport.configure(load_param_file(mission.params_file), anchors)
+        for _ in range(int(CONVERGENCE_WAIT_S / dt)):
+            if transport.estimator_converged().all():
+                break
+            transport.advance(dt)
         transport.takeoff(mission.takeoff_height_m, mission.takeoff_duration_s)
         elapsed = 0.0
         while elapsed < mission.takeoff_hold_s:
@@ -206,7 +216,13 @@ def identify_tracking_gain(mission, seed: int = 1, solver: str = DEFAULT_SOLVER,
             transport.advance(dt)
     if not np.all(np.isfinite(errors)):
         raise IdentificationError("the SIL lost some agents' states during the identification run; check [sim] faults")
-    model = fit_stable_arx(np.broadcast_to(velocity, errors.shape), errors, order, dt)
+    # Fit at FIT_SAMPLES_PER_CYCLE samples per cycle of the highest excited frequency (block means),
+    # so the model's band ends near the excited one instead of extrapolating noise up to the tick's Nyquist.
+    block = max(1, int(round(mission.rate_hz / (FIT_SAMPLES_PER_CYCLE * CHIRP_HIGH_HZ))))
+    usable = (times.size // block) * block
+    inputs = np.broadcast_to(velocity[:usable].reshape(-1, block).mean(axis=1), (n, usable // block))
+    outputs = errors[:, :usable].reshape(n, -1, block).mean(axis=2)
+    model = fit_stable_arx(inputs, outputs, order, dt * block)
     return lti_l2_gain(model, solver=solver).gamma, model
 
 
