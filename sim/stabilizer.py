@@ -8,6 +8,8 @@ N. Everything slower (commander, planner, supervisor, estimator) runs in numpy b
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sim import kernel_constants as kc
@@ -56,7 +58,7 @@ def run_main_loop(
         for step in range(n_ticks):
             tick = tick0 + step
             for axis in range(3):
-                gyro_dps[axis] = np.degrees(omega[i, axis])
+                gyro_dps[axis] = math.degrees(omega[i, axis])
             attitude_tick = tick % attitude_divider == 0
             if mellinger:
                 if attitude_tick:
