@@ -18,6 +18,7 @@ params:
   - {group: kalman, name: initialY, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core_params_defaults.h"}
   - {group: kalman, name: initialZ, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core_params_defaults.h"}
   - {group: kalman, name: initialYaw, type: 0x06, readonly: false, persistent: false, default: 0.0, source: "[FW] kalman_core_params_defaults.h (rad)"}
+  - {group: hlCommander, name: groupmask, type: 0x08, readonly: false, persistent: false, default: 0, source: "[FW] crtp_commander_high_level.c: group mask a command's group is matched against (0 = all)"}
   - {group: locSrv, name: extPosStdDev, type: 0x06, readonly: false, persistent: false, default: 0.01, source: "[FW] crtp_localization_service.c: std dev (m) of external positions"}
   - {group: supervisor, name: tmblChckEn, type: 0x08, readonly: false, persistent: false, default: 1, source: "[FW] supervisor.c: tumble check enabled"}
   - {group: supervisor, name: landedTimeout, type: 0x09, readonly: false, persistent: false, default: 3000, source: "[FW] supervisor.c (ms from Landed to the re-arm cycle)"}
