@@ -14,8 +14,9 @@ from cfswarm.lpv.unicycle_design import (
 
 # The thesis does not give m, I_z, d, the rate bound or T_s; with the values assumed in
 # firmware_params/lpv/unicycle.yaml the continuous-time design lands within 3 % of 0.8455.
-# The discrete-time gamma depends strongly on the unstated T_s (0.64 at 0.01 s, 0.21 at 0.05 s)
-# and does not reproduce 1.3079; the test states what this implementation guarantees instead.
+# The discrete-time design does not reproduce gamma_g = 1.3079: with the assumed constants and
+# T_s = 0.01 s Algorithm 1 reaches about 0.25 (the thesis states neither T_s nor m, I_z, d, and
+# gamma moves with each), so the test states what this implementation guarantees instead.
 CT_TOLERANCE = 0.03
 
 
