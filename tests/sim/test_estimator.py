@@ -89,7 +89,7 @@ def test_hover_error_rms_is_in_the_5_to_15_cm_range_lps_users_report():
     assert rms(settled, [0, 1]) <= 0.15 and rms(settled, [2]) <= 0.15
 
 
-def test_hover_error_is_a_few_centimetres_without_lps_and_imu_noise():
+def test_hover_error_is_below_a_centimetre_without_lps_and_imu_noise():
     _, errors = fly(hovering(HOVER_PLACES), seed=3, start=HOVER_PLACES + 0.3, duration=10.0, noise_on=False)
     assert rms(errors[-200:], [0, 1, 2]) < 0.01
 
@@ -233,6 +233,15 @@ def test_a_distance_difference_longer_than_the_anchor_separation_is_impossible_a
     before = estimator.position
     estimator.update_tdoa(single([0.0, 0.0, 0.15], [0.0, 0.0, 2.45], 2.5))
     np.testing.assert_array_equal(estimator.position, before)
+
+
+def test_a_tenth_of_the_packets_being_outliers_barely_changes_the_hover_error():
+    hover_rms = {}
+    for rate in (0.0, 0.1):
+        lps = Tdoa3Lps(load_anchors(), np.random.default_rng(16), outlier_rate=rate)  # same multipath either way
+        _, errors = fly(hovering(HOVER_PLACES), seed=16, start=HOVER_PLACES, duration=15.0, lps=lps)
+        hover_rms[rate] = rms(errors[500:], [0, 1, 2])
+    assert hover_rms[0.1] < 1.25 * hover_rms[0.0]
 
 
 def test_outlier_filter_opens_so_a_confident_but_wrong_estimate_recovers():

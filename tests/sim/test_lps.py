@@ -132,7 +132,7 @@ def test_outliers_appear_at_the_requested_rate():
     positions = np.tile(CENTRE, (100, 1))
     out = run(Tdoa3Lps(layout, rng, outlier_rate=0.1), positions, 1.0)
     error = out["distance_diff"] - true_difference(positions, layout, out["drone"], out["anchor_a"], out["anchor_b"])
-    assert np.mean(np.abs(error) > 0.5) == pytest.approx(0.1 * 1.0, abs=0.01)
+    assert np.mean(np.abs(error) > 0.5) == pytest.approx(0.1, abs=0.01)
     assert np.abs(error).max() <= load_lps_params().outlier_max_m + 1.0
 
 
