@@ -44,10 +44,10 @@ kalman:
   # TDoA outlier rejection, after the idea of the firmware's outlier filter ([FW]
   # src/modules/src/kalman_core/outlierFilterTdoa.c): a sample whose distance difference is
   # larger than the anchors' separation is impossible and always dropped; otherwise a sample is
-  # accepted when its innovation is within gate_sigmas innovation standard deviations, and an
-  # integrator of recent rejections opens the filter (accepts everything) once it reaches
-  # open_level, so a filter that has lost its position can recover. Each accepted sample
-  # drains the integrator by accept_drain. The numbers are this project's choice.
+  # good when its innovation is within gate_sigmas innovation standard deviations. Good samples
+  # are used and drain an integrator by accept_drain; every other sample charges it by one, and
+  # once it reaches open_level the filter is open (uses every sample) until good samples drain
+  # it again, so a filter that has lost its position recovers. The numbers are this project's choice.
   outlier_gate_sigmas: 3.0
   outlier_open_level: 40.0
   outlier_accept_drain: 0.5
