@@ -13,10 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, sigma_norm_of_scalar
 from cfswarm.lpv.l2_gain import lti_l2_gain
 from cfswarm.lpv.lmi import DEFAULT_SOLVER
 from cfswarm.lpv.state_space import StateSpace
+from cfswarm.mission import Mission
 
 # Most neighbours one agent can have in a flock with pairwise spacing near d (Olfati-Saber 2006):
 # 6 in the plane (hexagonal lattice), 12 in space; the thesis uses 6 for planar graphs (Appendix A).
@@ -103,7 +105,7 @@ def potential_lipschitz(potential: PairPotential, n_agents: int, dimension: int,
     return laplacian_norm_bound(n_agents, dimension) * pair
 
 
-def field_lipschitz(field, arena_min: np.ndarray, arena_max: np.ndarray, dimension: int, height: float, points: int = 201) -> float:
+def field_lipschitz(field: ScalarField, arena_min: np.ndarray, arena_max: np.ndarray, dimension: int, height: float, points: int = 201) -> float:
     """c_Psi of Assumption 4: the largest spectral norm of the field's Hessian over the arena (grid of points^m)."""
     axes = [np.linspace(arena_min[k], arena_max[k], points) for k in range(2)]
     grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 2)
@@ -160,7 +162,7 @@ def chirp_reference(times: np.ndarray, amplitude_speed: float, f_low: float, f_h
     return position, velocity, acceleration
 
 
-def identify_tracking_gain(mission, seed: int = 1, solver: str = DEFAULT_SOLVER, excitation_s: float = 40.0,
+def identify_tracking_gain(mission: Mission, seed: int = 1, solver: str = DEFAULT_SOLVER, excitation_s: float = 40.0,
                            order: int = 3) -> tuple[float, StateSpace]:
     """Identify the SIL agents' tracking loop at the mission's hover point and return its L2 gain (p -> e_q) and model.
 
@@ -226,7 +228,7 @@ def identify_tracking_gain(mission, seed: int = 1, solver: str = DEFAULT_SOLVER,
     return lti_l2_gain(model, solver=solver).gamma, model
 
 
-def certify(mission, gamma: float | None = None, seed: int = 1, solver: str = DEFAULT_SOLVER) -> FlockingCertificate:
+def certify(mission: Mission, gamma: float | None = None, seed: int = 1, solver: str = DEFAULT_SOLVER) -> FlockingCertificate:
     """Theorem 5.1 for a loaded mission; gamma identified from the SIL unless given."""
     source = "given"
     if gamma is None:

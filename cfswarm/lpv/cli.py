@@ -20,7 +20,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     synth.add_argument("--grid", type=int, default=None, help="grid points over v_t (unicycle-ct; default from the design file)")
     synth.add_argument("--solver", default=DEFAULT_SOLVER, help="cvxpy solver (CLARABEL or SCS)")
     synth.add_argument("--design", default=None, help="design file (default firmware_params/lpv/unicycle.yaml)")
-    synth.add_argument("--save", default=None, help="write the controller matrices to this .npz file (unicycle-ct)")
+    synth.add_argument(
+        "--write-cache",
+        action="store_true",
+        help="store the unicycle-ct controller as the SIL's cache (firmware_params/lpv/unicycle_ct_controller.npz)",
+    )
     synth.set_defaults(func=run_synthesize)
     return synth
 
@@ -39,17 +43,26 @@ def add_certify_parser(subparsers: argparse._SubParsersAction) -> argparse.Argum
 
 
 def run_synthesize(args: argparse.Namespace) -> int:
-    """Run one example synthesis; print gamma, the thesis value and the solver status; non-zero exit if infeasible."""
+    """Run one example synthesis; print gamma, the thesis value and the solver status.
+
+    Exit codes: 0 solved, 2 infeasible (no controller meets the weights) or bad arguments, 3 solver failure.
+    """
     from cfswarm.lpv.parameters import load_unicycle_design
     from cfswarm.lpv.unicycle_design import synthesize_continuous, synthesize_discrete
 
     design = load_unicycle_design(args.design)
+    if args.write_cache and (args.example != "unicycle-ct" or args.grid is not None):
+        print("--write-cache stores the unicycle-ct controller on the design file's own grid; drop --grid", file=sys.stderr)
+        return 2
     try:
         if args.example == "unicycle-ct":
             result = synthesize_continuous(design, grid_points=args.grid, solver=args.solver)
             thesis, status = design.ct_thesis_gamma, result.optimal_report.status
-            if args.save:
-                result.controller.save(args.save)
+            if args.write_cache:
+                from cfswarm.lpv.controller_cache import store_controller
+                from cfswarm.lpv.parameters import DEFAULT_UNICYCLE_FILE
+
+                store_controller(result.controller, args.design or DEFAULT_UNICYCLE_FILE)
         else:
             result = synthesize_discrete(design, solver=args.solver)
             thesis, status = design.dt_thesis_gamma, result.report.status
@@ -64,12 +77,16 @@ def run_synthesize(args: argparse.Namespace) -> int:
 
 
 def run_certify(args: argparse.Namespace) -> int:
-    """Print the Theorem 5.1 certificate of a mission; exit 0 if the condition holds, 1 if it does not."""
-    from cfswarm.lpv.certificate import certify_mission
+    """Print the Theorem 5.1 certificate of a mission; exit 0 if it holds, 1 if not, 2 bad mission, 3 no certificate."""
+    from cfswarm.lpv.certificate import IdentificationError, certify_mission
+    from firmware_params import ConfigError
 
     try:
         certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver)
-    except (LmiInfeasibleError, SolverFailedError) as exc:
+    except ConfigError as exc:
+        print(f"bad mission: {exc}", file=sys.stderr)
+        return 2
+    except (LmiInfeasibleError, SolverFailedError, IdentificationError) as exc:
         print(f"cannot certify: {exc}", file=sys.stderr)
         return 3
     print(certificate.summary())

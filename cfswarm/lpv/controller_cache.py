@@ -19,17 +19,26 @@ def design_digest(design_file: str | Path) -> str:
     return hashlib.sha256(Path(design_file).read_bytes()).hexdigest()
 
 
-def write_controller_cache(
-    design_file: str | Path = DEFAULT_UNICYCLE_FILE, cache_file: str | Path = DEFAULT_CONTROLLER_FILE
-) -> GriddedController:
-    """Synthesise the continuous-time unicycle controller (Theorem 2.1) and store it with the design's digest."""
-    from cfswarm.lpv.unicycle_design import synthesize_continuous
-
-    controller = synthesize_continuous(load_unicycle_design(design_file)).controller
+def store_controller(
+    controller: GriddedController,
+    design_file: str | Path = DEFAULT_UNICYCLE_FILE,
+    cache_file: str | Path = DEFAULT_CONTROLLER_FILE,
+) -> None:
+    """Write a controller synthesised from design_file as the cache, stamped with the design's digest."""
     controller.save(cache_file)
     with np.load(cache_file) as data:
         arrays = dict(data)
     np.savez(cache_file, **arrays, design_digest=np.array(design_digest(design_file)))
+
+
+def write_controller_cache(
+    design_file: str | Path = DEFAULT_UNICYCLE_FILE, cache_file: str | Path = DEFAULT_CONTROLLER_FILE
+) -> GriddedController:
+    """Synthesise the continuous-time unicycle controller (Theorem 2.1) on the design's grid and cache it."""
+    from cfswarm.lpv.unicycle_design import synthesize_continuous
+
+    controller = synthesize_continuous(load_unicycle_design(design_file)).controller
+    store_controller(controller, design_file, cache_file)
     return controller
 
 

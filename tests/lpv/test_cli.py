@@ -37,3 +37,13 @@ def test_certify_with_a_given_gamma_reports_the_verdict_and_exits_zero_when_it_h
 def test_certify_exits_one_when_the_damping_is_too_small(capsys):
     assert run(["certify", "--mission", "source-seeking", "--gamma", "0.5"]) == 1
     assert "does NOT hold" in capsys.readouterr().out
+
+
+def test_certify_names_a_missing_mission_and_exits_two(capsys):
+    assert run(["certify", "--mission", "no-such-mission", "--gamma", "0.1"]) == 2
+    assert "no-such-mission" in capsys.readouterr().err
+
+
+def test_write_cache_refuses_a_custom_grid(capsys):
+    assert run(["lpv", "synthesize", "--example", "unicycle-ct", "--grid", "2", "--write-cache"]) == 2
+    assert "drop --grid" in capsys.readouterr().err
