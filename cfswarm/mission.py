@@ -232,6 +232,9 @@ def _sub(source: str, raw: dict, name: str, allowed: set[str]) -> _Section:
 
 
 def _field_term(section: _Section, kind: str) -> QuadraticField | GaussianField:
+    other = {"quadratic": "amplitude", "gaussian": "offset"}[kind]
+    if other in section.table:
+        raise section.error(other, f"a {kind} field has no {other}; remove it (quadratic: offset, gaussian: amplitude)")
     center = section.vector("center", (2, 3))
     weights = section.vector("weights", (2, 3), [1.0] * center.size)
     if weights.size != center.size:
@@ -248,6 +251,27 @@ def _arena_grid(arena_min: np.ndarray, arena_max: np.ndarray, height: float) -> 
     """(41*41, 3) points spanning the arena's floor plan at the flight height, where the field is sampled."""
     grid = np.stack(np.meshgrid(np.linspace(arena_min[0], arena_max[0], 41), np.linspace(arena_min[1], arena_max[1], 41)), -1)
     return np.column_stack([grid.reshape(-1, 2), np.full(41 * 41, height)])
+
+
+def _check_source(source: str, field_: ScalarField, arena_min: np.ndarray, arena_max: np.ndarray,
+                  margin: float) -> None:
+    """Refuse a source-seeking field without a source to find inside the arena (Remark 5.1: the sense says where it is)."""
+    terms = field_.shape.terms if isinstance(field_.shape, SumField) else (field_.shape,)
+    quadratic = [isinstance(term, QuadraticField) for term in terms]
+    if field_.sense == "max" and any(quadratic):
+        raise MissionError(source, "field.sense", "'max', but a quadratic term grows without bound: there is no maximum "
+                                                  "to seek; use sense = 'min' or only Gaussian terms")
+    if field_.sense == "min" and not any(quadratic):
+        raise MissionError(source, "field.sense", "'min', but a Gaussian falls towards 0 far from its centre: there is "
+                                                  "no minimum to seek; use sense = 'max'")
+    centres = field_.sources()[:, :2]  # (K, 2)
+    outside = np.any((centres < arena_min[:2] + margin) | (centres > arena_max[:2] - margin), axis=1)
+    if np.any(outside):
+        index = int(np.flatnonzero(outside)[0])
+        key = f"field.terms[{index}].center" if isinstance(field_.shape, SumField) else "field.center"
+        raise MissionError(source, key, f"the source {centres[index].tolist()} lies outside the arena "
+                                        f"{arena_min[:2].tolist()}..{arena_max[:2].tolist()} (less its {margin} m geofence "
+                                        "margin): the flock would be driven into the geofence; move it or enlarge the arena")
 
 
 def _parse_field(source: str, raw: dict, arena_min: np.ndarray, arena_max: np.ndarray, height: float) -> ScalarField:
@@ -310,6 +334,8 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     arena_max = asec.vector("max", (3,), [4.0, 3.0, 2.5])
     if np.any(arena_max - arena_min <= 0.2):
         raise asec.error("max", "must exceed arena.min by more than 0.2 m on every axis")
+    if height <= arena_min[2]:
+        raise msec.error("takeoff_height_m", f"must be above the arena floor (arena.min z = {arena_min[2]} m), got {height}")
     if height >= arena_max[2]:
         raise msec.error("takeoff_height_m", f"must be below the arena ceiling ({arena_max[2]} m)")
 
@@ -363,6 +389,8 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     if kind == LEVEL_MONITORING and speed >= safety.max_speed_mps:
         raise msec.error("speed", f"the speed along the curve ({speed} m/s) must be below safety.max_speed_mps "
                                   f"({safety.max_speed_mps} m/s), which caps every reference; lower it or raise the cap")
+    if kind == SOURCE_SEEKING:
+        _check_source(source, field_, arena_min, arena_max, safety.geofence_margin_m)
     flocking = FlockingParams(**{**flocking.__dict__, "max_speed": safety.max_speed_mps})
 
     sim = _parse_sim(source, raw)
