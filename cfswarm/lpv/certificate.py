@@ -10,8 +10,10 @@ Lipschitz constants of the flocking potential's and the field's gradients (Assum
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+import yaml
 
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, sigma_norm_of_scalar
@@ -19,14 +21,55 @@ from cfswarm.lpv.l2_gain import lti_l2_gain
 from cfswarm.lpv.lmi import DEFAULT_SOLVER
 from cfswarm.lpv.state_space import StateSpace
 from cfswarm.mission import Mission
+from firmware_params import DATA_DIR, ConfigError
 
-# Most neighbours one agent can have in a flock with pairwise spacing near d (Olfati-Saber 2006):
-# 6 in the plane (hexagonal lattice), 12 in space; the thesis uses 6 for planar graphs (Appendix A).
-MAX_LATTICE_DEGREE = {2: 6, 3: 12}
-CHIRP_SPEED_MPS = 0.2  # speed amplitude of the identification chirp: small, inside every mission's limits
-CHIRP_LOW_HZ, CHIRP_HIGH_HZ = 0.02, 2.0
-FIT_SAMPLES_PER_CYCLE = 5
-CONVERGENCE_WAIT_S = 10.0  # longest wait for the onboard estimators to settle before the identification takeoff
+CERTIFICATE_FILE = DATA_DIR / "lpv" / "certificate.yaml"
+
+
+@dataclass(frozen=True)
+class CertificateSettings:
+    """The identification experiment and the graph-degree bound, from firmware_params/lpv/certificate.yaml."""
+
+    chirp_speed_mps: float
+    chirp_low_hz: float
+    chirp_high_hz: float
+    excitation_s: float
+    fit_samples_per_cycle: int
+    max_model_order: int
+    convergence_wait_s: float
+    max_degree: dict[int, int]
+
+
+def load_certificate_settings(path: str | Path = CERTIFICATE_FILE) -> CertificateSettings:
+    """Read and check the certificate settings file."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except (FileNotFoundError, yaml.YAMLError) as exc:
+        raise ConfigError(path, None, f"cannot read the certificate settings ({exc})") from None
+    ident, laplacian = data.get("identification", {}), data.get("laplacian", {})
+    values = {}
+    for key in ("chirp_speed_mps", "chirp_low_hz", "chirp_high_hz", "excitation_s", "convergence_wait_s"):
+        value = ident.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise ConfigError(path, f"identification.{key}", f"must be a positive number, got {value!r}")
+        values[key] = float(value)
+    for key in ("fit_samples_per_cycle", "max_model_order"):
+        value = ident.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(path, f"identification.{key}", f"must be an integer >= 1, got {value!r}")
+        values[key] = value
+    if values["chirp_high_hz"] <= values["chirp_low_hz"]:
+        raise ConfigError(path, "identification.chirp_high_hz", "must exceed chirp_low_hz")
+    degrees = {}
+    for dimension in (2, 3):
+        value = laplacian.get(f"max_degree_{dimension}d")
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(path, f"laplacian.max_degree_{dimension}d", f"must be an integer >= 1, got {value!r}")
+        degrees[dimension] = value
+    return CertificateSettings(**values, max_degree=degrees)
+
+
+SETTINGS = load_certificate_settings()
 
 
 class IdentificationError(RuntimeError):
@@ -87,7 +130,7 @@ def smallest_damping(gamma: float, c_v: float, c_psi: float, laplacian_norm: flo
 
 def laplacian_norm_bound(n_agents: int, dimension: int) -> float:
     """||L_(m)|| <= 2 max degree (Gershgorin, adjacency weights a_ij <= 1), the degree capped by the lattice bound."""
-    degree = min(n_agents - 1, MAX_LATTICE_DEGREE[dimension])
+    degree = min(n_agents - 1, SETTINGS.max_degree[dimension])
     return 2.0 * degree
 
 
@@ -162,14 +205,14 @@ def chirp_reference(times: np.ndarray, amplitude_speed: float, f_low: float, f_h
     return position, velocity, acceleration
 
 
-def identify_tracking_gain(mission: Mission, seed: int = 1, solver: str = DEFAULT_SOLVER, excitation_s: float = 40.0,
-                           order: int = 3) -> tuple[float, StateSpace]:
+def identify_tracking_gain(mission: Mission, seed: int = 1, solver: str = DEFAULT_SOLVER,
+                           excitation_s: float | None = None) -> tuple[float, StateSpace]:
     """Identify the SIL agents' tracking loop at the mission's hover point and return its L2 gain (p -> e_q) and model.
 
     The agents of the mission's [sim] agent_model take off at their start positions, then track a
-    chirp along x (CHIRP_LOW_HZ-CHIRP_HIGH_HZ, speed amplitude CHIRP_SPEED_MPS) as full-state
-    references at the mission's rate; the best stable ARX model up to `order` is fitted on block
-    means and its gain comes from the bounded-real LMI.
+    chirp along x (settings in firmware_params/lpv/certificate.yaml) as full-state references at
+    the mission's rate; the best stable ARX model up to the maximum order is fitted on block means
+    and its gain comes from the bounded-real LMI.
     """
     import sim
     from cfswarm.swarm_state import References
@@ -187,13 +230,15 @@ def identify_tracking_gain(mission: Mission, seed: int = 1, solver: str = DEFAUL
     dt = 1.0 / mission.rate_hz
     n = mission.n_agents
     hover = np.column_stack([mission.starts[:, :2], np.full(n, mission.takeoff_height_m)])
-    times = np.arange(0.0, excitation_s, dt)
-    position, velocity, acceleration = chirp_reference(times, CHIRP_SPEED_MPS, CHIRP_LOW_HZ, CHIRP_HIGH_HZ)
+    times = np.arange(0.0, excitation_s or SETTINGS.excitation_s, dt)
+    position, velocity, acceleration = chirp_reference(
+        times, SETTINGS.chirp_speed_mps, SETTINGS.chirp_low_hz, SETTINGS.chirp_high_hz
+    )
     errors = np.empty((n, times.size))
     with transport:
         transport.connect()
         transport.configure(load_param_file(mission.params_file), anchors)
-        for _ in range(int(CONVERGENCE_WAIT_S / dt)):
+        for _ in range(int(SETTINGS.convergence_wait_s / dt)):
             if transport.estimator_converged().all():
                 break
             transport.advance(dt)
@@ -218,13 +263,13 @@ def identify_tracking_gain(mission: Mission, seed: int = 1, solver: str = DEFAUL
             transport.advance(dt)
     if not np.all(np.isfinite(errors)):
         raise IdentificationError("the SIL lost some agents' states during the identification run; check [sim] faults")
-    # Fit at FIT_SAMPLES_PER_CYCLE samples per cycle of the highest excited frequency (block means),
+    # Fit at fit_samples_per_cycle samples per cycle of the highest excited frequency (block means),
     # so the model's band ends near the excited one instead of extrapolating noise up to the tick's Nyquist.
-    block = max(1, int(round(mission.rate_hz / (FIT_SAMPLES_PER_CYCLE * CHIRP_HIGH_HZ))))
+    block = max(1, int(round(mission.rate_hz / (SETTINGS.fit_samples_per_cycle * SETTINGS.chirp_high_hz))))
     usable = (times.size // block) * block
     inputs = np.broadcast_to(velocity[:usable].reshape(-1, block).mean(axis=1), (n, usable // block))
     outputs = errors[:, :usable].reshape(n, -1, block).mean(axis=2)
-    model = fit_stable_arx(inputs, outputs, order, dt * block)
+    model = fit_stable_arx(inputs, outputs, SETTINGS.max_model_order, dt * block)
     return lti_l2_gain(model, solver=solver).gamma, model
 
 
