@@ -105,7 +105,8 @@ class Tdoa3Lps:
 
         Tags with outage (N,) True receive nothing. Packets are lost per tag with the configured
         probability; each measurement carries white noise, the multipath error of both anchors
-        at the tag's position, and with probability outlier_rate a large extra error.
+        at the tag's position, and with probability outlier_rate a large extra error. A tag is
+        taken at true_positions for the whole window, so keep dt short (one 10 ms estimator period).
         """
         true_positions = np.ascontiguousarray(true_positions, dtype=float)
         n = true_positions.shape[0]
