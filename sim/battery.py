@@ -43,7 +43,7 @@ class Battery:
         self.soc = np.maximum(self.soc - self.current * dt / (c.battery_capacity_ah * 3600.0), 0.0)
         self.vbat = self._terminal_voltage()
         self.powered &= self.vbat >= c.battery_critical_v
-        self.vbat = np.where(self.powered, self.vbat, 0.0)
+        self.vbat[~self.powered] = 0.0
         return self.vbat
 
     def cut(self, mask: np.ndarray) -> None:

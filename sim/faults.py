@@ -34,9 +34,12 @@ class FaultInjector:
         self._loss_times = np.array([loss.t for loss in plan.drone_lost], dtype=float)
         self._loss_power = np.array([loss.kind == "power" for loss in plan.drone_lost], dtype=bool)
         self._outages = np.array(plan.lps_outages, dtype=float).reshape(-1, 2)
+        self._none = np.zeros(n, dtype=bool)
 
     def lps_outage(self, t: float) -> np.ndarray:
         """(N,) True where the LPS is out at time t (outage windows apply to every drone)."""
+        if self._outages.shape[0] == 0:
+            return self._none
         out = bool(np.any((self._outages[:, 0] <= t) & (t < self._outages[:, 1])))
         return np.full(self.n, out)
 

@@ -25,15 +25,25 @@ CONTROLLER_MELLINGER = 2
 
 
 @kernel
+def estimate_rpy_deg(quat, i, out):
+    """Drone i's roll, pitch, yaw (deg) from quat[i] (xyzw) in the firmware's signs (pitch negated) into out[i]."""
+    x, y, z, w = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+    out[i, 0] = math.degrees(math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)))
+    out[i, 1] = -math.degrees(math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0)))
+    out[i, 2] = math.degrees(math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
+@kernel
 def run_main_loop(
-    n_ticks, tick0, modes, values_sp, est_pos, est_vel, est_quat, est_rpy_fw,
+    n_ticks, tick0, modes, values_sp, est_pos, est_vel, est_quat,
     pos, vel, quat, omega, motor_thrust, motor_cmd, allowed,
     control, integ, prev, desired, mel_memory, prev_modes, controller_type,
     values, gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum,
 ):
     """Run n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
 
-    Per drone and tick: reset the controller when the setpoint's modes changed, run the PID's
+    The estimate's attitude (est_quat (N,4 xyzw)) is converted once per call to the firmware's
+    roll/pitch/yaw. Per drone and tick: reset the controller when the setpoint's modes changed, run the PID's
     100 Hz position loop and 500 Hz attitude loop or the 500 Hz Mellinger controller (per
     controller_type), mix, and step the body. The rate loop reads the body rates directly (a
     noise-free gyro). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
@@ -43,7 +53,9 @@ def run_main_loop(
     position_divider = int(k[kc.POSITION_DIVIDER])
     attitude_divider = int(k[kc.ATTITUDE_DIVIDER])
     gyro_dps = np.empty(3)
+    est_rpy_fw = np.empty((n, 3))
     for i in range(n):
+        estimate_rpy_deg(est_quat, i, est_rpy_fw)
         mellinger = controller_type[i] == CONTROLLER_MELLINGER
         changed = False
         for m in range(sp.N_MODES):

@@ -139,10 +139,9 @@ class CrazyflieSwarm:
         """Run the compiled stabilizer loop `ticks` ticks with the current setpoints, estimate and motor permission."""
         modes, values = self._effective_setpoints()
         allowed = self.supervisor.motors_allowed() & self.battery.powered
-        est_quat = np.ascontiguousarray(self.estimator.quaternion)
         run_main_loop(
-            ticks, self._tick, modes, values, self.estimator.position, self.estimator.velocity, est_quat,
-            firmware_rpy_deg(est_quat), self._pos, self._vel, self._quat, self._omega, self._motor_thrust,
+            ticks, self._tick, modes, values, self.estimator.position, self.estimator.velocity,
+            np.ascontiguousarray(self.estimator.quaternion), self._pos, self._vel, self._quat, self._omega, self._motor_thrust,
             self._motor_cmd, allowed, self._control, self._integ, self._prev,
             self._desired, self._mel_memory, self._prev_modes, self._controller_type, self.params.values,
             self._gidx_pid, self._gidx_mel, self._k, self._specific_force, self._acc_sum, self._gyro_sum,
