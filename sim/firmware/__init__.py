@@ -58,7 +58,7 @@ class EmulatedFirmware:
         if not due.any():
             self.log.now_ms = now_ms
             return []
-        stored = self.log_toc.sample(self.swarm)
+        stored = self.log_toc.sample(self.swarm, self.log.variables_due(due))
         return self.log.due_packets(now_ms, stored, np.asarray(self.swarm.link_up, dtype=bool))
 
     def link_lost(self, drone: int) -> None:

@@ -11,7 +11,7 @@ import struct
 import numpy as np
 
 from sim.firmware import crtp
-from sim.firmware.toc import decompress_quaternions
+from sim.firmware.toc import decompress_quaternion
 
 CHANNEL_GENERIC_SETPOINT = 0
 CHANNEL_META = 1
@@ -67,7 +67,7 @@ class GenericCommanderService:
             crtp.require_length(body, FULL_STATE.size, what="full-state setpoint")
             fields = FULL_STATE.unpack(body)
             values = np.asarray(fields[:9], dtype=float) / MILLI
-            quaternion = decompress_quaternions(np.asarray([fields[9]]))[0]
+            quaternion = np.asarray(decompress_quaternion(fields[9]))
             rates_rad = np.asarray(fields[10:], dtype=float) / MILLI
             swarm.send_full_state(drone, values[0:3], values[3:6], values[6:9], quaternion, rates_rad)
         elif kind == TYPE_MANUAL:

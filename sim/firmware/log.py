@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from sim.firmware import crtp
-from sim.firmware.toc import LOG_TYPES, LogToc, convert_to
+from sim.firmware.toc import LOG_TYPES, Conversion, LogToc
 
 CHANNEL_TOC = 0
 CHANNEL_CONTROL = 1
@@ -51,16 +52,24 @@ class BlockLayout:
     def size(self) -> int:
         return sum(struct.calcsize(LOG_TYPES[t][0]) for t in self.fetch_types)
 
+    @cached_property
+    def _record(self) -> np.dtype:
+        return np.dtype([("id", "u1"), ("ts", "u1", 3)] + [(f"v{j}", LOG_TYPES[t][1]) for j, t in enumerate(self.fetch_types)])
+
+    @cached_property
+    def _fetch(self) -> Conversion:
+        return Conversion.of([LOG_TYPES[t][0] for t in self.fetch_types])
+
     def pack(self, block_ids: np.ndarray, timestamp_ms: int, stored: np.ndarray) -> list[bytes]:
         """Data payloads for k drones: block_ids (k,), stored (k, len(variables)) in stored types."""
-        dtype = np.dtype([("id", "u1"), ("ts", "u1", 3)] + [(f"v{j}", LOG_TYPES[t][1]) for j, t in enumerate(self.fetch_types)])
-        records = np.zeros(block_ids.shape[0], dtype=dtype)
+        records = np.zeros(block_ids.shape[0], dtype=self._record)
         records["id"] = block_ids
         records["ts"] = np.frombuffer(struct.pack("<I", timestamp_ms & TIMESTAMP_MASK)[:3], dtype="u1")
-        for j, fetch in enumerate(self.fetch_types):
-            records[f"v{j}"] = convert_to(stored[:, j], LOG_TYPES[fetch][0])
+        fetched = self._fetch.apply(stored)
+        for j in range(len(self.fetch_types)):
+            records[f"v{j}"] = fetched[:, j]
         raw = records.tobytes()
-        width = dtype.itemsize
+        width = self._record.itemsize
         return [raw[k * width:(k + 1) * width] for k in range(block_ids.shape[0])]
 
 
@@ -201,6 +210,13 @@ class LogService:
             self._free(drone, slot)
 
     # ---------------------------------------------------------------- timed data
+
+    def variables_due(self, due: np.ndarray) -> list[int]:
+        """TOC indices read by the blocks marked in due (N, 16)."""
+        needed: set[int] = set()
+        for drone, slot in zip(*np.nonzero(due)):
+            needed.update(self.layouts[drone][slot].variables)
+        return sorted(needed)
 
     def due_packets(self, now_ms: float, stored: np.ndarray, link_up: np.ndarray) -> list[tuple[int, bytes]]:
         """(drone, datagram) for every block due at now_ms; stored: (N, V) from LogToc.sample; link_up: (N,) bool."""

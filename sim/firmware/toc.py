@@ -8,6 +8,7 @@ ParamStore specs (sim/params.py, data from firmware_params/).
 
 from __future__ import annotations
 
+import math
 import struct
 import zlib
 from collections.abc import Callable, Sequence
@@ -56,29 +57,36 @@ class TocError(ValueError):
     """A name or type that the firmware could not have in its TOC (too long, unknown type code)."""
 
 
-def _range_of(fmt: str) -> tuple[float, float] | None:
-    """Representable range of an integer struct format, None for floating formats."""
-    if fmt in "efd":
-        return None
+def _range_of(fmt: str) -> tuple[float, float]:
+    """Representable range of a struct format: integer limits, +-65504 for fp16, unbounded for float/double."""
+    if fmt == "e":
+        return -65504.0, 65504.0
+    if fmt in "fd":
+        return -np.inf, np.inf
     bits = struct.calcsize(fmt) * 8
     if fmt.isupper():
         return 0.0, float(2**bits - 1)
     return float(-(2 ** (bits - 1))), float(2 ** (bits - 1) - 1)
 
 
-def convert_to(values: np.ndarray, fmt: str) -> np.ndarray:
-    """Values cast to a struct format as the firmware's C casts do: integers truncate and saturate, fp16 saturates.
+@dataclass(frozen=True)
+class Conversion:
+    """How values become k columns of given struct formats: integer columns truncate, every column saturates."""
 
-    Non-finite values become 0 for integer types (the sim must never crash on a NaN estimate).
-    """
-    values = np.asarray(values, dtype=float)
-    limits = _range_of(fmt)
-    if limits is None:
-        if fmt == "e":
-            return np.clip(values, -65504.0, 65504.0)
-        return values
-    finite = np.where(np.isfinite(values), values, 0.0)
-    return np.clip(np.trunc(finite), *limits)
+    low: np.ndarray  # (k,)
+    high: np.ndarray  # (k,)
+    integer: np.ndarray  # (k,) bool
+
+    @classmethod
+    def of(cls, formats: Sequence[str]) -> "Conversion":
+        limits = np.array([_range_of(f) for f in formats], dtype=float).reshape(-1, 2)
+        return cls(limits[:, 0], limits[:, 1], np.array([f not in "efd" for f in formats], dtype=bool))
+
+    def apply(self, values: np.ndarray) -> np.ndarray:
+        """(N, k) values cast as the firmware's C casts do; non-finite values become 0 in integer columns."""
+        values = np.asarray(values, dtype=float)
+        integral = np.trunc(np.where(np.isfinite(values), values, 0.0))
+        return np.clip(np.where(self.integer, integral, values), self.low, self.high)
 
 
 def _check_name(group: str, name: str) -> None:
@@ -174,22 +182,24 @@ def compress_quaternions(quaternions_xyzw: np.ndarray) -> np.ndarray:
     return packed.astype(np.uint32)
 
 
-def decompress_quaternions(compressed: np.ndarray) -> np.ndarray:
-    """(N,) uint32 compressed quaternions -> (N, 4) [x, y, z, w]; the largest component comes out positive."""
-    comp = np.asarray(compressed, dtype=np.uint64).reshape(-1)
-    largest = (comp >> np.uint64(30)).astype(int)
-    q = np.zeros((comp.shape[0], 4))
-    remaining = comp.copy()
-    for index in range(3, -1, -1):
-        others = largest != index
-        magnitude = (remaining & np.uint64(511)).astype(float)
-        negative = ((remaining >> np.uint64(9)) & np.uint64(1)).astype(bool)
-        value = magnitude / 511.0 / np.sqrt(2.0)
-        q[:, index] = np.where(others, np.where(negative, -value, value), 0.0)
-        remaining = np.where(others, remaining >> np.uint64(10), remaining)
-    rows = np.arange(comp.shape[0])
-    q[rows, largest] = np.sqrt(np.clip(1.0 - np.sum(q**2, axis=1), 0.0, 1.0))
-    return q
+def decompress_quaternion(compressed: int) -> tuple[float, float, float, float]:
+    """One uint32 compressed quaternion -> (x, y, z, w); the largest component comes out positive.
+
+    Scalar on purpose: the commander decodes one setpoint packet at a time.
+    """
+    largest = (compressed >> 30) & 0x3
+    components = [0.0, 0.0, 0.0, 0.0]
+    remaining = compressed
+    squares = 0.0
+    for index in (3, 2, 1, 0):
+        if index == largest:
+            continue
+        value = (remaining & 0x1FF) / 511.0 / math.sqrt(2.0)
+        components[index] = -value if (remaining >> 9) & 1 else value
+        squares += value * value
+        remaining >>= 10
+    components[largest] = math.sqrt(max(0.0, 1.0 - squares))
+    return tuple(components)
 
 
 def _compressed_quaternion(swarm: object) -> np.ndarray:
@@ -272,14 +282,38 @@ class LogToc:
             toc_item_reply(i, v.type_code, v.group, v.name) for i, v in enumerate(self.variables)
         )
         self.ids = {v.complete_name: i for i, v in enumerate(self.variables)}
+        self._stored = Conversion.of([LOG_TYPES[v.type_code][0] for v in self.variables])
 
     def __len__(self) -> int:
         return len(self.variables)
 
-    def sample(self, swarm: object) -> np.ndarray:
-        """(N, V) every log variable of every drone, in its stored unit and cast to its stored type."""
-        columns = [convert_to(v.source(swarm), LOG_TYPES[v.type_code][0]) for v in self.variables]
-        return np.stack(columns, axis=1)
+    def sample(self, swarm: object, needed: Sequence[int]) -> np.ndarray:
+        """(N, V) the needed log variables of every drone in their stored unit and type (other columns 0).
+
+        Each swarm array is read once per sample, however many variables it feeds.
+        """
+        arrays = _ArrayCache(swarm)
+        stored = np.zeros((arrays.n_drones, len(self.variables)))
+        if needed:
+            needed = list(needed)
+            raw = np.stack([self.variables[index].source(arrays) for index in needed], axis=1)
+            stored[:, needed] = Conversion(self._stored.low[needed], self._stored.high[needed], self._stored.integer[needed]).apply(raw)
+        return stored
+
+
+class _ArrayCache:
+    """The swarm's arrays as attributes, each property evaluated at most once (they are computed on access)."""
+
+    def __init__(self, swarm: object):
+        self._swarm = swarm
+        self._values: dict[str, np.ndarray] = {}
+        self.n_drones = int(np.asarray(swarm.link_up).shape[0])
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        values = self.__dict__["_values"]
+        if name not in values:
+            values[name] = np.asarray(getattr(self.__dict__["_swarm"], name))
+        return values[name]
 
 
 # ---------------------------------------------------------------- param TOC

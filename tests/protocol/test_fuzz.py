@@ -69,7 +69,7 @@ def test_every_drone_still_serves_cflib_after_100k_random_and_truncated_datagram
                         continue
                 # Pace the bursts so the kernel's receive buffers never overflow: every datagram is processed.
                 expected = before + sent
-                assert wait_until(lambda: int(server.received.sum()) >= expected, 10.0), "a drone stalled"
+                assert wait_until(lambda target=expected: int(server.received.sum()) >= target, 10.0), "a drone stalled"
                 while True:
                     try:
                         sender.recv(64)  # discard replies the fuzzed requests produced

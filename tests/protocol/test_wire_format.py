@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from cflib.crazyflie.log import LogTocElement
 from cflib.crazyflie.param import ParamTocElement
-from cflib.utils.encoding import compress_quaternion, decompress_quaternion
+from cflib.utils.encoding import compress_quaternion
+from cflib.utils.encoding import decompress_quaternion as cflib_decompress_quaternion
 
 from cfswarm.cflib_setpoints import FULL_STATE_DTYPE, compress_yaw_quaternions, encode_full_state
 from cfswarm.swarm_state import References
@@ -21,7 +22,7 @@ from sim.firmware.param import ParamService
 from sim.firmware.router import Router
 from sim.firmware.toc import (
     LOG_FLOAT, LOG_FP16, LOG_INT16, LOG_UINT8, LOG_UINT16, LogToc, ParamToc,
-    compress_quaternions, decompress_quaternions, toc_crc, toc_item_reply,
+    compress_quaternions, decompress_quaternion, toc_crc, toc_item_reply,
 )
 from sim.params import ParamStore
 
@@ -77,8 +78,8 @@ def test_sim_quaternion_compression_matches_cflib_bit_for_bit():
 def test_quaternion_decompression_matches_cflib():
     q = unit_quaternions(200, seed=2)
     packed = compress_quaternions(q)
-    expected = np.array([decompress_quaternion(int(c)) for c in packed])
-    assert np.allclose(decompress_quaternions(packed), expected, atol=1e-12)
+    ours = np.array([decompress_quaternion(int(c)) for c in packed])
+    assert np.allclose(ours, [cflib_decompress_quaternion(int(c)) for c in packed], atol=1e-12)
 
 
 def test_yaw_quaternion_compression_matches_cflib():
