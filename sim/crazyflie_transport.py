@@ -51,6 +51,7 @@ class CrazyflieTransport(Transport):
             self.n_agents, starts, self.rng, anchors, config.faults, lps_noise=config.lps_noise, imu_noise=config.imu_noise
         )
         self._uplink = DelayLine(config.faults.latency_s)
+        self._radio_faults = config.faults.latency_s > 0 or config.faults.telemetry_loss > 0
         self._downlink: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
         self._last_state = (np.full((self.n_agents, 3), np.nan), np.full((self.n_agents, 3), np.nan))
         self._last_received = np.full(self.n_agents, -np.inf)
@@ -134,16 +135,23 @@ class CrazyflieTransport(Transport):
         """The latest telemetry: onboard estimate (positions, velocities), truth as true_positions, age per drone.
 
         A drone's row is the newest estimate that came through the radio (telemetry loss, latency);
-        valid is False where the link is down or that estimate is older than STALE_S.
+        valid is False where the link is down or that estimate is older than STALE_S. Without
+        telemetry faults the estimate is read as it is now (age 0).
         """
         t = self.swarm.t
         horizon = t - self.config.faults.latency_s + 1e-12
         position, velocity = self._last_state
-        while self._downlink and self._downlink[0][0] <= horizon:
-            stamp, received, sample_position, sample_velocity = self._downlink.popleft()
-            position[received] = sample_position[received]
-            velocity[received] = sample_velocity[received]
-            self._last_received[received] = stamp
+        if self._radio_faults:
+            while self._downlink and self._downlink[0][0] <= horizon:
+                stamp, received, sample_position, sample_velocity = self._downlink.popleft()
+                position[received] = sample_position[received]
+                velocity[received] = sample_velocity[received]
+                self._last_received[received] = stamp
+        else:
+            live = np.array(self.swarm.link_up)
+            position[live] = self.swarm.est_position[live]
+            velocity[live] = self.swarm.est_velocity[live]
+            self._last_received[live] = t
         age = t - self._last_received
         valid = self.swarm.link_up & np.isfinite(position).all(axis=1) & (age <= STALE_S + self.config.faults.latency_s)
         return SwarmState(
@@ -209,20 +217,19 @@ class CrazyflieTransport(Transport):
     # ----- internals ----------------------------------------------------------------------------
 
     def _run_until(self, end: float) -> None:
-        """Step to `end`, taking telemetry and variance samples every 10 ms / 100 ms on the way."""
+        """Step to `end`, stopping for telemetry rounds (10 ms, when radio faults are on) and variance samples (100 ms)."""
+        period = TELEMETRY_PERIOD_S if self._radio_faults else CONVERGENCE_SAMPLE_PERIOD_S
         while self.swarm.t < end - 1e-9:
-            next_sample = min(end, self._next_telemetry_time())
-            self.swarm.step(next_sample - self.swarm.t)
+            next_sample = (np.floor(self.swarm.t / period + 1e-9) + 1.0) * period
+            self.swarm.step(min(end, next_sample) - self.swarm.t)
             self._snapshot()
 
-    def _next_telemetry_time(self) -> float:
-        return (np.floor(self.swarm.t / TELEMETRY_PERIOD_S + 1e-9) + 1.0) * TELEMETRY_PERIOD_S
-
     def _snapshot(self) -> None:
-        """One telemetry round: the estimate of every drone whose packet arrives, queued behind the latency."""
+        """One telemetry round through the radio faults (queued behind the latency), and the variance samples."""
         t = self.swarm.t
-        received = self.swarm.link_up & self.swarm.faults.telemetry_received()
-        self._downlink.append((t, received, np.array(self.swarm.est_position), np.array(self.swarm.est_velocity)))
+        if self._radio_faults:
+            received = self.swarm.link_up & self.swarm.faults.telemetry_received()
+            self._downlink.append((t, received, np.array(self.swarm.est_position), np.array(self.swarm.est_velocity)))
         if t >= self._next_variance_sample - 1e-9:
             self._variance_history.append(np.array(self.swarm.kalman_variance))
             del self._variance_history[:-CONVERGENCE_SAMPLES]
