@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
@@ -18,6 +19,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     synth = commands.add_parser("synthesize", help="synthesise a thesis example and print its gamma")
     synth.add_argument("--example", choices=EXAMPLES, required=True, help="unicycle-ct: (3.10)+(3.12); unicycle-dt: (3.11)+(4.23)")
     synth.add_argument("--grid", type=int, default=None, help="grid points over v_t (unicycle-ct; default from the design file)")
+    synth.add_argument(
+        "--x-degree", type=int, default=None,
+        help="degree of X(rho) (unicycle-ct; default from the design file: 0, a controller without rate measurement)",
+    )
+    synth.add_argument(
+        "--y-degree", type=int, default=None, help="degree of Y(rho) (unicycle-ct; default from the design file)"
+    )
     synth.add_argument("--solver", default=DEFAULT_SOLVER, help="cvxpy solver (CLARABEL or SCS)")
     synth.add_argument("--design", default=None, help="design file (default firmware_params/lpv/unicycle.yaml)")
     synth.add_argument(
@@ -51,6 +59,19 @@ def run_synthesize(args: argparse.Namespace) -> int:
     from cfswarm.lpv.unicycle_design import synthesize_continuous, synthesize_discrete
 
     design = load_unicycle_design(args.design)
+    for name in ("x_degree", "y_degree"):
+        degree = getattr(args, name)
+        if degree is not None and degree < 0:
+            print(f"--{name.replace('_', '-')} must be >= 0", file=sys.stderr)
+            return 2
+    design = dataclasses.replace(
+        design,
+        x_basis_degree=design.x_basis_degree if args.x_degree is None else args.x_degree,
+        y_basis_degree=design.y_basis_degree if args.y_degree is None else args.y_degree,
+    )
+    if args.write_cache and (args.x_degree is not None or args.y_degree is not None):
+        print("--write-cache stores the design file's own controller; drop --x-degree/--y-degree", file=sys.stderr)
+        return 2
     if args.write_cache and (args.example != "unicycle-ct" or args.grid is not None):
         print("--write-cache stores the unicycle-ct controller on the design file's own grid; drop --grid", file=sys.stderr)
         return 2
@@ -73,6 +94,8 @@ def run_synthesize(args: argparse.Namespace) -> int:
         print(f"solver failed: {exc}", file=sys.stderr)
         return 3
     print(f"gamma = {result.gamma:.4f}  (thesis {thesis:.4f})  solver {args.solver}: {status}")
+    if args.example == "unicycle-ct" and result.controller.needs_rate:
+        print("the controller needs a measurement of d v_t/dt (X depends on v_t), so the SIL cannot fly it")
     return 0
 
 

@@ -1,4 +1,6 @@
-"""Specification of the LMI syntheses: the thesis's gammas within stated tolerances, stabilising controllers, clear infeasibility."""
+"""Specification of the LMI syntheses: the thesis's gammas within stated tolerances and stabilising controllers."""
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -13,7 +15,9 @@ from cfswarm.lpv.unicycle_design import (
 )
 
 # The thesis does not give m, I_z, d, the rate bound or T_s; with the values assumed in
-# firmware_params/lpv/unicycle.yaml the continuous-time design lands within 3 % of 0.8455.
+# firmware_params/lpv/unicycle.yaml the continuous-time design with both Lyapunov blocks
+# parameter dependent (the thesis's set-up) lands within 1 % of 0.8455, and the rate-free
+# design the SIL flies (X constant) within 3 %.
 # The discrete-time design does not reproduce gamma_g = 1.3079: with the assumed constants and
 # T_s = 0.01 s Algorithm 1 reaches about 0.25 (the thesis states neither T_s nor m, I_z, d, and
 # gamma moves with each), so the test states what this implementation guarantees instead.
@@ -31,12 +35,23 @@ def continuous(design):
 
 
 @pytest.fixture(scope="module")
+def rate_dependent(design):
+    """Both Lyapunov blocks parameter dependent, as in Theorem 2.1 with (2.16)-(2.17)."""
+    return synthesize_continuous(dataclasses.replace(design, x_basis_degree=2, y_basis_degree=2), grid_points=3)
+
+
+@pytest.fixture(scope="module")
 def discrete(design):
     return synthesize_discrete(design)
 
 
 def test_continuous_gamma_is_within_three_percent_of_the_thesis(design, continuous):
     assert continuous.gamma == pytest.approx(design.ct_thesis_gamma, rel=CT_TOLERANCE)
+
+
+def test_continuous_gamma_with_both_lyapunov_blocks_parameter_dependent_is_within_one_percent(design, rate_dependent):
+    assert rate_dependent.gamma == pytest.approx(design.ct_thesis_gamma, rel=0.01)
+    assert rate_dependent.controller.needs_rate  # like M(rho, rho_dot) in (2.16)
 
 
 def test_continuous_gamma_is_above_the_bound_set_by_the_weights_at_high_frequency(design, continuous):
