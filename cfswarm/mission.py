@@ -22,7 +22,7 @@ from cfswarm.flocking_filter import GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MO
 from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from firmware_params import (DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, AnchorLayout, ConfigError,
-                             check_params_against_firmware, load_anchors, load_param_file)
+                             check_params_against_firmware, load_anchors, load_crazyflie_constants, load_param_file)
 from firmware_params.param_file import check_params_against_anchors
 
 BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
@@ -195,7 +195,7 @@ class _Section:
                 raise self.error(name, f"is required (one of {', '.join(map(str, choices))})")
             return default
         value = self.table[name]
-        if isinstance(value, bool) or value not in choices:
+        if not any(value == choice and type(value) is type(choice) for choice in choices):
             raise self.error(name, f"must be one of {', '.join(map(repr, choices))}, got {value!r}")
         return value
 
@@ -297,7 +297,12 @@ def _parse_field(source: str, raw: dict, arena_min: np.ndarray, arena_max: np.nd
     default_sense = "max" if kind in ("gaussian", "sum") else "min"
     sense = sec.choice("sense", ("min", "max"), default_sense)
     snr = sec.optional_number("noise_snr_db")
-    power = float(np.mean(shape.value(_arena_grid(arena_min, arena_max, height)) ** 2))
+    with np.errstate(over="ignore"):
+        values = shape.value(_arena_grid(arena_min, arena_max, height))  # (41*41,)
+        power = float(np.mean(values**2))
+    if not np.isfinite(power):
+        raise sec.error("weights" if kind != "sum" else "terms", "the field overflows inside the arena "
+                        "(values beyond 1e154); use smaller weights or amplitudes, or other units")
     return ScalarField(shape, sense, snr, power if power > 0 else 1.0)
 
 
@@ -382,6 +387,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         key: ssec.number(key, getattr(defaults, key), positive=key != "geofence_margin_m", low=0.0)
         for key in SafetyLimits.__dataclass_fields__
     })
+    _check_battery_limits(ssec, safety)
     if safety.min_separation_m >= d:
         raise ssec.error("min_separation_m", f"must be below the flocking spacing d ({d} m), got {safety.min_separation_m}")
     if 2 * safety.geofence_margin_m >= float(np.min(arena_max[:2] - arena_min[:2])):
@@ -473,6 +479,23 @@ def _same_drone(uri: str, other: str) -> bool:
     if uri.startswith("radio://") and other.startswith("radio://"):
         return uri.lower() == other.lower()
     return uri == other
+
+
+def _check_battery_limits(section: _Section, safety: SafetyLimits) -> None:
+    """Battery limits a Crazyflie 2.1's 1S LiPo can meet (firmware_params/crazyflie_2_1.yaml): a full cell passes
+    preflight, the in-flight limit lies between the firmware's shutdown voltage and the preflight one."""
+    cell = load_crazyflie_constants()
+    full_v = float(cell.battery_ocv_v.max())
+    if safety.preflight_battery_v > full_v:
+        raise section.error("preflight_battery_v", f"{safety.preflight_battery_v} V is above a full battery ({full_v} V): "
+                                                   "no drone would pass preflight; lower it")
+    if safety.min_battery_v >= safety.preflight_battery_v:
+        raise section.error("min_battery_v", f"{safety.min_battery_v} V must be below safety.preflight_battery_v "
+                                             f"({safety.preflight_battery_v} V): a drone would be landed as soon as it took off")
+    if safety.min_battery_v <= cell.battery_critical_v:
+        raise section.error("min_battery_v", f"{safety.min_battery_v} V must be above the firmware's shutdown voltage "
+                                             f"({cell.battery_critical_v} V): a drone would switch off in flight before "
+                                             "the ground station lands it")
 
 
 def _parse_sim(source: str, raw: dict) -> SimConfig:
