@@ -40,7 +40,7 @@ def main() -> None:
     print(f"{'grid':>5} {'LMIs':>5} {'time s':>8} {'ratio':>7} {'gamma':>8}")
     baseline = None
     for points in sorted(args.grids):
-        seconds, result = timed(lambda: synthesize_continuous(design, grid_points=points), args.repeat)
+        seconds, result = timed(lambda points=points: synthesize_continuous(design, grid_points=points), args.repeat)
         baseline = baseline or seconds
         marker = "  <- default" if points == design.grid_points else ""
         print(f"{points:>5} {points * (rates + 1):>5} {seconds:>8.2f} {seconds / baseline:>7.2f} {result.gamma:>8.4f}{marker}")

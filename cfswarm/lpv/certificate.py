@@ -163,7 +163,7 @@ def fit_arx(inputs: np.ndarray, outputs: np.ndarray, order: int, sample_time: fl
     inputs, outputs: (E, K) E experiments of K samples each, stacked into one regression.
     """
     rows, targets = [], []
-    for u, y in zip(inputs, outputs):
+    for u, y in zip(inputs, outputs, strict=True):
         for k in range(order, u.size):
             rows.append(np.concatenate([-y[k - order : k][::-1], u[k - order : k][::-1]]))
             targets.append(y[k])

@@ -82,12 +82,12 @@ def gridded_lpv_l2_gain(
     P_terms = [cp.Variable((n, n), symmetric=True) for _ in range(basis.degree + 1)]
     gamma = cp.Variable(nonneg=True)
     constraints = []
-    for system, rho in zip(systems, grid):
+    for system, rho in zip(systems, grid, strict=True):
         values, slopes = basis.values(rho), basis.derivatives(rho)
-        P = sum(v * term for v, term in zip(values, P_terms))
+        P = sum(v * term for v, term in zip(values, P_terms, strict=True))
         constraints.append(positive_definite(P))
         for rate in scheduling.rate_vertices():
-            P_rate = sum(rate * s * term for s, term in zip(slopes, P_terms))
+            P_rate = sum(rate * s * term for s, term in zip(slopes, P_terms, strict=True))
             constraints.append(negative_definite(_continuous_brl(system, P, P_rate, gamma)))
     report = solve(
         cp.Problem(cp.Minimize(gamma), constraints),

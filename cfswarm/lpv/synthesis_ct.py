@@ -52,21 +52,21 @@ class _SynthesisLmis:
         self.C_hat = [cp.Variable((n_u, n)) for _ in grid]
 
     def X(self, rho: float) -> cp.Expression:
-        return sum(v * t for v, t in zip(self.x_basis.values(rho), self.X_terms))
+        return sum(v * t for v, t in zip(self.x_basis.values(rho), self.X_terms, strict=True))
 
     def Y(self, rho: float) -> cp.Expression:
-        return sum(v * t for v, t in zip(self.y_basis.values(rho), self.Y_terms))
+        return sum(v * t for v, t in zip(self.y_basis.values(rho), self.Y_terms, strict=True))
 
     def X_slope(self, rho: float) -> cp.Expression:
-        return sum(v * t for v, t in zip(self.x_basis.derivatives(rho), self.X_terms))
+        return sum(v * t for v, t in zip(self.x_basis.derivatives(rho), self.X_terms, strict=True))
 
     def Y_slope(self, rho: float) -> cp.Expression:
-        return sum(v * t for v, t in zip(self.y_basis.derivatives(rho), self.Y_terms))
+        return sum(v * t for v, t in zip(self.y_basis.derivatives(rho), self.Y_terms, strict=True))
 
     def constraints(self, gamma: cp.Expression | float) -> list[cp.Constraint]:
         """The LMIs of Theorem 2.1 in linearising variables, at every grid point and both rate extremes."""
         constraints = []
-        for g, (plant, rho) in enumerate(zip(self.plants, self.grid)):
+        for g, (plant, rho) in enumerate(zip(self.plants, self.grid, strict=True)):
             A, B1, B2, C1, C2 = plant.A, plant.B1, plant.B2, plant.C1, plant.C2
             D11, D12, D21 = plant.D11, plant.D12, plant.D21
             n, n_r, n_z = plant.n_states, B1.shape[1], C1.shape[0]
@@ -96,7 +96,7 @@ class _SynthesisLmis:
         """
         A_list, B_list, C_list, D_list, rate_list = [], [], [], [], []
         x_constant = self.x_basis.degree == 0
-        for g, (plant, rho) in enumerate(zip(self.plants, self.grid)):
+        for g, (plant, rho) in enumerate(zip(self.plants, self.grid, strict=True)):
             X = self.X(rho).value
             Y = self.Y(rho).value
             X, Y = 0.5 * (X + X.T), 0.5 * (Y + Y.T)
