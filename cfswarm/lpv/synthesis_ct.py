@@ -13,6 +13,10 @@ from cfswarm.lpv.lmi import DEFAULT_SOLVER, SolveReport, negative_definite, posi
 from cfswarm.lpv.mixed_sensitivity import GeneralizedPlant
 from cfswarm.lpv.scheduling import PolynomialBasis, SchedulingRange
 
+# Upper bound on X and Y in the controller-construction solve: without it, maximising the coupling
+# margin drives them to infinity; 1e4 leaves room for the 1e-4 rad/s pole of W_s (3.12).
+LYAPUNOV_BOUND = 1e4
+
 
 @dataclass(frozen=True)
 class ContinuousSynthesis:
@@ -140,9 +144,12 @@ def synthesize_gridded(
 ) -> ContinuousSynthesis:
     """Minimise the induced L2 gain of F_l(P(rho), K(rho)) over gridded LPV controllers (2.14), Theorem 2.1.
 
-    Two solves: the least gamma, then the controller at gamma_backoff x that gamma, where the
-    LMIs have room and the reconstruction (I - X Y invertible) is well conditioned. With a
-    constant X the controller needs no measurement of the parameter's rate.
+    Two solves: the least gamma; then, at gamma_backoff x that gamma, the largest margin s with
+    [X s I; s I Y] >= 0 (X, Y <= LYAPUNOV_BOUND I), which keeps I - X Y far from singular so the
+    reconstructed controller is well conditioned. The controller is rebuilt from the linearising
+    change of variables rather than the explicit formulas (2.16)-(2.17), which need the normalised
+    plant (D11 = 0, D12 = [0 I], D21 = [0 I]^T) that the S/KS plant (D11 = [W_s(inf); 0]) is not.
+    With a constant X the controller needs no measurement of the parameter's rate.
     """
     plants = [plant_at(float(rho)) for rho in grid]
     lmis = _SynthesisLmis(plants, grid, scheduling, x_basis, y_basis)
@@ -156,7 +163,8 @@ def synthesize_gridded(
     coupling = [
         cp.bmat([[lmis.X(rho), scale * np.eye(n)], [scale * np.eye(n), lmis.Y(rho)]]) >> 0 for rho in grid
     ]
-    bounded = [lmis.X(rho) << 1e4 * np.eye(n) for rho in grid] + [lmis.Y(rho) << 1e4 * np.eye(n) for rho in grid]
+    bounded = [lmis.X(rho) << LYAPUNOV_BOUND * np.eye(n) for rho in grid]
+    bounded += [lmis.Y(rho) << LYAPUNOV_BOUND * np.eye(n) for rho in grid]
     refined = solve(
         cp.Problem(cp.Maximize(scale), lmis.constraints(target) + coupling + bounded + [scale >= 1.0]),
         "gridded LPV controller construction",
