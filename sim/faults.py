@@ -45,6 +45,8 @@ class FaultInjector:
 
     def lost(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """((N,) link lost, (N,) power lost) by time t."""
+        if self._loss_times.size == 0:
+            return self._none, self._none
         due = self._loss_times <= t
         link = np.zeros(self.n, dtype=bool)
         power = np.zeros(self.n, dtype=bool)

@@ -115,23 +115,24 @@ class HighLevelCommander:
         FLYING and LANDING drones get the segment's position, velocity, acceleration and yaw; IDLE
         drones get the null setpoint; DISABLED drones get nothing. A finished landing goes IDLE.
         """
-        modes, values = self._null_modes.copy(), self._null_values.copy()
         moving = (self.state == FLYING) | (self.state == LANDING)
-        if np.any(moving):
-            position, velocity, acceleration, finished = self.segments.evaluate(t)
-            self.finished = finished | ~self.has_trajectory
-            landed = (self.state == LANDING) & finished
-            self.state[landed] = IDLE
-            moving &= ~landed
-            modes[moving, sp.MODE_X] = sp.ABS
-            modes[moving, sp.MODE_Y] = sp.ABS
-            modes[moving, sp.MODE_Z] = sp.ABS
-            modes[moving, sp.MODE_YAW] = sp.ABS
-            values[moving, sp.POS_X:sp.POS_Z + 1] = position[moving, :3]
-            values[moving, sp.VEL_X:sp.VEL_Z + 1] = velocity[moving, :3]
-            values[moving, sp.ACC_X:sp.ACC_Z + 1] = acceleration[moving, :3]
-            values[moving, sp.ATT_YAW] = np.degrees(position[moving, 3])
-            values[moving, sp.RATE_YAW] = np.degrees(velocity[moving, 3])
+        if not np.any(moving):
+            return self.state != DISABLED, self._null_modes, self._null_values
+        modes, values = self._null_modes.copy(), self._null_values.copy()
+        position, velocity, acceleration, finished = self.segments.evaluate(t)
+        self.finished = finished | ~self.has_trajectory
+        landed = (self.state == LANDING) & finished
+        self.state[landed] = IDLE
+        moving &= ~landed
+        modes[moving, sp.MODE_X] = sp.ABS
+        modes[moving, sp.MODE_Y] = sp.ABS
+        modes[moving, sp.MODE_Z] = sp.ABS
+        modes[moving, sp.MODE_YAW] = sp.ABS
+        values[moving, sp.POS_X:sp.POS_Z + 1] = position[moving, :3]
+        values[moving, sp.VEL_X:sp.VEL_Z + 1] = velocity[moving, :3]
+        values[moving, sp.ACC_X:sp.ACC_Z + 1] = acceleration[moving, :3]
+        values[moving, sp.ATT_YAW] = np.degrees(position[moving, 3])
+        values[moving, sp.RATE_YAW] = np.degrees(velocity[moving, 3])
         return self.state != DISABLED, modes, values
 
     def active(self) -> np.ndarray:

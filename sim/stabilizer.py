@@ -38,7 +38,7 @@ def run_main_loop(
     n_ticks, tick0, modes, values_sp, est_pos, est_vel, est_quat,
     pos, vel, quat, omega, motor_thrust, motor_cmd, allowed,
     control, integ, prev, desired, mel_memory, prev_modes, controller_type,
-    values, gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum,
+    values, gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on,
 ):
     """Run n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
 
@@ -47,7 +47,7 @@ def run_main_loop(
     100 Hz position loop and 500 Hz attitude loop or the 500 Hz Mellinger controller (per
     controller_type), mix, and step the body. The rate loop reads the body rates directly (a
     noise-free gyro). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
-    estimator's IMU average.
+    estimator's IMU average; last_motor_on (N,) records the time a motor last ran (flight detection).
     """
     n = modes.shape[0]
     position_divider = int(k[kc.POSITION_DIVIDER])
@@ -91,6 +91,8 @@ def run_main_loop(
                         reset_pid_state(i, integ, prev)
                         desired[i, DES_YAW] = est_rpy_fw[i, 2]
             legacy_mixer(i, control, allowed, motor_cmd, k)
+            if motor_cmd[i, 0] > 0.0 or motor_cmd[i, 1] > 0.0 or motor_cmd[i, 2] > 0.0 or motor_cmd[i, 3] > 0.0:
+                last_motor_on[i] = (tick + 1) * k[kc.DT]
             dynamics_step(i, pos, vel, quat, omega, motor_thrust, motor_cmd, specific_force, k)
             for axis in range(3):
                 acc_sum[i, axis] += specific_force[i, axis]

@@ -62,17 +62,13 @@ class Supervisor:
         self.c = constants
         self.state = np.full(n, READY_TO_FLY, dtype=np.int64)
         self.auto_arm = np.ones(n, dtype=bool)
-        self.last_motor_on = np.full(n, -np.inf)
+        self.last_motor_on = np.full(n, -np.inf)  # (N,) when a motor last ran above idle (set by the 1 kHz loop)
         self.landed_since = np.zeros(n)
         self.tilt_since = np.full(n, np.inf)
         self.upside_down_since = np.full(n, np.inf)
         self.tumbled = np.zeros(n, dtype=bool)
         self.emergency = np.zeros(n, dtype=bool)
         self.keepalive_at = np.full(n, np.nan)
-
-    def note_motors(self, t: float, motor_cmd: np.ndarray) -> None:
-        """Record when each drone's motors last ran above idle (motor_cmd (N,4))."""
-        self.last_motor_on[np.any(motor_cmd > 0.0, axis=1)] = t
 
     def update(self, t: float, setpoint_age: np.ndarray, acc_z_g: np.ndarray, tumble_check: np.ndarray,
                landed_timeout_s: np.ndarray) -> None:

@@ -105,6 +105,8 @@ class CrazyflieSwarm:
         self._acc_sum = np.zeros((n, 3))
         self._gyro_sum = np.zeros((n, 3))
         self._summed_ticks = 0
+        self._thrust_sum = np.zeros(n)  # (N,) total motor thrust summed over 100 Hz samples, for the battery
+        self._thrust_samples = 0
         self._tick = 0
         self._target_time = 0.0
         self._link_up = np.ones(n, dtype=bool)
@@ -145,10 +147,10 @@ class CrazyflieSwarm:
             self._motor_cmd, allowed, self._control, self._integ, self._prev,
             self._desired, self._mel_memory, self._prev_modes, self._controller_type, self.params.values,
             self._gidx_pid, self._gidx_mel, self._k, self._specific_force, self._acc_sum, self._gyro_sum,
+            self.supervisor.last_motor_on,
         )
         self._tick += ticks
         self._summed_ticks += ticks
-        self.supervisor.note_motors(self.t, self._motor_cmd)
 
     def _effective_setpoints(self) -> tuple[np.ndarray, np.ndarray]:
         """The commander's setpoints with the supervisor's level-out override (x/y off, level, no yaw rate)."""
@@ -178,6 +180,7 @@ class CrazyflieSwarm:
         self.commander.set(inject & self.supervisor.can_fly(), modes, values, cmd.PRIORITY_HIGHLEVEL, t)
         if self._tick % self._ticks_per_supervisor == 0:
             self._supervisor_step(t)
+            self._battery_step()
 
     def _supervisor_step(self, t: float) -> None:
         """One 25 Hz supervisor update; a nonzero stabilizer.stop latches an emergency stop first."""
@@ -207,7 +210,16 @@ class CrazyflieSwarm:
         if batch.count:
             self._heard[batch.drone, self._anchor_index[batch.anchor_b]] = True
             self.estimator.update_tdoa(batch)
-        self.battery.update(dt, self._motor_thrust.sum(axis=1))
+        self._thrust_sum += self._motor_thrust.sum(axis=1)
+        self._thrust_samples += 1
+
+    def _battery_step(self) -> None:
+        """Battery update at the supervisor's 25 Hz with the mean total thrust since the last one."""
+        if self._thrust_samples:
+            dt = self._thrust_samples * self._ticks_per_hl * self._main_dt
+            self.battery.update(dt, self._thrust_sum / self._thrust_samples)
+            self._thrust_sum[:] = 0.0
+            self._thrust_samples = 0
 
     def _loco_mode_matches(self) -> np.ndarray:
         """(N,) True where the drone's loco.mode (0 = auto) can range with the installed anchors' mode."""
