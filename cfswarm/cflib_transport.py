@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from cfswarm.cflib_configure import verify_anchors, write_anchors, write_params
-from cfswarm.cflib_link import PORT_COMMANDER_GENERIC, CHANNEL_SETPOINT, DroneLink, close_all
+from cfswarm.cflib_link import DroneLink, close_all
 from cfswarm.cflib_setpoints import encode_full_state
+from cfswarm.cflib_streamer import CANCEL_WAIT_S, SetpointStreamer
 from cfswarm.cflib_telemetry import Telemetry
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.transport import Transport, TransportError
@@ -82,6 +83,7 @@ class CflibTransport(Transport):
         self.state_period_ms = log_period_ms(rate_hz)
         self.telemetry = Telemetry(self.n_agents, self.state_period_ms)
         self.links: list[DroneLink] = []
+        self.streamer: SetpointStreamer | None = None
         self._t0: float | None = None
         self._deadline: float | None = None
         self._closed = False
@@ -120,6 +122,7 @@ class CflibTransport(Transport):
             if not link.logging_started.wait(max(0.0, deadline - time.monotonic())):
                 self._shutdown_links()
                 raise TransportError(f"drone {link.index} ({link.uri}) did not start its log blocks; reconnect")
+        self.streamer = SetpointStreamer()
         self._t0 = time.monotonic()
         self._deadline = self._t0
 
@@ -164,6 +167,7 @@ class CflibTransport(Transport):
 
     def land(self, duration_s: float, mask: np.ndarray | None = None) -> None:
         """Notify-setpoint-stop, then high-level land to the floor; a drone that cannot be told is emergency-stopped."""
+        self._stop_streaming()
         for link in self._selected(mask):
             try:
                 if link.lost.is_set():
@@ -192,10 +196,9 @@ class CflibTransport(Transport):
         )
         if not finite.all():
             raise TransportError(f"non-finite reference for drones {np.flatnonzero(~finite).tolist()}; nothing sent")
+        self._require_connected()
         payloads = encode_full_state(references)
-        for link in self._selected(mask):
-            if not link.lost.is_set():
-                link.send_payload(PORT_COMMANDER_GENERIC, CHANNEL_SETPOINT, payloads[link.index])
+        self.streamer.submit([(link, payloads[link.index]) for link in self._selected(mask)])
 
     def flying(self) -> np.ndarray:
         return self.telemetry.flying()
@@ -225,8 +228,14 @@ class CflibTransport(Transport):
 
     def emergency_stop(self, mask: np.ndarray | None = None) -> None:
         """Supervisor emergency stop (latching) to every selected drone still reachable; never raises."""
+        self._stop_streaming()
         for link in self._selected(mask):
             self._stop_one(link)
+
+    def _stop_streaming(self) -> None:
+        """No setpoint may follow a landing or stop: drop the unsent batch, wait for the one in flight."""
+        if self.streamer is not None and not self.streamer.cancel():
+            logger.warning("a setpoint batch was still being sent after %.1f s", CANCEL_WAIT_S)
 
     def _stop_one(self, link: DroneLink) -> None:
         try:
@@ -242,6 +251,9 @@ class CflibTransport(Transport):
         self._shutdown_links()
 
     def _shutdown_links(self) -> None:
+        if self.streamer is not None:
+            self.streamer.close()
+            self.streamer = None
         stuck = close_all(self.links)
         for link in stuck:
             logger.warning("drone %d (%s) did not close its link in time", link.index, link.uri)
