@@ -7,7 +7,6 @@ import dataclasses
 import sys
 
 from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
-from cfswarm.lpv.lmi import DEFAULT_SOLVER
 
 EXAMPLES = ("unicycle-ct", "unicycle-dt")
 
@@ -26,7 +25,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     synth.add_argument(
         "--y-degree", type=int, default=None, help="degree of Y(rho) (unicycle-ct; default from the design file)"
     )
-    synth.add_argument("--solver", default=DEFAULT_SOLVER, help="cvxpy solver (CLARABEL or SCS)")
+    synth.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL; or SCS)")
     synth.add_argument("--design", default=None, help="design file (default firmware_params/lpv/unicycle.yaml)")
     synth.add_argument(
         "--write-cache",
@@ -45,7 +44,7 @@ def add_certify_parser(subparsers: argparse._SubParsersAction) -> argparse.Argum
         "--gamma", type=float, default=None, help="use this tracking-loop L2 gain instead of identifying it from the SIL"
     )
     certify.add_argument("--seed", type=int, default=1, help="seed of the identification run")
-    certify.add_argument("--solver", default=DEFAULT_SOLVER, help="cvxpy solver (CLARABEL or SCS)")
+    certify.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL; or SCS)")
     certify.set_defaults(func=run_certify)
     return certify
 
@@ -55,8 +54,11 @@ def run_synthesize(args: argparse.Namespace) -> int:
 
     Exit codes: 0 solved, 2 infeasible (no controller meets the weights) or bad arguments, 3 solver failure.
     """
+    from cfswarm.lpv.lmi import DEFAULT_SOLVER
     from cfswarm.lpv.parameters import load_unicycle_design
     from cfswarm.lpv.unicycle_design import synthesize_continuous, synthesize_discrete
+
+    solver = args.solver or DEFAULT_SOLVER
 
     design = load_unicycle_design(args.design)
     for name in ("x_degree", "y_degree"):
@@ -77,7 +79,7 @@ def run_synthesize(args: argparse.Namespace) -> int:
         return 2
     try:
         if args.example == "unicycle-ct":
-            result = synthesize_continuous(design, grid_points=args.grid, solver=args.solver)
+            result = synthesize_continuous(design, grid_points=args.grid, solver=solver)
             thesis, status = design.ct_thesis_gamma, result.optimal_report.status
             if args.write_cache:
                 from cfswarm.lpv.controller_cache import store_controller
@@ -85,7 +87,7 @@ def run_synthesize(args: argparse.Namespace) -> int:
 
                 store_controller(result.controller, args.design or DEFAULT_UNICYCLE_FILE)
         else:
-            result = synthesize_discrete(design, solver=args.solver)
+            result = synthesize_discrete(design, solver=solver)
             thesis, status = design.dt_thesis_gamma, result.report.status
     except LmiInfeasibleError as exc:
         print(f"infeasible: {exc}", file=sys.stderr)
@@ -93,7 +95,7 @@ def run_synthesize(args: argparse.Namespace) -> int:
     except SolverFailedError as exc:
         print(f"solver failed: {exc}", file=sys.stderr)
         return 3
-    print(f"gamma = {result.gamma:.4f}  (thesis {thesis:.4f})  solver {args.solver}: {status}")
+    print(f"gamma = {result.gamma:.4f}  (thesis {thesis:.4f})  solver {solver}: {status}")
     if args.example == "unicycle-ct" and result.controller.needs_rate:
         print("the controller needs a measurement of d v_t/dt (X depends on v_t), so the SIL cannot fly it")
     return 0
@@ -102,10 +104,11 @@ def run_synthesize(args: argparse.Namespace) -> int:
 def run_certify(args: argparse.Namespace) -> int:
     """Print the Theorem 5.1 certificate of a mission; exit 0 if it holds, 1 if not, 2 bad mission, 3 no certificate."""
     from cfswarm.lpv.certificate import IdentificationError, certify_mission
+    from cfswarm.lpv.lmi import DEFAULT_SOLVER
     from firmware_params import ConfigError
 
     try:
-        certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver)
+        certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver or DEFAULT_SOLVER)
     except ConfigError as exc:
         print(f"bad mission: {exc}", file=sys.stderr)
         return 2
