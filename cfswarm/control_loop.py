@@ -40,7 +40,8 @@ class ControlLoop:
     def step(self, state: SwarmState, health: LinkHealth | None) -> ControlStep:
         """References for this tick from the measured state (with psi) and health."""
         active = self.safety.active_mask(state, health)
-        masked = SwarmState(state.t, state.positions, state.velocities, active, state.psi, state.true_positions, state.age)
+        usable = self.safety.usable
+        masked = SwarmState(state.t, state.positions, state.velocities, usable, state.psi, state.true_positions, state.age)
         output = self.filter.step(self.dt, masked)
         verdict = self.safety.check(state.t, output.references, state, health, active)
         return ControlStep(output, verdict)

@@ -110,7 +110,7 @@ class FlockingFilter:
         gradient, hessian, gradient_ok = self._field_knowledge(x, sign * state.psi[index])
         if self.params.navigation == "per_agent":
             u += self.law.acceleration(sign * state.psi[index], gradient, hessian, v)
-        else:
+        elif k > 0:  # the shared gamma-agent needs at least one measurement to move on
             u_r = self._step_gamma(dt, x, sign * state.psi[index], gradient, hessian)
             u += self.params.c1 * (self.gamma.position - x) + self.params.c2 * (self.gamma.velocity - v) + u_r
 
@@ -119,8 +119,7 @@ class FlockingFilter:
         speed = np.linalg.norm(p_new, axis=1, keepdims=True)
         p_new *= np.minimum(1.0, self.params.max_speed / np.maximum(speed, 1e-12))
         self.p[index] = p_new
-        self.q[index] += dt * p_new
-        self.p[~valid] = 0.0
+        self.q += dt * self.p  # agents without a usable state this tick coast on their last reference velocity
 
         acceleration = np.zeros((n, m))
         acceleration[index] = (p_new - p_old) / dt

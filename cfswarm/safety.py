@@ -19,6 +19,7 @@ from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.tick import Event
 
 SEPARATION_PASSES = 4
+POSITION_FIX_TOLERANCE_M = 0.3  # an LPS fix near the arena's edge or on the floor is off by up to ~0.2 m
 
 
 class SafetyAbort(RuntimeError):
@@ -49,6 +50,7 @@ class SafetySupervisor:
         self.min_agents = min_agents
         self.lost: np.ndarray | None = None
         self.newly_lost = np.zeros(0, dtype=bool)
+        self.usable = np.zeros(0, dtype=bool)
         self._intervening: dict[str, np.ndarray] = {}
 
     def preflight(self, state: SwarmState, health: LinkHealth, converged: np.ndarray) -> list[str]:
@@ -61,9 +63,10 @@ class SafetySupervisor:
         for i in np.flatnonzero(~converged & state.valid):
             problems.append(f"drone {i}: position estimate has not converged (check the LPS anchors)")
         pos = np.where(state.valid[:, None], state.positions, 0.0)
-        outside = state.valid & np.any((pos[:, :2] < self.fence_min[:2]) | (pos[:, :2] > self.fence_max[:2]), axis=1)
+        slack = POSITION_FIX_TOLERANCE_M
+        outside = state.valid & np.any((pos[:, :2] < self.arena_min[:2] - slack) | (pos[:, :2] > self.arena_max[:2] + slack), axis=1)
         for i in np.flatnonzero(outside):
-            problems.append(f"drone {i}: at {np.round(pos[i], 2).tolist()}, outside the arena less its margin")
+            problems.append(f"drone {i}: estimated at {np.round(pos[i], 2).tolist()}, more than {slack} m outside the arena")
         for i in np.flatnonzero(health.battery_v < self.limits.preflight_battery_v):
             problems.append(f"drone {i}: battery {health.battery_v[i]:.2f} V below {self.limits.preflight_battery_v} V")
         valid_pos = pos[state.valid]
@@ -75,16 +78,22 @@ class SafetySupervisor:
         return problems
 
     def active_mask(self, state: SwarmState, health: LinkHealth | None) -> np.ndarray:
-        """Drones whose state is valid, fresh and finite and whose link is up; losing one is permanent."""
-        fresh = state.valid & np.all(np.isfinite(state.positions), axis=1) & np.all(np.isfinite(state.velocities), axis=1)
+        """Drones still in the flock: not lost. A drone is lost, for good, once its state is older than
+        stale_timeout_s or its link is down; a drone whose state is momentarily invalid stays in the
+        flock but is left out of this tick's computations (`usable`)."""
+        finite = np.all(np.isfinite(state.positions), axis=1) & np.all(np.isfinite(state.velocities), axis=1)
+        self.usable = state.valid & finite
         if state.age is not None:
-            fresh &= state.age <= self.limits.stale_timeout_s
+            gone = state.age > self.limits.stale_timeout_s
+        else:
+            gone = ~self.usable
         if health is not None:
-            fresh &= health.link_ok
+            gone = gone | ~health.link_ok
         if self.lost is None:
             self.lost = np.zeros(state.n_agents, dtype=bool)
-        self.newly_lost = ~fresh & ~self.lost
-        self.lost |= ~fresh
+        self.newly_lost = gone & ~self.lost
+        self.lost |= gone
+        self.usable &= ~self.lost
         return ~self.lost
 
     def check(self, t: float, references: References, state: SwarmState, health: LinkHealth | None,
@@ -96,18 +105,20 @@ class SafetySupervisor:
         if active.sum() < self.min_agents:
             return SafetyVerdict(references, active, tuple(events),
                                  f"only {int(active.sum())} drones left, the mission needs {self.min_agents}")
-        pos = state.positions
-        outside = active & np.any((pos < self.arena_min) | (pos > self.arena_max), axis=1)
+        pos = np.where(self.usable[:, None], state.positions, 0.0)
+        slack = POSITION_FIX_TOLERANCE_M
+        outside = self.usable & np.any((pos < self.arena_min - slack) | (pos > self.arena_max + slack), axis=1)
         if outside.any():
             i = int(np.flatnonzero(outside)[0])
-            return SafetyVerdict(references, active, tuple(events), f"drone {i} left the arena at {np.round(pos[i], 2).tolist()}")
+            return SafetyVerdict(references, active, tuple(events),
+                                 f"drone {i} left the arena: estimated at {np.round(pos[i], 2).tolist()}")
         if health is not None:
             low = active & (health.battery_v < self.limits.min_battery_v)
             if low.any():
                 i = int(np.flatnonzero(low)[0])
                 return SafetyVerdict(references, active, tuple(events),
                                      f"drone {i} battery {health.battery_v[i]:.2f} V below {self.limits.min_battery_v} V")
-        act = np.flatnonzero(active)
+        act = np.flatnonzero(self.usable)
         gaps = _pair_gaps(pos[act])
         if gaps is not None and gaps[0] < self.limits.min_separation_m * 0.6:
             i, j = act[gaps[1]], act[gaps[2]]

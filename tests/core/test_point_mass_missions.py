@@ -22,7 +22,7 @@ def test_flight_experiment_settles_around_the_source_at_d_over_sqrt3(source_seek
 def test_level_monitoring_moves_along_psi_1_at_about_04_mps(level_monitoring_raw):
     result = fly(point_mass(level_monitoring_raw))
     assert result.completed
-    np.testing.assert_allclose(result.final_speed, 0.4, atol=0.05)
+    np.testing.assert_allclose(result.final_speed, 0.4 * 0.6 / (0.6 + 0.05), atol=0.02)  # c2 / (c2 + c) of alpha
     assert abs(result.final_psi.mean() - 1.0) < 0.35  # the flock straddles the curve, its mean on it
     assert result.min_separation_m > 0.4
 
