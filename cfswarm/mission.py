@@ -132,7 +132,8 @@ def load_mission(name_or_path: str | Path) -> Mission:
         text = path.read_text()
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise MissionError(path, _toml_error_line(exc, text), f"not valid TOML: {exc}; fix the syntax on that line") from None
+        hint = " (a key or table given twice?)" if "overwrite" in str(exc) else ""
+        raise MissionError(path, _toml_error_line(exc, text), f"not valid TOML: {exc}{hint}; fix the syntax on that line") from None
     except UnicodeDecodeError:
         raise MissionError(path, None, "not a text file (expected TOML)") from None
     except IsADirectoryError:
@@ -274,6 +275,31 @@ def _check_source(source: str, field_: ScalarField, arena_min: np.ndarray, arena
                                         "margin): the flock would be driven into the geofence; move it or enlarge the arena")
 
 
+def _check_level_curve(section: _Section, kind: str, field_: ScalarField, psi_ref: float, arena_min: np.ndarray,
+                       arena_max: np.ndarray, margin: float, height: float) -> None:
+    """Refuse a psi_ref with no level curve in the arena (5.16), or one a monitoring flock (5.21) would follow out of it.
+
+    At an extremum the "curve" is a point where the gradient vanishes and the direction along it is undefined.
+    """
+    values = field_.value(_arena_grid(arena_min, arena_max, height))  # (41*41,)
+    low, high = float(values.min()), float(values.max())
+    if not low < psi_ref < high:
+        raise section.error("psi_ref", f"the field has no level curve at {psi_ref} inside the arena (it spans "
+                                       f"{low:.3g}..{high:.3g} there, extremes excluded); pick a psi_ref between them")
+    if kind != LEVEL_MONITORING:
+        return
+    inner_min = arena_min[:2] + margin
+    inner_max = arena_max[:2] - margin
+    edge = np.linspace(0.0, 1.0, 81)[:, None]  # (81, 1) along each wall of the geofence
+    corners = np.array([inner_min, [inner_max[0], inner_min[1]], inner_max, [inner_min[0], inner_max[1]]])  # (4, 2)
+    walls = np.concatenate([corners[k] + edge * (corners[(k + 1) % 4] - corners[k]) for k in range(4)])  # (324, 2)
+    on_walls = field_.value(np.column_stack([walls, np.full(len(walls), height)]))  # (324,)
+    if on_walls.min() <= psi_ref <= on_walls.max():
+        raise section.error("psi_ref", f"the level curve at {psi_ref} crosses the geofence (the field spans "
+                                       f"{on_walls.min():.3g}..{on_walls.max():.3g} along it): a monitoring flock would "
+                                       "follow it out of the arena; pick a level whose curve closes inside the arena")
+
+
 def _parse_field(source: str, raw: dict, arena_min: np.ndarray, arena_max: np.ndarray, height: float) -> ScalarField:
     term_keys = {"kind", "center", "weights", "amplitude", "offset"}
     sec = _sub(source, raw, "field", term_keys | {"sense", "noise_snr_db", "terms"})
@@ -345,13 +371,6 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         raise msec.error("takeoff_height_m", f"must be below the arena ceiling ({arena_max[2]} m)")
 
     field_ = _parse_field(source, raw, arena_min, arena_max, height)
-    if kind != SOURCE_SEEKING:
-        values = field_.value(_arena_grid(arena_min, arena_max, height))  # (41*41,)
-        low, high = float(values.min()), float(values.max())
-        if not low <= psi_ref <= high:
-            raise msec.error("psi_ref", f"the field never takes the value {psi_ref} inside the arena (it spans "
-                                        f"{low:.3g}..{high:.3g} there): there is no level curve to follow; "
-                                        "pick a psi_ref in that range")
 
     fsec = _sub(source, raw, "flocking", {"d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range"})
     d = fsec.number("d", positive=True)
@@ -397,6 +416,8 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
                                   f"({safety.max_speed_mps} m/s), which caps every reference; lower it or raise the cap")
     if kind == SOURCE_SEEKING:
         _check_source(source, field_, arena_min, arena_max, safety.geofence_margin_m)
+    else:
+        _check_level_curve(msec, kind, field_, psi_ref, arena_min, arena_max, safety.geofence_margin_m, height)
     flocking = FlockingParams(**{**flocking.__dict__, "max_speed": safety.max_speed_mps})
 
     sim = _parse_sim(source, raw)
@@ -522,6 +543,8 @@ def _parse_sim(source: str, raw: dict) -> SimConfig:
         agent = int(lsec.number("agent", integer=True, low=0))
         if agent >= len(agents):
             raise lsec.error("agent", f"no agent {agent}: the mission has {len(agents)} agents (0-based)")
+        if any(earlier.agent == agent for earlier in losses):
+            raise lsec.error("agent", f"agent {agent} is already lost by an earlier [[sim.faults.drone_lost]]; keep one")
         losses.append(DroneLoss(agent, lsec.number("t", low=0.0), lsec.choice("kind", ("link", "power"), "link")))
     faults = FaultPlan(
         setpoint_loss=faults_sec.number("setpoint_loss", 0.0, low=0.0, high=1.0),
