@@ -12,7 +12,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
 
 from cfswarm import __version__
 from cfswarm.mission import AGENT_MODELS, MissionError, builtin_missions, load_mission
@@ -116,7 +115,7 @@ def command_fly(args: argparse.Namespace) -> int:
         if len(set(uris)) != len(uris):
             raise MissionError("--uris", None, "duplicate URI: every drone needs its own")
     record_path = Path(args.record) if args.record else _default_record_path(mission.name)
-    viz = _open_viz(args.viz, mission)
+    viz = _open_viz(args.viz, mission, simulated=bool(args.sim))
     transport = _open_transport(args, mission)
     recorder = Recorder(record_path, mission.raw, mission.sim.seed,
                         {"transport": "sim" if args.sim else "cflib", "agent_model": mission.sim.agent_model if args.sim else "crazyflie"})
@@ -152,26 +151,20 @@ def _open_transport(args: argparse.Namespace, mission):
     return CflibTransport(uris, connect_timeout_s=args.connect_timeout, rate_hz=mission.rate_hz)
 
 
-def _open_viz(target: str | None, mission):
+def _open_viz(target: str | None, mission, simulated: bool):
     if target in (None, "none"):
         return None
     if target != "live" and not target.endswith(".rrd"):
         raise MissionError("--viz", None, f"expected live, a path ending in .rrd, or none; got {target!r}")
-    from cfswarm.viz import RerunViz
+    from cfswarm.viz import RerunViz, VizError
 
-    psi_ref = mission.psi_ref
-    return RerunViz(target, n_agents=mission.n_agents, arena_min=mission.arena_min, arena_max=mission.arena_max,
-                    anchors=mission.anchors, field=mission.field, psi_ref=psi_ref,
-                    sources=_sources3(mission), mission_name=mission.name, simulated=True)
-
-
-def _sources3(mission) -> np.ndarray:
-    sources = mission.field.sources()
-    lifted = np.zeros((sources.shape[0], 3))
-    lifted[:, : sources.shape[1]] = sources
-    if sources.shape[1] == 2:
-        lifted[:, 2] = mission.takeoff_height_m
-    return lifted
+    try:
+        return RerunViz(target, n_agents=mission.n_agents, arena_min=mission.arena_min, arena_max=mission.arena_max,
+                        anchors=mission.anchors, field=mission.field, psi_ref=mission.psi_ref,
+                        sources=mission.field.sources(), mission_name=mission.name, simulated=simulated,
+                        faults=mission.sim.faults if simulated else None)
+    except VizError as exc:
+        raise MissionError("--viz", None, str(exc)) from None
 
 
 def command_sim_serve(args: argparse.Namespace) -> int:

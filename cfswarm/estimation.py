@@ -63,7 +63,6 @@ def _solve_normal_equations(
     n: int, owner: np.ndarray, features: np.ndarray, delta: np.ndarray, needed: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Solve sum_j phi phi' theta = sum_j phi delta per agent; returns theta (N, p) and ok (N,)."""
-    p = features.shape[1]
     normal = scatter_sum(owner, features[:, :, None] * features[:, None, :], n)
     rhs = scatter_sum(owner, features * delta[:, None], n)
     counts = np.bincount(owner, minlength=n)

@@ -16,10 +16,12 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from cfswarm.control_loop import ControlLoop
-from cfswarm.mission import Mission, parse_mission
+from cfswarm.mission import Mission, MissionError, parse_mission
 from cfswarm.navigation import SOURCE_SEEKING
 from cfswarm.record import RecordError, metadata, read
 from cfswarm.swarm_state import LinkHealth, SwarmState
+from cfswarm.viz import VizError
+from cfswarm.viz_record import RecordLayoutError
 
 REFERENCE_COLUMNS = ("ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz", "ref_ax", "ref_ay", "ref_az")
 
@@ -148,6 +150,6 @@ def replay_command(path: str, check: bool = False, viz: str | None = None) -> in
             render_record(table, viz, metadata(table)["mission"])
             print(f"rendered to {viz}")
         return status
-    except RecordError as exc:
+    except (RecordError, RecordLayoutError, VizError, MissionError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
