@@ -14,6 +14,9 @@ from firmware_params.param_table import ParamSpec, load_param_table
 
 DEFAULT_FLIGHT_PARAMS = DATA_DIR / "flight.yaml"
 ENTRY_FIELDS = {"is_stored", "default_value", "stored_value"}
+# stabilizer.estimator 2 is the extended Kalman filter, the only one that fuses LPS; 0 (auto) picks the
+# complementary filter when written, 1 is the complementary filter ([FW] stabilizer.c, locodeck.c; crazyflie-facts C).
+KALMAN_ESTIMATOR = 2
 
 
 def load_param_file(path: str | Path | None = None) -> dict[str, float]:
@@ -81,7 +84,13 @@ def check_params_against_firmware(values: dict[str, float], source: str | Path,
 
 
 def check_params_against_anchors(values: dict[str, float], source: str | Path, anchors: AnchorLayout) -> None:
-    """Refuse a loco.mode that contradicts the anchor file's mode: the tag would listen for the wrong protocol."""
+    """Refuse params that cannot fly on the LPS: an estimator that ignores it, or a loco.mode that contradicts
+    the anchor file's mode (the tag would listen for the wrong protocol)."""
+    estimator = values.get("stabilizer.estimator")
+    if estimator is not None and estimator != KALMAN_ESTIMATOR:
+        raise ConfigError(source, "params.stabilizer.estimator",
+                          f"{estimator!r} is not the Kalman filter ({KALMAN_ESTIMATOR}), the only estimator that uses the "
+                          f"Loco Positioning System: the drone would fly blind; set it to {KALMAN_ESTIMATOR}")
     mode = values.get("loco.mode")
     if mode is None or mode == 0:
         return
