@@ -38,15 +38,16 @@ def run_main_loop(
     n_ticks, tick0, modes, values_sp, est_pos, est_vel, est_quat,
     pos, vel, quat, omega, motor_thrust, motor_cmd, allowed,
     control, integ, prev, desired, mel_memory, prev_modes, controller_type,
-    values, gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on,
+    values, gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on, gyro_bias,
 ):
     """Run n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
 
     The estimate's attitude (est_quat (N,4 xyzw)) is converted once per call to the firmware's
-    roll/pitch/yaw. Per drone and tick: reset the controller when the setpoint's modes changed, run the PID's
-    100 Hz position loop and 500 Hz attitude loop or the 500 Hz Mellinger controller (per
-    controller_type), mix, and step the body. The rate loop reads the body rates directly (a
-    noise-free gyro). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
+    roll/pitch/yaw. Per drone and tick: reset the controller when the setpoint's modes changed,
+    run the PID's 100 Hz position loop and 500 Hz attitude loop or the 500 Hz Mellinger
+    controller (per controller_type), mix, and step the body. The rate loop reads the body rates
+    plus the IMU's current gyro bias gyro_bias (N,3) rad/s (its white noise is left to the 100 Hz
+    readings). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
     estimator's IMU average; last_motor_on (N,) records the time a motor last ran (flight detection).
     """
     n = modes.shape[0]
@@ -70,7 +71,7 @@ def run_main_loop(
         for step in range(n_ticks):
             tick = tick0 + step
             for axis in range(3):
-                gyro_dps[axis] = math.degrees(omega[i, axis])
+                gyro_dps[axis] = math.degrees(omega[i, axis] + gyro_bias[i, axis])
             attitude_tick = tick % attitude_divider == 0
             if mellinger:
                 if attitude_tick:

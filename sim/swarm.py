@@ -147,7 +147,7 @@ class CrazyflieSwarm:
             self._motor_cmd, allowed, self._control, self._integ, self._prev,
             self._desired, self._mel_memory, self._prev_modes, self._controller_type, self.params.values,
             self._gidx_pid, self._gidx_mel, self._k, self._specific_force, self._acc_sum, self._gyro_sum,
-            self.supervisor.last_motor_on,
+            self.supervisor.last_motor_on, self.imu.gyro_bias,
         )
         self._tick += ticks
         self._summed_ticks += ticks
