@@ -27,6 +27,14 @@ def test_mission_iv_unicycles_gather_around_the_gaussian_source():
     assert result.min_true_separation_m > 3.0
 
 
+def test_mission_iv_two_groups_each_find_the_source_nearest_to_them():
+    result = fly("mission-iv-two-sources", duration_s=25.0)
+    assert result.completed
+    group_a, group_b = result.final_positions[:5, :2], result.final_positions[5:, :2]
+    np.testing.assert_allclose(group_a.mean(axis=0), [-3.0, 12.0], atol=0.5)
+    np.testing.assert_allclose(group_b.mean(axis=0), [17.0, 5.0], atol=0.5)
+
+
 def test_mission_v_unicycles_reach_the_level_curve_psi_9_and_circulate():
     result = fly("mission-v-level-monitoring", duration_s=60.0)
     assert result.completed
