@@ -5,8 +5,9 @@ the emulator do not share one interpreter lock), it measures:
   * time to connect all drones in parallel with an empty TOC cache, then with a warm cache,
     and a sequential connect (one drone after the other, warm cache) as the in-run baseline;
   * 100 Hz full-state setpoints to every drone with the 100 Hz state log block running:
-    setpoint loss (counted by the emulator), log loss (from log timestamps), echo round-trip
-    percentiles and ground-station tick time percentiles (states() + send()).
+    setpoint loss (batches the streamer sent vs setpoints the emulator counted), batches
+    superseded before sending, log loss (from log timestamps), echo round-trip percentiles and
+    ground-station tick time percentiles (states() + send()).
 Ratios are printed against the sequential connect measured in this run and against the 52 s
 cached connect a ROS-based peer reports for its cflib backend.
 
@@ -94,7 +95,7 @@ def attach_echo_recorder(transport, round_trips: list[float]) -> None:
 
 
 def stream(transport, seconds: float) -> dict:
-    """Send full-state setpoints at 100 Hz for `seconds`; tick times, setpoints sent per drone."""
+    """Send full-state setpoints at 100 Hz for `seconds`; tick times and the number of ticks."""
     from cfswarm.swarm_state import References
 
     state = transport.states()
@@ -116,7 +117,7 @@ def bench(n: int, seconds: float) -> None:
     server = multiprocessing.Process(target=run_server, args=(n, base, child), daemon=True)
     server.start()
     try:
-        assert parent.poll(30.0) and parent.recv() == "ready", "the emulator did not start"
+        assert parent.poll(600.0) and parent.recv() == "ready", "the emulator did not start"  # a cold numba cache compiles first
         uris = [f"udp://127.0.0.1:{base + i}" for i in range(n)]
         with tempfile.TemporaryDirectory() as cache:
             cache_dir = Path(cache)
@@ -135,14 +136,17 @@ def bench(n: int, seconds: float) -> None:
             parent.send("counters")
             before = parent.recv()
             time.sleep(0.5)  # let the state log reach its rate
+            sent_before, superseded_before = transport.streamer.batches_sent, transport.streamer.batches_superseded
             result = stream(transport, seconds)
             time.sleep(0.2)  # let the emulator process the last setpoints still in flight
             parent.send("counters")
             after = parent.recv()
             health = transport.health()
+            sent = transport.streamer.batches_sent - sent_before
+            superseded = transport.streamer.batches_superseded - superseded_before
             transport.close()
         setpoints = (after["setpoints"] - before["setpoints"]).astype(float)
-        setpoint_loss = 1.0 - setpoints / result["sent"]
+        setpoint_loss = 1.0 - setpoints / sent  # of the batches the streamer sent (superseded ones never left)
         ticks_ms = result["tick_s"] * 1000.0
         period_ms = 1000.0 / RATE_HZ
         rtt_ms = np.asarray(round_trips) * 1000.0
@@ -154,6 +158,8 @@ def bench(n: int, seconds: float) -> None:
         print(f"  vs ROS peer (52 s)     : {PEER_CACHED_CONNECT_S / cached:6.1f}x faster")
         print(f"100 Hz for {seconds:g} s: setpoint loss max {setpoint_loss.max() * 100:.3f} %, "
               f"log loss max {health.packet_loss.max() * 100:.3f} %  (target <= 0.1 %)")
+        print(f"  setpoint batches: {result['sent']} ticks, {sent} sent, {superseded} superseded by a newer one "
+              f"({superseded / result['sent'] * 100:.2f} %)")
         if rtt_ms.size:
             print(f"echo round trip ms       : p50 {np.percentile(rtt_ms, 50):.2f}  p95 {np.percentile(rtt_ms, 95):.2f}  "
                   f"p99 {np.percentile(rtt_ms, 99):.2f}  (n={rtt_ms.size})")
