@@ -23,6 +23,7 @@ from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, 
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from firmware_params import (DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, AnchorLayout, ConfigError,
                              check_params_against_firmware, load_anchors, load_crazyflie_constants, load_param_file)
+from firmware_params.errors import is_finite
 from firmware_params.param_file import check_params_against_anchors
 
 BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
@@ -177,7 +178,7 @@ class _Section:
             raise self.error(name, f"must be a number, got {type(value).__name__} {value!r}")
         if integer and not isinstance(value, int):
             raise self.error(name, f"must be an integer, got {value!r}")
-        if not math.isfinite(value):
+        if not is_finite(value):
             raise self.error(name, f"must be finite, got {value!r}")
         if positive and value <= 0:
             raise self.error(name, f"must be > 0, got {value!r}")
@@ -217,7 +218,7 @@ class _Section:
         for item in value:
             if isinstance(item, bool) or not isinstance(item, (int, float)):
                 raise self.error(name, f"must contain numbers only, got {item!r}")
-            if not math.isfinite(item):
+            if not is_finite(item):
                 raise self.error(name, f"must be finite, got {item!r}")
         return np.array(value, dtype=float)
 
@@ -529,7 +530,7 @@ def _parse_sim(source: str, raw: dict) -> SimConfig:
         raise faults_sec.error("lps_outages", "must be a list of [start_s, end_s] windows")
     for index, window in enumerate(raw_outages):
         if (not isinstance(window, list) or len(window) != 2
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in window)
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and is_finite(v) for v in window)
                 or not 0 <= window[0] < window[1]):
             raise faults_sec.error(f"lps_outages[{index}]", f"must be [start_s, end_s] with 0 <= start < end, got {window!r}")
         outages.append((float(window[0]), float(window[1])))

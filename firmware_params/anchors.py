@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from firmware_params.errors import ConfigError, DATA_DIR, read_yaml
+from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_yaml
 
 DEFAULT_ANCHORS = DATA_DIR / "anchors" / "arena.yaml"
 # The anchor file's mode -> the firmware's loco.mode value (0 is auto) ([FW] locodeck.c, crazyflie-facts F.3).
@@ -64,7 +63,7 @@ def load_anchors(path: str | Path | None = None) -> AnchorLayout:
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
         ):
             raise ConfigError(path, f"anchors.{key}", "position must be a list of three numbers [x, y, z] in metres")
-        if not all(math.isfinite(v) for v in value):
+        if not all(is_finite(v) for v in value):
             raise ConfigError(path, f"anchors.{key}", "position must be finite; give the measured [x, y, z] in metres")
         ids.append(key)
         positions.append([float(v) for v in value])

@@ -1,11 +1,13 @@
 """The error every configuration loader raises, naming the file, the key and what is wrong.
 
-Also the strict YAML read the loaders share, so a syntax error names its line and a key given
-twice (which PyYAML would silently resolve to the last value) is refused.
+Also what the loaders share to report it: the strict YAML read, so a syntax error names its line and
+a key given twice (which PyYAML would silently resolve to the last value) is refused, and the test
+for a finite number that does not overflow on a 400-digit integer.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +25,14 @@ class ConfigError(ValueError):
         self.problem = problem
         where = f"{self.source}: {key}" if key else self.source
         super().__init__(f"{where}: {problem}")
+
+
+def is_finite(value: int | float) -> bool:
+    """Whether a parsed number is finite as a float: NaN, inf and integers beyond float range are not."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def read_yaml(path: Path, what: str) -> Any:

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import difflib
-import math
 from pathlib import Path
 
 import numpy as np
 
 from firmware_params.anchors import LOCO_MODE_PARAM, AnchorLayout
-from firmware_params.errors import ConfigError, DATA_DIR, read_yaml
+from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_yaml
 from firmware_params.param_table import ParamSpec, load_param_table
 
 DEFAULT_FLIGHT_PARAMS = DATA_DIR / "flight.yaml"
@@ -49,7 +48,7 @@ def load_param_file(path: str | Path | None = None) -> dict[str, float]:
         value = entry.get(key)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(path, f"params.{name}.{key}", f"must be a number, got {value!r}")
-        if not math.isfinite(value):
+        if not is_finite(value):
             raise ConfigError(path, f"params.{name}.{key}", "must be finite")
         values[name] = value
     return values
