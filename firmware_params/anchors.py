@@ -87,12 +87,15 @@ def _check_geometry(layout: AnchorLayout, path: Path) -> None:
         raise ConfigError(path, "anchors", "tdoa2 needs anchor 0, the master that clocks the TDMA slots; add it or use tdoa3")
     if layout.mode == "twr" and layout.count > 8:
         raise ConfigError(path, "anchors", "twr supports at most 8 anchors; remove some or use tdoa3")
-    gaps = np.linalg.norm(layout.positions[:, None, :] - layout.positions[None, :, :], axis=-1)
-    np.fill_diagonal(gaps, np.inf)
-    if gaps.min() < 0.1:
-        i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
-        raise ConfigError(path, f"anchors.{layout.ids[j]}", f"lies within 0.1 m of anchor {layout.ids[i]}: two anchors cannot share a spot; check both positions")
-    centred = layout.positions - layout.positions.mean(axis=0)
-    spread = np.linalg.svd(centred, compute_uv=False)
-    if spread[-1] < 0.1 * spread[0]:
-        raise ConfigError(path, "anchors", "anchors are (nearly) coplanar: no 3-D fix; raise or lower some of them")
+    with np.errstate(over="ignore", invalid="ignore"):
+        gaps = np.linalg.norm(layout.positions[:, None, :] - layout.positions[None, :, :], axis=-1)  # (K, K)
+        np.fill_diagonal(gaps, np.inf)
+        if gaps.min() < 0.1:
+            i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
+            raise ConfigError(path, f"anchors.{layout.ids[j]}", f"lies within 0.1 m of anchor {layout.ids[i]}: "
+                                                                "two anchors cannot share a spot; check both positions")
+        centred = layout.positions - layout.positions.mean(axis=0)
+        spread = np.linalg.svd(centred, compute_uv=False) if np.all(np.isfinite(centred**2)) else np.full(3, np.nan)
+    if not spread[-1] >= 0.1 * spread[0]:  # also refuses coordinates so large the spread overflows (NaN)
+        raise ConfigError(path, "anchors", "anchors are (nearly) coplanar or absurdly far apart: no 3-D fix; "
+                                           "check the positions are in metres and raise or lower some of them")

@@ -1,0 +1,14 @@
+# expect: anchors | absurdly far apart
+# an anchor 1e300 m away: a typo or wrong units
+type: lps_anchor_layout
+version: '1'
+mode: tdoa3
+anchors:
+  0: [1.0e+300, 0.0, 0.15]
+  1: [0.0, 0.0, 2.45]
+  2: [4.0, 0.0, 0.15]
+  3: [4.0, 0.0, 2.45]
+  4: [4.0, 3.0, 0.15]
+  5: [4.0, 3.0, 2.45]
+  6: [0.0, 3.0, 0.15]
+  7: [0.0, 3.0, 2.45]
