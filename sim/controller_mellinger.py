@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from sim import kernel_constants as kc
 from sim import setpoint as sp
 from sim.compiled import kernel
@@ -35,7 +37,11 @@ def _clamp(x, limit):
 
 
 @kernel
-def mellinger_controller(i, modes, values_sp, est_pos, est_vel, est_quat, est_yaw_deg, gyro_dps, memory, control, values, gidx, k):
+def mellinger_controller(
+    i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_quat: np.ndarray,
+    est_yaw_deg: float, gyro_dps: np.ndarray, memory: np.ndarray, control: np.ndarray, values: np.ndarray,
+    gidx: np.ndarray, k: np.ndarray,
+) -> None:
     """One 500 Hz Mellinger update of drone i; writes control[i] (roll, pitch, yaw int16 commands, thrust).
 
     gyro_dps (3,) is drone i's body rate (deg/s, math signs); memory (N, 8) its integrators and the

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from sim import kernel_constants as kc
 from sim import setpoint as sp
 from sim.compiled import kernel
@@ -66,7 +68,7 @@ def _run_axis(i, axis, error, desired, integ, prev, values, gidx, dt, i_limit, o
 
 
 @kernel
-def reset_pid_state(i, integ, prev):
+def reset_pid_state(i: int, integ: np.ndarray, prev: np.ndarray) -> None:
     """Zero drone i's integrators and previous errors (pidReset of every axis)."""
     for axis in range(integ.shape[1]):
         integ[i, axis] = 0.0
@@ -80,7 +82,10 @@ def _wrap_degrees(angle):
 
 
 @kernel
-def position_controller(i, modes, values_sp, est_pos, est_vel, est_yaw_deg, integ, prev, desired, values, gidx, k):
+def position_controller(
+    i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_yaw_deg: float,
+    integ: np.ndarray, prev: np.ndarray, desired: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
+) -> None:
     """positionController + velocityController of drone i at 100 Hz: desired roll/pitch (deg) and thrust in `desired`.
 
     Position PIDs work in body-yaw-aligned axes and give a velocity limited to velMax * 1.1; velocity
@@ -130,7 +135,10 @@ def position_controller(i, modes, values_sp, est_pos, est_vel, est_yaw_deg, inte
 
 
 @kernel
-def update_desired_yaw(i, modes, values_sp, est_yaw_fw, desired, values, gidx, k):
+def update_desired_yaw(
+    i: int, modes: np.ndarray, values_sp: np.ndarray, est_yaw_fw: float, desired: np.ndarray, values: np.ndarray,
+    gidx: np.ndarray, k: np.ndarray,
+) -> None:
     """Drone i's 500 Hz yaw bookkeeping: velocity mode integrates the yaw rate, abs copies the yaw, quat takes its yaw.
 
     A nonzero pid_attitude.yawMaxDelta keeps the integrated yaw within that many degrees of the estimate.
@@ -156,7 +164,10 @@ def update_desired_yaw(i, modes, values_sp, est_yaw_fw, desired, values, gidx, k
 
 
 @kernel
-def attitude_controller(i, modes, values_sp, est_rpy_fw, gyro_dps, integ, prev, desired, control, values, gidx, k):
+def attitude_controller(
+    i: int, modes: np.ndarray, values_sp: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray, integ: np.ndarray,
+    prev: np.ndarray, desired: np.ndarray, control: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
+) -> None:
     """The 500 Hz half of controllerPid for drone i: attitude PID (deg -> deg/s), rate PID (deg/s -> int16).
 
     est_rpy_fw (N,3) is the estimate in the firmware's signs (pitch negated); gyro_dps (3,) drone i's

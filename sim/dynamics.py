@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from sim import kernel_constants as kc
 from sim.compiled import kernel
 
@@ -19,7 +21,10 @@ FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands o
 
 
 @kernel
-def dynamics_step(i, pos, vel, quat, omega, motor_thrust, motor_cmd, specific_force, k):
+def dynamics_step(
+    i: int, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray, motor_thrust: np.ndarray,
+    motor_cmd: np.ndarray, specific_force: np.ndarray, k: np.ndarray,
+) -> None:
     """Advance drone i's body one main-loop step (semi-implicit Euler) in place; writes the body-frame
     specific force specific_force[i] (m/s^2) an accelerometer would read."""
     dt = k[kc.DT]

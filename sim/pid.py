@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from sim.compiled import kernel
 
 
 @kernel
-def pid_update(i, axis, error, desired, integ, prev_error, kp, ki, kd, kff, dt, i_limit, output_limit):
+def pid_update(
+    i: int, axis: int, error: float, desired: float, integ: np.ndarray, prev_error: np.ndarray,
+    kp: float, ki: float, kd: float, kff: float, dt: float, i_limit: float, output_limit: float,
+) -> float:
     """One pidUpdate of drone i's PID `axis` (integ, prev_error: (N, axes) memory); returns the output.
 
     P on the error, D on the error difference (no derivative filter: the modelled gains have it

@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from sim import kernel_constants as kc
 from sim.compiled import kernel
 
 
 @kernel
-def legacy_mixer(i, control, allowed, motor_cmd, k):
+def legacy_mixer(i: int, control: np.ndarray, allowed: np.ndarray, motor_cmd: np.ndarray, k: np.ndarray) -> None:
     """Drone i's motor commands motor_cmd[i] (4,) from control[i] (roll, pitch, yaw int16, thrust); 0 if not allowed.
 
     m1 = T - r/2 + p/2 + y, m2 = T - r/2 - p/2 - y, m3 = T + r/2 - p/2 + y, m4 = T + r/2 + p/2 - y;

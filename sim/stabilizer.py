@@ -25,7 +25,7 @@ CONTROLLER_MELLINGER = 2
 
 
 @kernel
-def estimate_rpy_deg(quat, i, out):
+def estimate_rpy_deg(quat: np.ndarray, i: int, out: np.ndarray) -> None:
     """Drone i's roll, pitch, yaw (deg) from quat[i] (xyzw) in the firmware's signs (pitch negated) into out[i]."""
     x, y, z, w = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
     out[i, 0] = math.degrees(math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)))
@@ -35,11 +35,14 @@ def estimate_rpy_deg(quat, i, out):
 
 @kernel
 def run_main_loop(
-    n_ticks, tick0, modes, values_sp, est_pos, est_vel, est_quat,
-    pos, vel, quat, omega, motor_thrust, motor_cmd, allowed,
-    control, integ, prev, desired, mel_memory, prev_modes, controller_type,
-    values, gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on, gyro_bias,
-):
+    n_ticks: int, tick0: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray,
+    est_quat: np.ndarray, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray,
+    motor_thrust: np.ndarray, motor_cmd: np.ndarray, allowed: np.ndarray, control: np.ndarray, integ: np.ndarray,
+    prev: np.ndarray, desired: np.ndarray, mel_memory: np.ndarray, prev_modes: np.ndarray,
+    controller_type: np.ndarray, values: np.ndarray, gidx_pid: np.ndarray, gidx_mel: np.ndarray, k: np.ndarray,
+    specific_force: np.ndarray, acc_sum: np.ndarray, gyro_sum: np.ndarray, last_motor_on: np.ndarray,
+    gyro_bias: np.ndarray,
+) -> None:
     """Run n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
 
     The estimate's attitude (est_quat (N,4 xyzw)) is converted once per call to the firmware's
