@@ -19,7 +19,7 @@ def fly(name: str, duration_s: float | None = None):
 
 
 def test_mission_iv_unicycles_gather_around_the_gaussian_source():
-    result = fly("mission-iv-gaussian", duration_s=100.0)
+    result = fly("mission-iv-gaussian", duration_s=90.0)
     assert result.completed and result.landed.all()
     centroid = result.final_positions[:, :2].mean(axis=0)
     np.testing.assert_allclose(centroid, [50.0, 50.0], atol=2.5)
@@ -36,7 +36,7 @@ def test_mission_iv_two_groups_each_find_the_source_nearest_to_them():
 
 
 def test_mission_v_unicycles_reach_the_level_curve_psi_9_and_circulate():
-    result = fly("mission-v-level-monitoring", duration_s=60.0)
+    result = fly("mission-v-level-monitoring", duration_s=45.0)
     assert result.completed
     assert result.final_psi.mean() == pytest.approx(9.0, abs=0.3)
     radius = np.linalg.norm(result.final_positions[:, :2].mean(axis=0) - [50.0, 50.0])
