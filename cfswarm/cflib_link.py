@@ -46,6 +46,7 @@ class DroneLink:
         self.cf.connection_failed.add_callback(self._on_failed)
         self.cf.connection_lost.add_callback(self._on_lost)
         self.cf.disconnected_link_error.add_callback(self._on_lost)
+        self.cf.link_statistics.latency_updated.add_callback(self._on_latency)
 
     def _on_fully_connected(self, uri: str) -> None:
         self.fully_connected.set()
@@ -58,14 +59,14 @@ class DroneLink:
     def _on_lost(self, uri: str, message: str) -> None:
         logger.error("link to drone %d (%s) lost: %s", self.index, uri, " ".join(str(message).split()))
         self.lost.set()
+        self.telemetry.record_lost(self.index)
+
+    def _on_latency(self, latency_p95_ms: float) -> None:
+        self.telemetry.record_latency(self.index, float(latency_p95_ms))
 
     def open(self) -> None:
         """Start cflib's connect sequence (TOCs from the cache when their CRC matches, then every param value)."""
         self.cf.open_link(self.uri)
-
-    @property
-    def usable(self) -> bool:
-        return self.fully_connected.is_set() and not self.lost.is_set()
 
     def send_payload(self, port: int, channel: int, payload: bytes) -> None:
         """Send one CRTP packet (header from port/channel) over this drone's link."""
@@ -102,10 +103,6 @@ class DroneLink:
 
     def _on_variance(self, timestamp: int, data: dict, config: LogConfig) -> None:
         self.telemetry.record_variance(self.index, tuple(data[name] for name in VARIANCE_VARIABLES))
-
-    def latency_p95_s(self) -> float:
-        """cflib's rolling 95th-percentile echo round trip, in seconds (0 before the first echo)."""
-        return float(self.cf.link_statistics.latency.latency) / MILLI
 
     def close(self) -> threading.Thread:
         """Close the link in a daemon thread (cflib's close can take a second per link); returns the thread."""

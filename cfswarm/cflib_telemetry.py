@@ -36,6 +36,8 @@ class Telemetry:
         self.elapsed_ms = np.zeros(n_drones, dtype=np.int64)  # unwrapped span between first and last packet
         self.variance = np.full((n_drones, VARIANCE_WINDOW, 3), np.nan)
         self.variance_samples = np.zeros(n_drones, dtype=np.int64)
+        self.link_lost = np.zeros(n_drones, dtype=bool)  # set by cflib's connection-lost callback
+        self.latency_p95_ms = np.zeros(n_drones)  # cflib's rolling echo p95, pushed on every update
 
     def record_state(self, drone: int, timestamp_ms: int, position: tuple, velocity: tuple, vbat: float, info: int) -> None:
         """One state log packet of one drone (SI units)."""
@@ -57,6 +59,21 @@ class Telemetry:
         with self.lock:
             self.variance[drone, self.variance_samples[drone] % VARIANCE_WINDOW] = variance
             self.variance_samples[drone] += 1
+
+    def record_lost(self, drone: int) -> None:
+        """cflib reported the link of one drone lost."""
+        with self.lock:
+            self.link_lost[drone] = True
+
+    def record_latency(self, drone: int, latency_p95_ms: float) -> None:
+        """cflib's new 95th-percentile echo round trip of one drone."""
+        with self.lock:
+            self.latency_p95_ms[drone] = latency_p95_ms
+
+    def links(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of (link lost (N,) bool, latency p95 (N,) s)."""
+        with self.lock:
+            return self.link_lost.copy(), self.latency_p95_ms / 1000.0
 
     def clear_variance(self) -> None:
         """Forget variance history (after an estimator reset only fresh samples count)."""

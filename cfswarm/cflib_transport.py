@@ -178,11 +178,15 @@ class CflibTransport(Transport):
                 logger.error("drone %d (%s) cannot be landed (%s); emergency stop", link.index, link.uri, exc)
                 self._stop_one(link)
 
+    @property
+    def stale_s(self) -> float:
+        """Age beyond which a drone's state is invalid: five log periods, at least 0.1 s."""
+        return max(STALE_MIN_S, STALE_PERIODS * self.state_period_ms / 1000.0)
+
     def states(self) -> SwarmState:
         position, velocity, age, _ = self.telemetry.snapshot()
-        stale_s = max(STALE_MIN_S, STALE_PERIODS * self.state_period_ms / 1000.0)
-        lost = np.array([link.lost.is_set() for link in self.links], dtype=bool) if self.links else np.zeros(self.n_agents, bool)
-        valid = np.isfinite(position).all(axis=1) & np.isfinite(velocity).all(axis=1) & (age < stale_s) & ~lost
+        lost, _ = self.telemetry.links()
+        valid = np.isfinite(position).all(axis=1) & np.isfinite(velocity).all(axis=1) & (age < self.stale_s) & ~lost
         return SwarmState(t=self.time, positions=position, velocities=velocity, valid=valid, age=age)
 
     def send(self, references: References, mask: np.ndarray | None = None) -> None:
@@ -205,10 +209,9 @@ class CflibTransport(Transport):
 
     def health(self) -> LinkHealth:
         _, _, age, battery = self.telemetry.snapshot()
-        stale_s = max(STALE_MIN_S, STALE_PERIODS * self.state_period_ms / 1000.0)
-        link_ok = np.array([link.usable for link in self.links], dtype=bool) & (age < stale_s)
-        latency = np.array([link.latency_p95_s() for link in self.links])
-        return LinkHealth(battery_v=battery, link_ok=link_ok, latency_p95_s=latency, packet_loss=self.telemetry.packet_loss())
+        lost, latency_s = self.telemetry.links()
+        link_ok = ~lost & (age < self.stale_s)
+        return LinkHealth(battery_v=battery, link_ok=link_ok, latency_p95_s=latency_s, packet_loss=self.telemetry.packet_loss())
 
     @property
     def time(self) -> float:

@@ -25,4 +25,6 @@ class LinkService:
         if channel == CHANNEL_NULL and not payload:
             # cflib's UDP scan sends a lone 0xFF and accepts any reply; the firmware itself drops null packets.
             return [crtp.frame(crtp.PORT_LINK, CHANNEL_NULL, b"")]
-        return []  # sink and non-empty null packets are dropped, as in the firmware
+        if channel == CHANNEL_SINK:
+            return []  # the firmware swallows the sink channel
+        raise crtp.MalformedPacket("a null packet with a payload")  # the firmware drops it

@@ -21,7 +21,6 @@ LOCO2_ID_LIST = 0x0000
 LOCO2_ACTIVE_ID_LIST = 0x1000
 LOCO2_ANCHOR_BASE = 0x2000
 LOCO2_PAGE = 0x100
-LOCO2_LIST_REGION = 0x1000
 MAX_READ = 24  # largest chunk per read reply (30 - id - address - status)
 SERIAL = bytes(8)
 

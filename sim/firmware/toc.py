@@ -41,8 +41,6 @@ PARAM_TYPES: dict[int, str] = {
     0x00: "b", 0x01: "h", 0x02: "i", 0x03: "q",
     0x05: "e", 0x06: "f", 0x07: "d",
 }
-PARAM_EXTENDED = 0x10
-PARAM_READONLY = 0x40
 PARAM_GROUP_START = 0x81
 PARAM_GROUP_STOP = 0x80
 EXTENDED_PERSISTENT = 0x01
@@ -371,10 +369,5 @@ class ParamToc:
         for complete_name in store.names():
             spec = store.spec(complete_name)
             group, name = complete_name.split(".", 1)
-            type_byte = int(spec.type_code) & 0x0F
-            if spec.persistent:
-                type_byte |= PARAM_EXTENDED
-            if spec.readonly:
-                type_byte |= PARAM_READONLY
-            entries.append(ParamEntry(group, name, type_byte, bool(spec.persistent), bool(spec.readonly)))
+            entries.append(ParamEntry(group, name, int(spec.toc_type), bool(spec.persistent), bool(spec.readonly)))
         return cls(entries)
