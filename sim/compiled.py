@@ -35,3 +35,8 @@ numba.config.CACHE_DIR = str(_HERE / "__pycache__" / f"numba-{_SOURCE_HASH}")
 def kernel(function: Callable) -> Callable:
     """Compile `function` with numba: no Python objects, cached on disk, no fastmath."""
     return numba.njit(cache=True, fastmath=False, nogil=True)(function)
+
+
+def inlined_kernel(function: Callable) -> Callable:
+    """A kernel that numba inlines into its callers (the small helpers of the 1 kHz loop)."""
+    return numba.njit(cache=True, fastmath=False, nogil=True, inline="always")(function)

@@ -15,7 +15,7 @@ import numpy as np
 
 from sim import kernel_constants as kc
 from sim import setpoint as sp
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel
 
 MELLINGER_PARAMS = tuple(
     f"ctrlMel.{name}"
@@ -31,12 +31,12 @@ MELLINGER_PARAMS = tuple(
 N_MELLINGER_STATE = 8
 
 
-@kernel
+@inlined_kernel
 def _clamp(x, limit):
     return min(max(x, -limit), limit)
 
 
-@kernel
+@inlined_kernel
 def mellinger_controller(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_quat: np.ndarray,
     est_yaw_deg: float, gyro_dps: np.ndarray, memory: np.ndarray, control: np.ndarray, values: np.ndarray,

@@ -16,7 +16,7 @@ import numpy as np
 
 from sim import kernel_constants as kc
 from sim import setpoint as sp
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel
 from sim.pid import pid_update
 
 # PID axes: columns of the integrator and previous-error arrays (N, 12).
@@ -56,7 +56,7 @@ PID_GAIN_PARAMS = tuple(f"{group}.{name}" for group, names in _AXIS_PARAMS for n
 DES_ROLL, DES_PITCH, DES_YAW, DES_THRUST = 0, 1, 2, 3
 
 
-@kernel
+@inlined_kernel
 def _run_axis(i, axis, error, desired, integ, prev, values, gidx, dt, i_limit, output_limit):
     """One PID axis of drone i with gains taken from the param values (N, P) through gidx."""
     base = 4 * axis
@@ -67,7 +67,7 @@ def _run_axis(i, axis, error, desired, integ, prev, values, gidx, dt, i_limit, o
     )
 
 
-@kernel
+@inlined_kernel
 def reset_pid_state(i: int, integ: np.ndarray, prev: np.ndarray) -> None:
     """Zero drone i's integrators and previous errors (pidReset of every axis)."""
     for axis in range(integ.shape[1]):
@@ -75,13 +75,13 @@ def reset_pid_state(i: int, integ: np.ndarray, prev: np.ndarray) -> None:
         prev[i, axis] = 0.0
 
 
-@kernel
+@inlined_kernel
 def _wrap_degrees(angle):
     """capAngle: an angle in degrees wrapped to [-180, 180)."""
     return (angle + 180.0) % 360.0 - 180.0
 
 
-@kernel
+@inlined_kernel
 def position_controller(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_yaw_deg: float,
     integ: np.ndarray, prev: np.ndarray, desired: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
@@ -134,7 +134,7 @@ def position_controller(
     desired[i, DES_THRUST] = min(max(thrust, 0.0), k[kc.CMD_MAX])
 
 
-@kernel
+@inlined_kernel
 def update_desired_yaw(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_yaw_fw: float, desired: np.ndarray, values: np.ndarray,
     gidx: np.ndarray, k: np.ndarray,
@@ -163,7 +163,7 @@ def update_desired_yaw(
     desired[i, DES_YAW] = _wrap_degrees(yaw)
 
 
-@kernel
+@inlined_kernel
 def attitude_controller(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray, integ: np.ndarray,
     prev: np.ndarray, desired: np.ndarray, control: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: np.ndarray,

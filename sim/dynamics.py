@@ -15,12 +15,12 @@ import math
 import numpy as np
 
 from sim import kernel_constants as kc
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel
 
 FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands on its feet
 
 
-@kernel
+@inlined_kernel
 def dynamics_step(
     i: int, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray, motor_thrust: np.ndarray,
     motor_cmd: np.ndarray, specific_force: np.ndarray, k: np.ndarray,

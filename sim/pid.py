@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel
 
 
-@kernel
+@inlined_kernel
 def pid_update(
     i: int, axis: int, error: float, desired: float, integ: np.ndarray, prev_error: np.ndarray,
     kp: float, ki: float, kd: float, kff: float, dt: float, i_limit: float, output_limit: float,

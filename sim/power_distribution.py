@@ -10,10 +10,10 @@ import math
 import numpy as np
 
 from sim import kernel_constants as kc
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel
 
 
-@kernel
+@inlined_kernel
 def legacy_mixer(i: int, control: np.ndarray, allowed: np.ndarray, motor_cmd: np.ndarray, k: np.ndarray) -> None:
     """Drone i's motor commands motor_cmd[i] (4,) from control[i] (roll, pitch, yaw int16, thrust); 0 if not allowed.
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from sim import kernel_constants as kc
 from sim import setpoint as sp
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel, kernel
 from sim.controller_mellinger import N_MELLINGER_STATE, mellinger_controller
 from sim.controller_pid import DES_YAW, attitude_controller, position_controller, reset_pid_state, update_desired_yaw
 from sim.dynamics import dynamics_step
@@ -24,7 +24,7 @@ CONTROLLER_PID = 1
 CONTROLLER_MELLINGER = 2
 
 
-@kernel
+@inlined_kernel
 def estimate_rpy_deg(quat: np.ndarray, i: int, out: np.ndarray) -> None:
     """Drone i's roll, pitch, yaw (deg) from quat[i] (xyzw) in the firmware's signs (pitch negated) into out[i]."""
     x, y, z, w = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
