@@ -259,11 +259,16 @@ def serve(
     return Server(swarm, n_agents, base_port, host)
 
 
-def main(argv: Sequence[str] | None = None, mission_starts: np.ndarray | None = None, config: SimConfig | None = None) -> int:
+def main(
+    argv: Sequence[str] | None = None,
+    mission_starts: np.ndarray | None = None,
+    config: SimConfig | None = None,
+    anchors: AnchorLayout | None = None,
+) -> int:
     """`cfswarm sim serve --agents N [--base-port P] [--host H]`: serve until Ctrl-C; the exit code.
 
     The CLI resolves --mission FILE (cfswarm's mission loader is not imported by sim) and
-    passes its starts (N, 3) and SimConfig here.
+    passes its starts (N, 3), SimConfig and anchor layout here (None: the default arena).
     """
     parser = argparse.ArgumentParser(prog="cfswarm sim serve", description="Serve emulated Crazyflies over UDP for cflib")
     parser.add_argument("--agents", type=int, required=mission_starts is None, default=None)
@@ -272,7 +277,7 @@ def main(argv: Sequence[str] | None = None, mission_starts: np.ndarray | None = 
     args = parser.parse_args(argv)
     n_agents = args.agents if args.agents is not None else int(np.asarray(mission_starts).shape[0])
     try:
-        server = serve(n_agents, args.base_port, mission_starts, config, args.host).start()
+        server = serve(n_agents, args.base_port, mission_starts, config, args.host, anchors).start()
     except ServeError as exc:
         print(f"error: {exc}")
         return 2
@@ -286,4 +291,8 @@ def main(argv: Sequence[str] | None = None, mission_starts: np.ndarray | None = 
         return 1
     finally:
         server.stop()
+        print(
+            f"served {int(server.received.sum())} datagrams, sent {int(server.sent.sum())}, "
+            f"dropped {int(server.dropped.sum())} malformed or unexpected, fell behind real time {server.slips} times"
+        )
     return 0
