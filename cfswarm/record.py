@@ -50,7 +50,8 @@ class Recorder:
         metadata.update(extra or {})
         self.schema = SCHEMA.with_metadata(metadata)
         self._sink = pa.OSFile(str(self.path), "wb")
-        self._writer = pa.ipc.new_stream(self._sink, self.schema)
+        options = pa.ipc.IpcWriteOptions(compression="zstd")  # about 4x smaller; read back transparently
+        self._writer = pa.ipc.new_stream(self._sink, self.schema, options=options)
         self._pending: list[dict[str, np.ndarray]] = []
         self._last_flush_t: float | None = None
         self.flush_every_s = flush_every_s

@@ -214,7 +214,8 @@ class MissionRunner:
                 raise SafetyAbort(verdict.abort)
             self.transport.send(verdict.references, verdict.active)
             self.flock_state = state
-            self._record_tick(state, verdict.references, health, step.output.gradient, step.output.pairs, step.output.adjacency)
+            self._record_tick(state, verdict.references, health, step.output.gradient, step.output.pairs,
+                              step.output.adjacency, verdict.active)
             self.transport.advance(self.dt)
             state = self._measure()
             self.flock_time = state.t - start
@@ -266,7 +267,7 @@ class MissionRunner:
 
     def _record_tick(self, state: SwarmState, refs: References, health: LinkHealth | None,
                      gradient: np.ndarray | None = None, pairs: np.ndarray | None = None,
-                     weights: np.ndarray | None = None) -> None:
+                     weights: np.ndarray | None = None, active: np.ndarray | None = None) -> None:
         n = state.n_agents
         valid_pos = state.positions[state.valid]
         sep = min_separation(valid_pos)
@@ -279,7 +280,8 @@ class MissionRunner:
         if pairs is not None and weights is not None and pairs.size:
             matrix = adjacency_matrix(n, pairs, weights)
             adjacency = matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
-            self.last_lambda2 = algebraic_connectivity(matrix)
+            flock = np.flatnonzero(active) if active is not None else np.arange(n)
+            self.last_lambda2 = algebraic_connectivity(matrix[flock][:, flock])  # the drones still in the flock
         elif pairs is not None:
             self.last_lambda2 = 0.0
         lifted = np.nan_to_num(state.positions)

@@ -55,8 +55,12 @@ def fly_in_process(raw: dict, record: Path) -> FaultFlight:
     return FaultFlight(mission, result, record, final, transport.flying())
 
 
-def assert_flight_was_safe(flight: FaultFlight) -> None:
-    """The fault matrix invariants on the recorded truth: spacing, arena, ground, readable record."""
+def assert_flight_was_safe(flight: FaultFlight, arena_tolerance_m: float = 0.0) -> None:
+    """The fault matrix invariants on the recorded truth: spacing, arena, ground, readable record.
+
+    arena_tolerance_m allows for drones that take off right at the arena's edge: the high-level
+    takeoff climbs above the *estimated* position, which LPS places up to ~0.2 m off near a wall.
+    """
     table = read(flight.record)
     n = flight.mission.n_agents
     truth = np.column_stack([table.column(c).to_numpy() for c in ("true_x", "true_y", "true_z")]).reshape(-1, n, 3)
@@ -66,7 +70,8 @@ def assert_flight_was_safe(flight: FaultFlight) -> None:
         gaps = np.linalg.norm(up[:, None] - up[None], axis=-1) + np.eye(up.shape[0]) * 1e9
         assert gaps.min() >= MIN_TRUE_SEPARATION_M, f"two drones {gaps.min():.3f} m apart at tick {k}"
     m = flight.mission
-    assert np.all(truth >= m.arena_min - 1e-9) and np.all(truth <= m.arena_max + 1e-9), "a drone left the arena"
+    slack = np.array([arena_tolerance_m, arena_tolerance_m, 0.0]) + 1e-9
+    assert np.all(truth >= m.arena_min - slack) and np.all(truth <= m.arena_max + slack), "a drone left the arena"
     assert np.all(flight.final_true[:, 2] < GROUND_Z_M), f"drones still in the air: {flight.final_true[:, 2]}"
     assert not flight.flying_after.any()
     assert table.column("phase").to_pylist()[-1] == "done"
