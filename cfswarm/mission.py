@@ -22,9 +22,8 @@ from cfswarm.flocking_filter import GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MO
 from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from firmware_params import (DEFAULT_ANCHORS, DEFAULT_FLIGHT_PARAMS, AnchorLayout, ConfigError,
-                             check_params_against_firmware, load_anchors, load_crazyflie_constants, load_param_file)
-from firmware_params.errors import is_finite
-from firmware_params.param_file import check_params_against_anchors
+                             check_params_against_anchors, check_params_against_firmware, is_finite, load_anchors,
+                             load_crazyflie_constants, load_param_file)
 
 BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
 AGENT_MODELS = ("crazyflie", "point_mass", "unicycle")
