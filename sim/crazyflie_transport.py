@@ -167,11 +167,11 @@ class CrazyflieTransport(Transport):
         """Full-state setpoints (quantised as on the wire) to the drones in mask, through the radio's loss and latency."""
         if references.n_agents != self.n_agents:
             raise TransportError(f"references for {references.n_agents} drones sent to a swarm of {self.n_agents}")
-        arrays = [np.asarray(a, dtype=float) for a in (references.position, references.velocity, references.acceleration)]
-        finite = np.all([np.isfinite(a).all(axis=1) for a in arrays], axis=0)
-        if not finite.all():
-            raise TransportError(f"non-finite reference for drones {np.flatnonzero(~finite).tolist()}; nothing sent")
-        wire = [np.clip(np.trunc(a * FULL_STATE_SCALE), -INT16_MAX - 1, INT16_MAX) / FULL_STATE_SCALE for a in arrays]
+        stacked = np.stack([references.position, references.velocity, references.acceleration]).astype(float)  # (3, N, 3)
+        if not np.isfinite(stacked).all():
+            bad = np.flatnonzero(~np.isfinite(stacked).all(axis=(0, 2)))
+            raise TransportError(f"non-finite reference for drones {bad.tolist()}; nothing sent")
+        wire = np.clip(np.trunc(stacked * FULL_STATE_SCALE), -INT16_MAX - 1, INT16_MAX) / FULL_STATE_SCALE
         mask = self._mask(mask)
         self._sent += mask
         delivered = self.swarm.faults.setpoints_delivered(mask)

@@ -153,20 +153,24 @@ class CrazyflieSwarm:
         self._summed_ticks += ticks
 
     def _effective_setpoints(self) -> tuple[np.ndarray, np.ndarray]:
-        """The commander's setpoints with the supervisor's level-out override (x/y off, level, no yaw rate)."""
+        """The commander's setpoints with the supervisor's level-out override (x/y off, level, no yaw rate).
+
+        Without an override these are the commander's own arrays (the compiled loop only reads them).
+        """
+        level = self.supervisor.level_out()
+        if not level.any():
+            return self.commander.modes, self.commander.values
         modes = self.commander.modes.copy()
         values = self.commander.values.copy()
-        level = self.supervisor.level_out()
-        if np.any(level):
-            modes[level, sp.MODE_X] = sp.DISABLE
-            modes[level, sp.MODE_Y] = sp.DISABLE
-            modes[level, sp.MODE_ROLL] = sp.ABS
-            modes[level, sp.MODE_PITCH] = sp.ABS
-            modes[level, sp.MODE_YAW] = sp.VELOCITY
-            modes[level, sp.MODE_QUAT] = sp.DISABLE
-            values[level, sp.ATT_ROLL] = 0.0
-            values[level, sp.ATT_PITCH] = 0.0
-            values[level, sp.RATE_YAW] = 0.0
+        modes[level, sp.MODE_X] = sp.DISABLE
+        modes[level, sp.MODE_Y] = sp.DISABLE
+        modes[level, sp.MODE_ROLL] = sp.ABS
+        modes[level, sp.MODE_PITCH] = sp.ABS
+        modes[level, sp.MODE_YAW] = sp.VELOCITY
+        modes[level, sp.MODE_QUAT] = sp.DISABLE
+        values[level, sp.ATT_ROLL] = 0.0
+        values[level, sp.ATT_PITCH] = 0.0
+        values[level, sp.RATE_YAW] = 0.0
         return modes, values
 
     def _hundred_hz(self) -> None:
