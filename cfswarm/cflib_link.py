@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from cflib.crazyflie import Crazyflie
@@ -40,7 +41,7 @@ class DroneLink:
         self.finished = threading.Event()  # connected or failed: the connect wait can end
         self.failure: str | None = None
         self.lost = threading.Event()
-        self.logging_started = threading.Event()
+        self.first_state = threading.Event()  # the state log block delivered its first packet
         self._log_configs: list[LogConfig] = []
         self.cf.fully_connected.add_callback(self._on_fully_connected)
         self.cf.connection_failed.add_callback(self._on_failed)
@@ -86,31 +87,22 @@ class DroneLink:
             variance.add_variable(name)
         state.data_received_cb.add_callback(self._on_state)
         variance.data_received_cb.add_callback(self._on_variance)
-        state.started_cb.add_callback(self._on_started)
         for config in (state, variance):
             self.cf.log.add_config(config)  # raises KeyError/AttributeError for names missing from the TOC
             self._log_configs.append(config)
             config.start()
 
-    def _on_started(self, config: LogConfig, started: bool) -> None:
-        if started:
-            self.logging_started.set()
-
     def _on_state(self, timestamp: int, data: dict, config: LogConfig) -> None:
         position = tuple(data[name] / MILLI for name in STATE_VARIABLES[0])
         velocity = tuple(data[name] / MILLI for name in STATE_VARIABLES[1])
         self.telemetry.record_state(self.index, timestamp, position, velocity, data["pm.vbat"], int(data["supervisor.info"]))
+        self.first_state.set()
 
     def _on_variance(self, timestamp: int, data: dict, config: LogConfig) -> None:
         self.telemetry.record_variance(self.index, tuple(data[name] for name in VARIANCE_VARIABLES))
 
-    def close(self) -> threading.Thread:
-        """Close the link in a daemon thread (cflib's close can take a second per link); returns the thread."""
-        thread = threading.Thread(target=self._close, name=f"cfswarm-close-{self.index}", daemon=True)
-        thread.start()
-        return thread
-
-    def _close(self) -> None:
+    def close(self) -> None:
+        """Close the link (cflib's close can take a second: its receive thread polls with a 1 s timeout)."""
         try:
             # Stop the ping thread first: a ping on a closing socket makes cflib join that thread from itself.
             self.cf.link_statistics.stop()
@@ -119,10 +111,26 @@ class DroneLink:
             logger.exception("closing drone %d (%s) failed", self.index, self.uri)
 
 
-def close_all(links: list[DroneLink], wait_s: float = CLOSE_WAIT_S) -> list[DroneLink]:
-    """Close every link in parallel, waiting at most wait_s in total; the links that did not close in time."""
-    threads = [(link, link.close()) for link in links]
+def run_on_links(links: list[DroneLink], action: Callable[[DroneLink], None], wait_s: float, what: str) -> list[DroneLink]:
+    """action(link) for every link at once, each in a daemon thread; the links whose action did not end in wait_s.
+
+    cflib can deadlock inside send_packet when a link dies (its error path joins the ping thread,
+    which waits for the send lock), so nothing that must finish, like a landing, runs on the caller's thread.
+    """
+    threads = []
+    for link in links:
+        thread = threading.Thread(target=action, args=(link,), name=f"cfswarm-{what}-{link.index}", daemon=True)
+        thread.start()
+        threads.append((link, thread))
     deadline = time.monotonic() + wait_s
     for _, thread in threads:
         thread.join(max(0.0, deadline - time.monotonic()))
-    return [link for link, thread in threads if thread.is_alive()]
+    stuck = [link for link, thread in threads if thread.is_alive()]
+    for link in stuck:
+        logger.error("drone %d (%s): %s did not finish within %.1f s", link.index, link.uri, what, wait_s)
+    return stuck
+
+
+def close_all(links: list[DroneLink], wait_s: float = CLOSE_WAIT_S) -> list[DroneLink]:
+    """Close every link in parallel, waiting at most wait_s in total; the links that did not close in time."""
+    return run_on_links(links, DroneLink.close, wait_s, "close")

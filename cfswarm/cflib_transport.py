@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from cfswarm.cflib_configure import verify_anchors, write_anchors, write_params
-from cfswarm.cflib_link import DroneLink, close_all
+from cfswarm.cflib_link import DroneLink, close_all, run_on_links
 from cfswarm.cflib_setpoints import encode_full_state
 from cfswarm.cflib_streamer import CANCEL_WAIT_S, SetpointStreamer
 from cfswarm.cflib_telemetry import Telemetry
@@ -35,6 +35,7 @@ STALE_MIN_S = 0.1
 ESTIMATOR_RESET_HOLD_S = 0.1  # cflib's reset_estimator: write 1, wait, write 0
 CONFIGURE_TIMEOUT_S = 10.0
 LOGGING_START_TIMEOUT_S = 5.0
+COMMAND_WAIT_S = 2.0  # land/emergency stop: the longest the caller waits for all drones together
 
 _drivers_lock = threading.Lock()
 _drivers_ready = False
@@ -91,7 +92,7 @@ class CflibTransport(Transport):
     # ---------------------------------------------------------------- connect and configure
 
     def connect(self, timeout_s: float | None = None) -> None:
-        """Open all links at once and wait (bounded) until every drone has sent its TOCs and param values."""
+        """Open all links at once; wait (bounded) until every drone sent its TOCs, its param values and a first state."""
         timeout_s = self.connect_timeout_s if timeout_s is None else timeout_s
         init_cflib_drivers()
         self.cache_dir.mkdir(parents=True, exist_ok=True)
@@ -119,9 +120,9 @@ class CflibTransport(Transport):
             raise TransportError(f"the drone's log TOC lacks what cfswarm needs ({exc}); update the firmware") from None
         deadline = time.monotonic() + LOGGING_START_TIMEOUT_S
         for link in self.links:
-            if not link.logging_started.wait(max(0.0, deadline - time.monotonic())):
+            if not link.first_state.wait(max(0.0, deadline - time.monotonic())):
                 self._shutdown_links()
-                raise TransportError(f"drone {link.index} ({link.uri}) did not start its log blocks; reconnect")
+                raise TransportError(f"drone {link.index} ({link.uri}) sends no state log; reconnect, or reboot the drone")
         self.streamer = SetpointStreamer()
         self._t0 = time.monotonic()
         self._deadline = self._t0
@@ -162,13 +163,20 @@ class CflibTransport(Transport):
     def takeoff(self, height_m: float, duration_s: float) -> None:
         """High-level takeoff of every drone to height_m over duration_s (yaw 0); returns at once."""
         self._require_connected()
-        for link in self.links:
-            link.cf.high_level_commander.takeoff(height_m, duration_s)
+        stuck = run_on_links(self.links, lambda link: link.cf.high_level_commander.takeoff(height_m, duration_s),
+                             COMMAND_WAIT_S, "takeoff")
+        if stuck:
+            raise TransportError(f"takeoff could not be sent to drones {[link.index for link in stuck]}; landing the rest")
 
     def land(self, duration_s: float, mask: np.ndarray | None = None) -> None:
-        """Notify-setpoint-stop, then high-level land to the floor; a drone that cannot be told is emergency-stopped."""
+        """Notify-setpoint-stop, then high-level land to the floor; a drone that cannot be told is emergency-stopped.
+
+        Every drone is handled in its own thread with one bounded wait, so a dead link can
+        neither raise here nor hang the caller.
+        """
         self._stop_streaming()
-        for link in self._selected(mask):
+
+        def land_one(link: DroneLink) -> None:
             try:
                 if link.lost.is_set():
                     raise TransportError("link lost")
@@ -177,6 +185,8 @@ class CflibTransport(Transport):
             except Exception as exc:  # one bad drone must not keep the others in the air
                 logger.error("drone %d (%s) cannot be landed (%s); emergency stop", link.index, link.uri, exc)
                 self._stop_one(link)
+
+        run_on_links(self._selected(mask), land_one, COMMAND_WAIT_S, "land")
 
     @property
     def stale_s(self) -> float:
@@ -230,10 +240,9 @@ class CflibTransport(Transport):
         return self.time
 
     def emergency_stop(self, mask: np.ndarray | None = None) -> None:
-        """Supervisor emergency stop (latching) to every selected drone still reachable; never raises."""
+        """Supervisor emergency stop (latching) to every selected drone still reachable; never raises or hangs."""
         self._stop_streaming()
-        for link in self._selected(mask):
-            self._stop_one(link)
+        run_on_links(self._selected(mask), self._stop_one, COMMAND_WAIT_S, "emergency stop")
 
     def _stop_streaming(self) -> None:
         """No setpoint may follow a landing or stop: drop the unsent batch, wait for the one in flight."""

@@ -21,7 +21,7 @@ TAKEOFF_HEIGHT = 0.5
 
 def telemetry_of(link):
     link.start_logging(20, 100)
-    assert link.logging_started.wait(5.0)
+    assert link.first_state.wait(5.0)
     return link.telemetry
 
 

@@ -54,7 +54,7 @@ def test_estimator_reset_request_is_consumed_by_the_drone(one_drone, cache_dir):
 def test_external_position_pulls_the_onboard_estimate(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
         link.start_logging(20, 100)
-        assert link.logging_started.wait(5.0)
+        assert link.first_state.wait(5.0)
         assert wait_until(lambda: np.isfinite(link.telemetry.snapshot()[0][0]).all(), 2.0)
         offset = link.telemetry.snapshot()[0][0] + np.array([0.5, 0.0, 0.0])
 

@@ -18,10 +18,10 @@ from sim.firmware import crtp
 from sim.firmware.link import LinkService
 from sim.firmware.log import BlockLayout, LogService
 from sim.firmware.mem import loco2_image
-from sim.firmware.param import ParamService
+from sim.firmware.param import ParamService, pack_value
 from sim.firmware.router import Router
 from sim.firmware.toc import (
-    LOG_FLOAT, LOG_FP16, LOG_INT16, LOG_UINT8, LOG_UINT16, LogToc, ParamToc,
+    LOG_FLOAT, LOG_FP16, LOG_INT16, LOG_UINT8, LOG_UINT16, PARAM_TYPES, LogToc, ParamEntry, ParamToc,
     compress_quaternions, decompress_quaternion, toc_crc, toc_item_reply,
 )
 from sim.params import ParamStore
@@ -203,3 +203,12 @@ def test_setpoint_carrying_a_nan_is_dropped_and_counted_not_flown():
     assert firmware.receive(0, b"\x3c" + struct.pack("<fffH", 0.0, 0.0, float("nan"), 30000)) == []
     swarm.step(0.5)
     assert firmware.dropped[0] == 1 and np.isfinite(swarm.truth_position).all()
+
+
+@pytest.mark.parametrize("type_code", sorted(PARAM_TYPES))
+def test_param_value_of_every_firmware_type_unpacks_with_cflibs_format(type_code):
+    entry = ParamEntry("group", "name", type_code, persistent=False, readonly=False)
+    cflib_format = ParamTocElement.types[type_code][1]
+    value = 1.5 if entry.is_float else (200 if cflib_format[1].isupper() else -100)
+    (decoded,) = struct.unpack(cflib_format, pack_value(entry, value))
+    assert decoded == value
