@@ -1,0 +1,147 @@
+"""The fault matrix over the real cflib stack: emulated drones on UDP, the ground station in its own process.
+
+The drones are served in this process (so their true state can be watched); `cfswarm fly --uris`
+runs as a child process that is killed, interrupted, or loses a drone mid-flight.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cfswarm.mission import load_mission
+from cfswarm.record import read
+from sim.loopback import served
+
+MISSIONS = Path(__file__).resolve().parent.parent / "data" / "missions"
+MIN_TRUE_SEPARATION_M = 0.15
+GROUND_Z_M = 0.05
+FLIGHT_TIMEOUT_S = 120.0
+
+
+class TruthWatch:
+    """Samples the served drones' true positions at 50 Hz in a thread, to check the invariants afterwards."""
+
+    def __init__(self, server):
+        self.server = server
+        self.samples: list[np.ndarray] = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join(timeout=5)
+
+    def _run(self):
+        while not self._stop.wait(0.02):
+            self.samples.append(np.array(self.server.swarm.truth_position))
+
+    def assert_safe(self, mission):
+        truth = np.array(self.samples)
+        assert truth.shape[0] > 100
+        airborne = truth[:, :, 2] > GROUND_Z_M
+        for k in np.flatnonzero(airborne.sum(axis=1) >= 2):
+            up = truth[k][airborne[k]]
+            gaps = np.linalg.norm(up[:, None] - up[None], axis=-1) + np.eye(up.shape[0]) * 1e9
+            assert gaps.min() >= MIN_TRUE_SEPARATION_M
+        assert np.all(truth >= mission.arena_min - 1e-9) and np.all(truth <= mission.arena_max + 1e-9)
+
+
+def start_flight(server, mission_file: Path, record: Path) -> subprocess.Popen:
+    command = [sys.executable, "-m", "cfswarm.cli", "fly", "--uris", ",".join(server.uris),
+               "--mission", str(mission_file), "--record", str(record)]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for_line(process: subprocess.Popen, text: str, timeout_s: float) -> float:
+    """Read the child's stderr until a line contains text; the wall time it arrived."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        line = process.stderr.readline()
+        if not line and process.poll() is not None:
+            break
+        if text in line:
+            return time.monotonic()
+    process.kill()
+    raise AssertionError(f"the ground station never printed {text!r}")
+
+
+def wait_on_ground(server, timeout_s: float = 6.0) -> np.ndarray:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        z = np.array(server.swarm.truth_position)[:, 2]
+        if np.all(z < GROUND_Z_M):
+            break
+        time.sleep(0.1)
+    return np.array(server.swarm.truth_position)
+
+
+@pytest.fixture
+def short_mission():
+    path = MISSIONS / "short-source-seeking.toml"
+    return path, load_mission(path)
+
+
+def test_killed_ground_station_leaves_drones_to_their_watchdog_and_a_readable_record(tmp_path, short_mission):
+    path, mission = short_mission
+    record = tmp_path / "killed.arrows"
+    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
+        flight = start_flight(server, path, record)
+        t0 = wait_for_line(flight, "phase configure", 60.0)
+        wait_for_line(flight, "phase flock", 60.0)
+        time.sleep(3.0)
+        killed_at = time.monotonic() - t0
+        flight.send_signal(signal.SIGKILL)
+        flight.wait(timeout=10)
+        final = wait_on_ground(server)
+        watch.samples.append(final)
+    assert flight.returncode == -signal.SIGKILL
+    assert np.all(final[:, 2] < GROUND_Z_M), "a drone stayed in the air after the ground station died"
+    watch.assert_safe(mission)
+    table = read(record)
+    assert table.column("t").to_numpy()[-1] >= killed_at - 1.0 - 0.5  # flushed every second of flight
+
+
+def test_ctrl_c_mid_flight_lands_every_drone(tmp_path, short_mission):
+    path, mission = short_mission
+    record = tmp_path / "interrupted.arrows"
+    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
+        flight = start_flight(server, path, record)
+        wait_for_line(flight, "phase flock", 60.0)
+        time.sleep(2.0)
+        flight.send_signal(signal.SIGINT)
+        out, _ = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
+        final = wait_on_ground(server, 2.0)
+    assert flight.returncode == 130
+    assert "Ctrl-C" in out and "landed: 3/3" in out
+    assert np.all(final[:, 2] < GROUND_Z_M)
+    watch.assert_safe(mission)
+    phases = read(record).column("phase").to_pylist()
+    assert phases[-1] == "done" and "land" in phases
+
+
+def test_drone_lost_over_the_radio_falls_to_its_watchdog_while_the_flock_completes(tmp_path):
+    path = MISSIONS / "short-source-seeking-drone-lost.toml"
+    mission = load_mission(path)
+    record = tmp_path / "lost.arrows"
+    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
+        flight = start_flight(server, path, record)
+        out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
+        final = wait_on_ground(server, 2.0)
+    assert flight.returncode == 0, err
+    assert "completed" in out
+    assert "drone 3 lost" in err
+    assert np.all(final[:, 2] < GROUND_Z_M)
+    watch.assert_safe(mission)
