@@ -15,13 +15,14 @@ import numpy as np
 from cflib.crazyflie.mem import MemoryElement
 from cflib.crazyflie.param import ParamTocElement
 
-from cfswarm.cflib_link import DroneLink
+from cfswarm.cflib_link import DroneLink, run_on_links
 from cfswarm.transport import TransportError
 from firmware_params import AnchorLayout
 
 LPP_ANCHOR_POSITION = 0x01
 ANCHOR_REPEATS = 5  # Bitcraze's set_positions tool: LPP has no acknowledgement, so repeat
 ANCHOR_REPEAT_INTERVAL_S = 0.5
+ANCHOR_SEND_MARGIN_S = 2.0
 FLOAT_TYPES = ("<f", "<d", "<e")
 
 
@@ -103,17 +104,27 @@ def write_params(links: list[DroneLink], params: Mapping[str, float], timeout_s:
 
 
 def write_anchors(links: list[DroneLink], anchors: AnchorLayout) -> None:
-    """Send every anchor position to every drone as LPP short packets, 5 rounds 0.5 s apart (about 2 s in all)."""
+    """Send every anchor position through every drone as LPP short packets, 5 rounds 0.5 s apart (about 2 s in all).
+
+    Each drone gets its own thread, so all drones and anchors go out together and a dead link
+    becomes an error instead of a hang.
+    """
     packets = [
         (int(anchor_id), struct.pack("<Bfff", LPP_ANCHOR_POSITION, *map(float, position)))
         for anchor_id, position in zip(anchors.ids, anchors.positions)
     ]
-    for repeat in range(ANCHOR_REPEATS):
-        if repeat:
-            time.sleep(ANCHOR_REPEAT_INTERVAL_S)
-        for link in links:
+
+    def send_rounds(link: DroneLink) -> None:
+        for repeat in range(ANCHOR_REPEATS):
+            if repeat:
+                time.sleep(ANCHOR_REPEAT_INTERVAL_S)
             for anchor_id, packet in packets:
                 link.cf.loc.send_short_lpp_packet(anchor_id, packet)
+
+    stuck = run_on_links(links, send_rounds, ANCHOR_REPEATS * ANCHOR_REPEAT_INTERVAL_S + ANCHOR_SEND_MARGIN_S, "anchor upload")
+    if stuck:
+        raise TransportError(f"anchor positions could not be sent through drones {[link.index for link in stuck]}; "
+                             "check their links and retry")
 
 
 def verify_anchors(links: list[DroneLink], anchors: AnchorLayout, timeout_s: float) -> None:

@@ -7,6 +7,7 @@ import threading
 import time
 
 import numpy as np
+from cflib.crazyflie.log import LogConfig
 from cflib.crazyflie.mem import MemoryElement
 
 from cfswarm.cflib_transport import CflibTransport
@@ -120,3 +121,21 @@ def test_three_drones_take_off_follow_full_state_setpoints_and_land_through_the_
             assert np.all(transport.states().positions[:, 2] < 0.05)
         finally:
             transport.close()
+
+
+def test_legacy_roll_pitch_yaw_thrust_setpoint_spins_the_motors_after_the_thrust_unlock(one_drone, cache_dir):
+    with linked(one_drone.uris, cache_dir) as [link]:
+        motors: list[int] = []
+        config = LogConfig(name="motors", period_in_ms=20)
+        config.add_variable("motor.m1")
+        config.data_received_cb.add_callback(lambda ts, data, conf: motors.append(data["motor.m1"]))
+        link.cf.log.add_config(config)
+        config.start()
+
+        def spinning() -> bool:
+            link.cf.commander.send_setpoint(0.0, 0.0, 0.0, 20000)
+            return bool(motors) and motors[-1] > 0
+
+        link.cf.commander.send_setpoint(0.0, 0.0, 0.0, 0)  # the firmware's thrust lock opens on a zero-thrust packet
+        assert wait_until(spinning, 3.0, poll_s=0.02)
+        link.cf.commander.send_stop_setpoint()
