@@ -13,6 +13,7 @@ them recompiles instead of silently running stale machine code.
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -29,7 +30,19 @@ KERNEL_MODULES = (
 )
 _HERE = Path(__file__).resolve().parent
 _SOURCE_HASH = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in KERNEL_MODULES)).hexdigest()[:16]
-numba.config.CACHE_DIR = str(_HERE / "__pycache__" / f"numba-{_SOURCE_HASH}")
+
+
+def _cache_root() -> Path:
+    """sim/__pycache__ when writable (a source checkout), else the user's cache directory (a read-only install)."""
+    local = _HERE / "__pycache__"
+    try:
+        local.mkdir(exist_ok=True)
+    except OSError:
+        return Path.home() / ".cache" / "cfswarm"
+    return local if os.access(local, os.W_OK) else Path.home() / ".cache" / "cfswarm"
+
+
+numba.config.CACHE_DIR = str(_cache_root() / f"numba-{_SOURCE_HASH}")
 
 
 def kernel(function: Callable) -> Callable:
