@@ -6,9 +6,11 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 from cflib_harness import served, wait_until
 from cfswarm.cflib_transport import CflibTransport
+from cfswarm.transport import TransportError
 
 
 def test_land_and_emergency_stop_return_when_every_link_is_gone(cache_dir):
@@ -46,3 +48,26 @@ def test_health_reports_latency_and_no_loss_on_a_quiet_link(cache_dir):
             assert np.all(health.battery_v > 3.5)
         finally:
             transport.close()
+
+
+def test_configure_refuses_to_fly_when_a_param_reads_back_different(one_drone, cache_dir):
+    transport = CflibTransport(one_drone.uris, connect_timeout_s=20.0, cache_dir=cache_dir)
+    try:
+        transport.connect()
+        # An error-state UKF is not built into the firmware: the drone resolves 3 to the Kalman filter (2).
+        with pytest.raises(TransportError, match="stabilizer.estimator = 2, not 3"):
+            transport.configure({"stabilizer.estimator": 3}, None)
+    finally:
+        transport.close()
+
+
+def test_configure_refuses_a_param_the_drone_does_not_have_before_writing_anything(one_drone, cache_dir):
+    transport = CflibTransport(one_drone.uris, connect_timeout_s=20.0, cache_dir=cache_dir)
+    try:
+        transport.connect()
+        with pytest.raises(TransportError, match="has no param posCtlPid.wKp"):
+            transport.configure({"posCtlPid.xKp": 3.0, "posCtlPid.wKp": 1.0}, None)
+        with one_drone.lock:
+            assert one_drone.swarm.params.get(0, "posCtlPid.xKp") == 2.0
+    finally:
+        transport.close()
