@@ -150,6 +150,7 @@ class CflibTransport(Transport):
         self.telemetry.clear_variance()
 
     def estimator_converged(self) -> np.ndarray:
+        """(N,) True where the last 10 Kalman position variances (10 Hz) vary by less than 0.001 (cflib's criterion)."""
         return self.telemetry.converged()
 
     # ---------------------------------------------------------------- flight
@@ -194,6 +195,7 @@ class CflibTransport(Transport):
         return max(STALE_MIN_S, STALE_PERIODS * self.state_period_ms / 1000.0)
 
     def states(self) -> SwarmState:
+        """The latest logged estimates; invalid where stale (older than stale_s), non-finite or the link is lost."""
         position, velocity, age, _ = self.telemetry.snapshot()
         lost, _ = self.telemetry.links()
         valid = np.isfinite(position).all(axis=1) & np.isfinite(velocity).all(axis=1) & (age < self.stale_s) & ~lost
@@ -215,9 +217,11 @@ class CflibTransport(Transport):
         self.streamer.submit([(link, payloads[link.index]) for link in self._selected(mask)])
 
     def flying(self) -> np.ndarray:
+        """(N,) supervisor.info 'flying' bit from the latest state packet."""
         return self.telemetry.flying()
 
     def health(self) -> LinkHealth:
+        """Battery (pm.vbat), link up and fresh, cflib's echo latency p95, downlink loss from log timestamps."""
         _, _, age, battery = self.telemetry.snapshot()
         lost, latency_s = self.telemetry.links()
         link_ok = ~lost & (age < self.stale_s)

@@ -48,6 +48,7 @@ class GenericCommanderService:
         self.swarm = swarm
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if channel == CHANNEL_META:
             crtp.require_length(payload, 5, what="notify-setpoint-stop")
             if payload[0] != META_NOTIFY_SETPOINT_STOP:
@@ -109,6 +110,7 @@ class LegacyCommanderService:
         self.swarm = swarm
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if channel != CHANNEL_LEGACY_RPYT:
             raise crtp.MalformedPacket(f"legacy commander channel {channel} is not used")
         crtp.require_length(payload, LEGACY_RPYT.size, what="roll/pitch/yaw/thrust setpoint")

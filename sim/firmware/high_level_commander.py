@@ -59,6 +59,7 @@ class HighLevelCommanderService:
         return group == ALL_GROUPS or bool(group & int(self.group_mask[drone]))
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if channel != CHANNEL_COMMAND:
             raise crtp.MalformedPacket(f"high-level commander channel {channel} is not used")
         if not payload:

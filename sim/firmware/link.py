@@ -18,6 +18,7 @@ class LinkService:
     port = crtp.PORT_LINK
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if channel == CHANNEL_ECHO:
             return [crtp.frame(crtp.PORT_LINK, CHANNEL_ECHO, payload)]
         if channel == CHANNEL_SOURCE:

@@ -28,6 +28,7 @@ class LocalizationService:
         self.swarm = swarm
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if channel == CHANNEL_EXTERNAL_POSITION:
             crtp.require_length(payload, 12, what="external position")
             position = struct.unpack("<fff", payload)

@@ -92,6 +92,7 @@ class LogService:
     # ---------------------------------------------------------------- packets from the client
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if not payload:
             raise crtp.MalformedPacket("log packet without a command byte")
         if channel == CHANNEL_TOC:

@@ -53,6 +53,7 @@ class MemService:
         self.swarm = swarm
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if not payload:
             raise crtp.MalformedPacket("memory packet without a command byte")
         if channel == CHANNEL_INFO:

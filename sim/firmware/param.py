@@ -51,6 +51,7 @@ class ParamService:
         self.toc_items_served = 0  # TOC item requests answered (none on a cache hit)
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if channel == CHANNEL_TOC:
             return [crtp.frame(crtp.PORT_PARAM, CHANNEL_TOC, self._toc_reply(payload))]
         if channel == CHANNEL_READ:

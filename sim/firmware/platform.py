@@ -33,6 +33,7 @@ class PlatformService:
         self.swarm = swarm
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if not payload:
             raise crtp.MalformedPacket("platform packet without a command byte")
         command = payload[0]

@@ -17,7 +17,8 @@ class Service(Protocol):
 
     port: int
 
-    def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]: ...
+    def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """Reply datagrams to one payload on `channel`; MalformedPacket for what it cannot decode."""
 
 
 class Router:

@@ -29,6 +29,7 @@ class SupervisorService:
         self.swarm = swarm
 
     def handle(self, drone: int, channel: int, payload: bytes) -> list[bytes]:
+        """The replies to one datagram on `channel` of this port (none when the firmware sends none)."""
         if not payload:
             raise crtp.MalformedPacket("supervisor packet without a command byte")
         command = payload[0]
