@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing
-import socket
 import struct
 import tempfile
 import time
@@ -26,31 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.loopback import free_base_port
+
 PEER_CACHED_CONNECT_S = 52.0
 RATE_HZ = 100.0
 PORT_LINK, CHANNEL_ECHO = 15, 0
-
-
-def free_base_port(n: int) -> int:
-    """A base port with n consecutive free loopback UDP ports right now."""
-    for _ in range(100):
-        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        probe.bind(("127.0.0.1", 0))
-        base = probe.getsockname()[1]
-        probe.close()
-        held = []
-        try:
-            for i in range(n):
-                sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                held.append(sock)
-                sock.bind(("127.0.0.1", base + i))
-            return base
-        except OSError:
-            continue
-        finally:
-            for sock in held:
-                sock.close()
-    raise RuntimeError("no free port range")
 
 
 def run_server(n: int, base_port: int, control) -> None:

@@ -1,62 +1,17 @@
-"""Helpers of the protocol suite: free loopback ports, served emulated drones, bounded cflib connects."""
+"""Helpers of the protocol suite: bounded cflib connects and waits (free ports and served drones: sim.loopback)."""
 
 from __future__ import annotations
 
-import socket
 import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
-import numpy as np
 from cfswarm.cflib_link import DroneLink, close_all
 from cfswarm.cflib_telemetry import Telemetry
 from cfswarm.cflib_transport import init_cflib_drivers
-from sim.serve import ServeError, Server, serve
 
-LOOPBACK = "127.0.0.1"
 CONNECT_WAIT_S = 20.0
-
-
-def free_base_port(n: int) -> int:
-    """A port p with UDP 127.0.0.1:p .. p+n-1 all free at this moment (the kernel picks p)."""
-    for _ in range(100):
-        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        probe.bind((LOOPBACK, 0))
-        base = probe.getsockname()[1]
-        probe.close()
-        if base + n > 65535:
-            continue
-        held = []
-        try:
-            for i in range(n):
-                sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                held.append(sock)
-                sock.bind((LOOPBACK, base + i))
-            return base
-        except OSError:
-            continue
-        finally:
-            for sock in held:
-                sock.close()
-    raise RuntimeError(f"no {n} consecutive free UDP ports on {LOOPBACK}")
-
-
-@contextmanager
-def served(n: int, starts: np.ndarray | None = None) -> Iterator[Server]:
-    """n emulated drones on free loopback ports, stopped on exit whatever happens."""
-    for _ in range(5):
-        server = serve(n, base_port=free_base_port(n), mission_starts=starts)
-        try:
-            server.start()
-        except ServeError:  # another run took the ports between the probe and the bind
-            continue
-        try:
-            yield server
-        finally:
-            server.stop()
-        return
-    raise RuntimeError("could not bind emulated drones on free ports")
 
 
 @contextmanager

@@ -6,7 +6,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from cflib_harness import served
+from sim.loopback import served
 from sim.serve import Server
 
 

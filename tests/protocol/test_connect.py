@@ -10,7 +10,8 @@ import pytest
 from cfswarm.cflib_transport import CflibTransport
 from cfswarm.transport import TransportError
 
-from cflib_harness import LOOPBACK, free_base_port, linked
+from cflib_harness import linked
+from sim.loopback import LOOPBACK, free_base_port
 
 
 def test_cflib_connects_and_reads_every_toc_entry_and_param_value(one_drone, cache_dir):

@@ -14,7 +14,8 @@ from cfswarm.cflib_transport import CflibTransport
 from cfswarm.swarm_state import References
 from firmware_params import load_anchors, load_param_file
 
-from cflib_harness import linked, served, wait_until
+from cflib_harness import linked, wait_until
+from sim.loopback import served
 
 LOCKED_BIT = 6
 TAKEOFF_HEIGHT = 0.5

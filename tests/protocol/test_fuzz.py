@@ -7,7 +7,8 @@ import struct
 
 import numpy as np
 
-from cflib_harness import LOOPBACK, linked, served, wait_until
+from cflib_harness import linked, wait_until
+from sim.loopback import LOOPBACK, served
 
 DATAGRAMS = 100_000
 BURST = 400

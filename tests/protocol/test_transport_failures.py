@@ -8,7 +8,8 @@ import time
 import numpy as np
 import pytest
 
-from cflib_harness import served, wait_until
+from cflib_harness import wait_until
+from sim.loopback import served
 from cfswarm.cflib_transport import CflibTransport
 from cfswarm.transport import TransportError
 
