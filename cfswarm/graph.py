@@ -2,12 +2,26 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 from scipy.spatial import cKDTree
 
 DENSE_EIGEN_LIMIT = 400
+
+
+SMALL_SWARM = 64  # below this, all-pairs arithmetic beats building a k-d tree
+
+
+@lru_cache(maxsize=64)
+def all_pairs(n: int) -> np.ndarray:
+    """Every index pair (P, 2) with i < j among n agents (cached: the tick of a small swarm reuses it)."""
+    i, j = np.triu_indices(n, k=1)
+    pairs = np.stack([i, j], axis=1).astype(np.intp)
+    pairs.setflags(write=False)
+    return pairs
 
 
 def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
@@ -18,10 +32,28 @@ def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
     n = positions.shape[0]
     if n < 2:
         return np.zeros((0, 2), dtype=np.intp)
+    pairs = all_pairs(n) if n <= SMALL_SWARM or not np.isfinite(radius) else None
+    if pairs is None:
+        return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
     if not np.isfinite(radius):
-        i, j = np.triu_indices(n, k=1)
-        return np.stack([i, j], axis=1).astype(np.intp)
-    return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
+        return pairs
+    diff = positions[pairs[:, 1]] - positions[pairs[:, 0]]
+    return pairs[np.einsum("pk,pk->p", diff, diff) <= radius * radius]
+
+
+def closest_pair(positions: np.ndarray) -> tuple[float, int, int] | None:
+    """The smallest distance between positions (N, m) and the pair (i, j) it belongs to; None below two."""
+    n = positions.shape[0]
+    if n < 2:
+        return None
+    if n <= SMALL_SWARM:
+        pairs = all_pairs(n)
+        diff = positions[pairs[:, 1]] - positions[pairs[:, 0]]
+        k = int(np.argmin(np.einsum("pk,pk->p", diff, diff)))
+        return float(np.linalg.norm(diff[k])), int(pairs[k, 0]), int(pairs[k, 1])
+    distances, neighbours = cKDTree(positions).query(positions, k=2)
+    i = int(np.argmin(distances[:, 1]))
+    return float(distances[i, 1]), i, int(neighbours[i, 1])
 
 
 def scatter_sum(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
@@ -77,11 +109,5 @@ def laplacian_norm(adjacency: np.ndarray | scipy.sparse.spmatrix) -> float:
 
 def min_separation(positions: np.ndarray) -> float:
     """Smallest distance between any two agents (positions (N, m)); inf for fewer than two."""
-    n = positions.shape[0]
-    if n < 2:
-        return float("inf")
-    if n <= DENSE_EIGEN_LIMIT:
-        i, j = np.triu_indices(n, k=1)
-        return float(np.sqrt(np.min(np.sum((positions[i] - positions[j]) ** 2, axis=1))))
-    distances, _ = cKDTree(positions).query(positions, k=2)
-    return float(distances[:, 1].min())
+    closest = closest_pair(positions)
+    return float("inf") if closest is None else closest[0]

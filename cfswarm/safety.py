@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from cfswarm.graph import closest_pair, neighbour_pairs
 from cfswarm.mission import SafetyLimits
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.tick import Event
@@ -71,7 +71,7 @@ class SafetySupervisor:
             problems.append(f"drone {i}: battery {health.battery_v[i]:.2f} V below {self.limits.preflight_battery_v} V")
         valid_pos = pos[state.valid]
         if valid_pos.shape[0] >= 2:
-            pairs = cKDTree(valid_pos[:, :2]).query_pairs(self.limits.min_separation_m, output_type="ndarray")
+            pairs = neighbour_pairs(valid_pos[:, :2], self.limits.min_separation_m)
             index = np.flatnonzero(state.valid)
             for i, j in pairs:
                 problems.append(f"drones {index[i]} and {index[j]} stand closer than {self.limits.min_separation_m} m")
@@ -119,7 +119,7 @@ class SafetySupervisor:
                 return SafetyVerdict(references, active, tuple(events),
                                      f"drone {i} battery {health.battery_v[i]:.2f} V below {self.limits.min_battery_v} V")
         act = np.flatnonzero(self.usable)
-        gaps = _pair_gaps(pos[act])
+        gaps = closest_pair(pos[act])
         if gaps is not None and gaps[0] < self.limits.min_separation_m * 0.6:
             i, j = act[gaps[1]], act[gaps[2]]
             return SafetyVerdict(references, active, tuple(events),
@@ -164,7 +164,7 @@ class SafetySupervisor:
         moved = np.zeros(position.shape[0], dtype=bool)
         limit = self.limits.min_separation_m
         for _ in range(SEPARATION_PASSES):
-            pairs = cKDTree(position[act]).query_pairs(limit, output_type="ndarray")
+            pairs = neighbour_pairs(position[act], limit)
             if pairs.size == 0:
                 break
             i, j = act[pairs[:, 0]], act[pairs[:, 1]]
@@ -178,12 +178,3 @@ class SafetySupervisor:
             moved[j] = True
         np.clip(position, self.fence_min, self.fence_max, out=position)
         return moved
-
-
-def _pair_gaps(positions: np.ndarray) -> tuple[float, int, int] | None:
-    """Smallest gap between positions (K, 3) and the pair it belongs to."""
-    if positions.shape[0] < 2:
-        return None
-    distances, neighbours = cKDTree(positions).query(positions, k=2)
-    i = int(np.argmin(distances[:, 1]))
-    return float(distances[i, 1]), i, int(neighbours[i, 1])

@@ -68,14 +68,17 @@ def start_flight(server, mission_file: Path, record: Path) -> subprocess.Popen:
 def wait_for_line(process: subprocess.Popen, text: str, timeout_s: float) -> float:
     """Read the child's stderr until a line contains text; the wall time it arrived."""
     deadline = time.monotonic() + timeout_s
+    seen = []
     while time.monotonic() < deadline:
         line = process.stderr.readline()
         if not line and process.poll() is not None:
             break
+        seen.append(line)
         if text in line:
             return time.monotonic()
     process.kill()
-    raise AssertionError(f"the ground station never printed {text!r}")
+    out, err = process.communicate()
+    raise AssertionError(f"the ground station never printed {text!r}; it said:\n{''.join(seen)}{err}{out}")
 
 
 def wait_on_ground(server, timeout_s: float = 6.0) -> np.ndarray:
