@@ -221,10 +221,14 @@ class CflibTransport(Transport):
         return self.telemetry.flying()
 
     def health(self) -> LinkHealth:
-        """Battery (pm.vbat), link up and fresh, cflib's echo latency p95, downlink loss from log timestamps."""
-        _, _, age, battery = self.telemetry.snapshot()
+        """Battery (pm.vbat), link up, cflib's echo latency p95, downlink loss from log timestamps.
+
+        A state that is merely late shows in states().valid and .age, which the ground station's
+        safety weighs against its own stale_timeout_s; link_ok is the link itself.
+        """
+        _, _, _, battery = self.telemetry.snapshot()
         lost, latency_s = self.telemetry.links()
-        link_ok = ~lost & (age < self.stale_s)
+        link_ok = ~lost
         return LinkHealth(battery_v=battery, link_ok=link_ok, latency_p95_s=latency_s, packet_loss=self.telemetry.packet_loss())
 
     @property

@@ -60,10 +60,11 @@ def build_parser() -> argparse.ArgumentParser:
         "serve", help="serve N emulated Crazyflies over UDP on 127.0.0.1",
         description="Serve emulated Crazyflie 2.1 drones (firmware 2026.08, CRTP 12) over UDP, one port per drone, "
                     "running the simulation in real time. Connect with cflib or cfswarm fly --uris udp://127.0.0.1:PORT.")
-    serve.add_argument("--agents", type=int, help="number of drones (default: the mission's)")
+    serve.add_argument("--agents", type=int, help="number of drones (default: the mission's; alone, drones stand on a grid)")
     serve.add_argument("--base-port", type=int, default=19850, help="UDP port of drone 0; drone i at base+i (default 19850)")
     serve.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, loopback only)")
-    serve.add_argument("--mission", metavar="NAME|FILE", help="take start positions and [sim] settings from a mission")
+    serve.add_argument("--mission", metavar="NAME|FILE",
+                       help="take start positions, anchors and [sim] settings from a mission (default: source-seeking)")
     serve.add_argument("--seed", type=int, help="override the mission's [sim] seed")
     serve.set_defaults(func=command_sim_serve)
 
@@ -170,20 +171,17 @@ def _open_viz(target: str | None, mission, simulated: bool):
 def command_sim_serve(args: argparse.Namespace) -> int:
     from sim import serve as serve_module
 
-    starts = config = None
-    if args.mission:
-        mission = load_mission(args.mission)
-        if args.seed is not None:
-            mission = mission.with_overrides(seed=args.seed)
-        starts, config = mission.starts, mission.sim
+    starts = config = anchors = None
+    mission_name = args.mission if args.mission or args.agents is not None else "source-seeking"
+    if mission_name:
+        mission = load_mission(mission_name).with_overrides(seed=args.seed)
+        starts, config, anchors = mission.starts, mission.sim, mission.anchors
         if args.agents is not None and args.agents != mission.n_agents:
-            raise MissionError(args.mission, "agents", f"the mission has {mission.n_agents} agents, --agents says {args.agents}")
+            raise MissionError(mission_name, "agents", f"the mission has {mission.n_agents} agents, --agents says {args.agents}")
     argv = ["--base-port", str(args.base_port), "--host", args.host]
     if args.agents is not None:
         argv += ["--agents", str(args.agents)]
-    elif starts is None:
-        raise MissionError("cfswarm sim serve", "--agents", "give --agents N or --mission NAME|FILE")
-    return serve_module.main(argv, starts, config)
+    return serve_module.main(argv, starts, config, anchors)
 
 
 def command_replay(args: argparse.Namespace) -> int:

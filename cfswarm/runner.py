@@ -190,11 +190,15 @@ class MissionRunner:
             self._record_tick(state, self.hold, health)
 
     def _check_takeoff(self, state: SwarmState, health: LinkHealth) -> None:
-        active = self.loop.safety.active_mask(state, health)
-        for i in np.flatnonzero(self.loop.safety.newly_lost):
-            self._event("error", f"drone {i} lost during takeoff", int(i))
-        if active.sum() < self.mission.min_agents:
-            raise SafetyAbort(f"only {int(active.sum())} drones left during takeoff, the mission needs {self.mission.min_agents}")
+        """The in-flight checks (drones lost, arena, spacing, battery) while the high-level commander climbs."""
+        safety = self.loop.safety
+        active = safety.active_mask(state, health)
+        verdict = safety.check(state.t, self.hold, state, health, active)
+        for event in verdict.events:
+            if event.level == "error":  # lost drones; the hold references' clamps are not sent, so not news
+                self._event(event.level, f"{event.text} (during takeoff)", event.agent)
+        if verdict.abort is not None:
+            raise SafetyAbort(f"{verdict.abort} (during takeoff)")
 
     def _flock(self) -> None:
         self._set_phase("flock")

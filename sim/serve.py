@@ -15,12 +15,17 @@ import socket
 import threading
 import time
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout, load_anchors
-from sim.firmware import EmulatedFirmware
+from sim.faults import DelayLine
+
+if TYPE_CHECKING:
+    from sim.swarm import CrazyflieSwarm
+from sim.firmware import EmulatedFirmware, crtp
 
 logger = logging.getLogger(__name__)
 
@@ -49,7 +54,7 @@ def default_starts(n_agents: int) -> np.ndarray:
 class Server:
     """N emulated Crazyflies behind UDP sockets, served by one thread that also runs the sim in real time."""
 
-    def __init__(self, swarm: object, n_agents: int, base_port: int = DEFAULT_BASE_PORT, host: str = DEFAULT_HOST):
+    def __init__(self, swarm: CrazyflieSwarm, n_agents: int, base_port: int = DEFAULT_BASE_PORT, host: str = DEFAULT_HOST):
         self.swarm = swarm
         self.n_agents = n_agents
         self.host = host
@@ -70,6 +75,11 @@ class Server:
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self._failure: BaseException | None = None
+        plan = swarm.faults.plan
+        self.radio_drops = np.zeros(n_agents, dtype=np.int64)  # (N,) setpoints and log packets lost to [sim.faults]
+        self._telemetry_loss = plan.telemetry_loss
+        self._uplink = DelayLine(plan.latency_s)
+        self._downlink = DelayLine(plan.latency_s)
 
     @property
     def uris(self) -> list[str]:
@@ -157,10 +167,12 @@ class Server:
         sim_start = float(self.swarm.t)
         next_step = wall_start + STEP_S
         while not self._stop.is_set():
-            timeout = max(0.0, next_step - time.monotonic())
+            due = [t for t in (self._uplink.next_due(), self._downlink.next_due()) if t is not None]
+            timeout = max(0.0, min([next_step, *due]) - time.monotonic())
             for key, _ in self._selector.select(timeout):
                 self._drain(key.fileobj, key.data)
             now = time.monotonic()
+            self._release_delayed(now)
             self._expire_links(now)  # only after draining: a long step must not look like a silent client
             if now < next_step:
                 continue
@@ -211,12 +223,52 @@ class Server:
             self.clients[drone] = address
             self.last_heard[drone] = time.monotonic()
             self.link_active[drone] = True
-            with self.lock:
-                replies = self.firmware.receive(drone, datagram)
-            for reply in replies:
-                self._send(drone, reply)
+            if _is_setpoint(datagram) and not self._setpoint_delivered(drone):
+                self.radio_drops[drone] += 1
+                continue
+            if self._uplink.latency_s > 0.0 and _is_setpoint(datagram):
+                self._uplink.put(time.monotonic(), (drone, datagram))
+                continue
+            self._deliver(drone, datagram)
+
+    def _deliver(self, drone: int, datagram: bytes) -> None:
+        with self.lock:
+            replies = self.firmware.receive(drone, datagram)
+        for reply in replies:
+            self._send(drone, reply)
+
+    def _setpoint_delivered(self, drone: int) -> bool:
+        """The radio fault plan's setpoint loss, drawn from the swarm's seeded fault generator."""
+        mask = np.zeros(self.n_agents, dtype=bool)
+        mask[drone] = True
+        with self.lock:
+            return bool(self.swarm.faults.setpoints_delivered(mask)[drone])
+
+    def _release_delayed(self, now: float) -> None:
+        """Hand over the datagrams whose simulated radio latency has passed, both ways."""
+        for drone, datagram in self._uplink.pop_due(now):
+            self._deliver(drone, datagram)
+        for drone, datagram in self._downlink.pop_due(now):
+            self._transmit(drone, datagram)
 
     def _send(self, drone: int, datagram: bytes) -> None:
+        """A datagram to the drone's client through the fault plan: log data may be lost and is delayed.
+
+        Loss and latency apply to the two streams, setpoints and log data, as in the in-process
+        transport: cflib's UDP link never retransmits, so a lost TOC or param reply would hang it.
+        """
+        if self._telemetry_loss > 0.0 and _is_log_data(datagram):
+            with self.lock:
+                received = self.swarm.faults.telemetry_received()[drone]
+            if not received:
+                self.radio_drops[drone] += 1
+                return
+        if self._downlink.latency_s > 0.0 and _is_log_data(datagram):
+            self._downlink.put(time.monotonic(), (drone, datagram))
+            return
+        self._transmit(drone, datagram)
+
+    def _transmit(self, drone: int, datagram: bytes) -> None:
         address = self.clients[drone]
         if address is None:
             return
@@ -225,6 +277,17 @@ class Server:
             self.sent[drone] += 1
         except OSError:
             self.send_errors[drone] += 1
+
+
+def _is_setpoint(datagram: bytes) -> bool:
+    """Generic (port 7, channel 0) and legacy RPYT (port 3) setpoints: the streams a lossy radio thins out."""
+    port, channel = datagram[0] >> 4, datagram[0] & 0x03
+    return port == crtp.PORT_COMMANDER_GENERIC and channel == 0 or port == crtp.PORT_COMMANDER
+
+
+def _is_log_data(datagram: bytes) -> bool:
+    """Log data packets (port 5, channel 2), the telemetry stream."""
+    return datagram[0] >> 4 == crtp.PORT_LOG and datagram[0] & 0x03 == 2
 
 
 def serve(

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import fly, point_mass
+from flights import fly, point_mass
 
 D = 0.6
 

@@ -6,7 +6,7 @@ import pyarrow as pa
 from cfswarm.cli import main
 from cfswarm.record import Recorder, metadata, read
 from cfswarm.replay import check_record
-from conftest import fly, point_mass
+from flights import fly, point_mass
 
 REQUIRED = ["t", "agent", "phase", "x", "y", "z", "vx", "vy", "vz", "ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy",
             "ref_vz", "ref_ax", "ref_ay", "ref_az", "psi", "grad_x", "grad_y", "grad_z", "true_x", "true_y", "true_z"]

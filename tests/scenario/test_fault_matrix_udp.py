@@ -148,3 +148,32 @@ def test_drone_lost_over_the_radio_falls_to_its_watchdog_while_the_flock_complet
     assert "drone 3 lost" in err
     assert np.all(final[:, 2] < GROUND_Z_M)
     watch.assert_safe(mission)
+
+
+UDP_FAULTS = {
+    "packet loss 10 %": ("setpoint_loss = 0.1\ntelemetry_loss = 0.1", True),
+    "packet loss 30 %": ("setpoint_loss = 0.3\ntelemetry_loss = 0.3", True),
+    "latency 50 ms": ("latency_s = 0.05", True),
+    "2 s LPS outage": ("lps_outages = [[9.0, 11.0]]", True),
+    "low battery": ("battery_start_v = 3.72", False),
+}
+LOW_BATTERY_LIMIT = "min_battery_v = 3.6"  # reached within the short flight from a 3.72 V start
+
+
+@pytest.mark.parametrize("name", list(UDP_FAULTS))
+def test_fault_over_the_radio_ends_with_every_drone_on_the_ground(tmp_path, name):
+    faults, completes = UDP_FAULTS[name]
+    path = tmp_path / "mission.toml"
+    text = (MISSIONS / "short-source-seeking.toml").read_text().replace("min_battery_v = 3.3", LOW_BATTERY_LIMIT)
+    path.write_text(text + f"\n[sim.faults]\n{faults}\n")
+    mission = load_mission(path)
+    record = tmp_path / "flight.arrows"
+    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
+        flight = start_flight(server, path, record)
+        out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
+        final = wait_on_ground(server, 3.0)
+    assert flight.returncode == (0 if completes else 1), err
+    assert ("completed" in out) == completes
+    assert np.all(final[:, 2] < GROUND_Z_M)
+    watch.assert_safe(mission)
+    assert read(record).column("phase").to_pylist()[-1] == "done"
