@@ -5,7 +5,7 @@ the loaders here validate what they read and name the file and key on any error.
 """
 
 from firmware_params.anchors import AnchorLayout, load_anchors, DEFAULT_ANCHORS
-from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_yaml
+from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_tagged_yaml, read_yaml
 from firmware_params.param_file import (
     DEFAULT_FLIGHT_PARAMS,
     check_params_against_anchors,
@@ -24,6 +24,7 @@ __all__ = [
     "is_finite",
     "load_anchors",
     "load_param_file",
+    "read_tagged_yaml",
     "read_yaml",
 ]
 

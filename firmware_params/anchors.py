@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_yaml
+from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_tagged_yaml
 
 DEFAULT_ANCHORS = DATA_DIR / "anchors" / "arena.yaml"
 # The anchor file's mode -> the firmware's loco.mode value (0 is auto) ([FW] locodeck.c, crazyflie-facts F.3).
@@ -37,13 +37,7 @@ class AnchorLayout:
 def load_anchors(path: str | Path | None = None) -> AnchorLayout:
     """Read an anchor file (firmware_params/anchors/*.yaml) and check it can locate a tag in 3-D."""
     path = Path(path) if path is not None else DEFAULT_ANCHORS
-    data = read_yaml(path, "anchor file")
-    if not isinstance(data, dict):
-        raise ConfigError(path, None, "expected a mapping with 'type', 'version', 'mode' and 'anchors'")
-    if data.get("type") != "lps_anchor_layout":
-        raise ConfigError(path, "type", f"must be 'lps_anchor_layout', got {data.get('type')!r}; is this an anchor file?")
-    if str(data.get("version")) != "1":
-        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    data = read_tagged_yaml(path, "anchor file", "lps_anchor_layout")
     unknown = set(data) - {"type", "version", "mode", "anchors"}
     if unknown:
         raise ConfigError(path, sorted(unknown)[0], "unknown key (expected type, version, mode, anchors)")

@@ -7,9 +7,8 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.errors import ConfigError, DATA_DIR, read_tagged_yaml
 
 DEFAULT_CRAZYFLIE_CONSTANTS = DATA_DIR / "crazyflie_2_1.yaml"
 
@@ -74,16 +73,7 @@ class CrazyflieConstants:
 def load_crazyflie_constants(path: str | Path | None = None) -> CrazyflieConstants:
     """Read crazyflie_2_1.yaml; every field must be present with a finite value and a source."""
     path = Path(path) if path is not None else DEFAULT_CRAZYFLIE_CONSTANTS
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(path, None, "constants file not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
-    if not isinstance(data, dict) or data.get("type") != "crazyflie_constants":
-        raise ConfigError(path, "type", "must be 'crazyflie_constants'")
-    if str(data.get("version")) != "1":
-        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    data = read_tagged_yaml(path, "constants file", "crazyflie_constants")
     entries = data.get("constants")
     if not isinstance(entries, dict):
         raise ConfigError(path, "constants", "must map constant names to {value, source}")

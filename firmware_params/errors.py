@@ -66,6 +66,18 @@ def read_yaml(path: Path, what: str) -> Any:
     return yaml.safe_load(text)
 
 
+def read_tagged_yaml(path: Path, what: str, kind: str) -> dict:
+    """A YAML mapping whose `type` is `kind` and `version` is 1, the header of every firmware_params file."""
+    data = read_yaml(path, what)
+    if not isinstance(data, dict):
+        raise ConfigError(path, None, f"expected a mapping with 'type: {kind}' and 'version: 1'")
+    if data.get("type") != kind:
+        raise ConfigError(path, "type", f"must be {kind!r}, got {data.get('type')!r}; check that this is the {what} you meant")
+    if str(data.get("version")) != "1":
+        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    return data
+
+
 def _first_duplicate_key(node: yaml.Node | None, prefix: str) -> tuple[str, int, int] | None:
     """(dotted key, its line, the line it was first given on) of the first key repeated in one mapping."""
     if isinstance(node, yaml.MappingNode):

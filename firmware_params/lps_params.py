@@ -8,9 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
 
-from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.errors import ConfigError, DATA_DIR, read_tagged_yaml
 
 DEFAULT_LPS_PARAMS = DATA_DIR / "lps.yaml"
 DEFAULT_ESTIMATOR_PARAMS = DATA_DIR / "estimator.yaml"
@@ -145,19 +144,7 @@ def load_estimator_params(path: str | Path | None = None) -> EstimatorParams:
 
 def _read(path: Path, kind: str) -> dict[str, Any]:
     """The YAML mapping in `path`, after checking its type tag is `kind` and its version is 1."""
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(path, None, "model file not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
-    if not isinstance(data, dict):
-        raise ConfigError(path, None, f"expected a mapping with 'type: {kind}' and 'version: 1'")
-    if data.get("type") != kind:
-        raise ConfigError(path, "type", f"must be {kind!r}, got {data.get('type')!r}")
-    if str(data.get("version")) != "1":
-        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
-    return data
+    return read_tagged_yaml(path, "model file", kind)
 
 
 def _numbers(path: Path, prefix: str, section: dict[str, Any], expected: set[str]) -> dict[str, Any]:

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from firmware_params.anchors import LOCO_MODE_PARAM, AnchorLayout
-from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_yaml
+from firmware_params.errors import ConfigError, DATA_DIR, is_finite, read_tagged_yaml
 from firmware_params.param_table import ParamSpec, load_param_table
 
 DEFAULT_FLIGHT_PARAMS = DATA_DIR / "flight.yaml"
@@ -21,13 +21,7 @@ KALMAN_ESTIMATOR = 2
 def load_param_file(path: str | Path | None = None) -> dict[str, float]:
     """Read `group.name -> value` from a persistent_param_state file (stored value if stored, else default)."""
     path = Path(path) if path is not None else DEFAULT_FLIGHT_PARAMS
-    data = read_yaml(path, "param file")
-    if not isinstance(data, dict):
-        raise ConfigError(path, None, "expected cflib's persistent-param format (type, version, params)")
-    if data.get("type") != "persistent_param_state":
-        raise ConfigError(path, "type", f"must be 'persistent_param_state', got {data.get('type')!r}; is this a param file?")
-    if str(data.get("version")) != "1":
-        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    data = read_tagged_yaml(path, "param file", "persistent_param_state")
     params = data.get("params") or {}
     if not isinstance(params, dict):
         raise ConfigError(path, "params", "must map 'group.name' to {is_stored, default_value, stored_value}")

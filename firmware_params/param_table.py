@@ -6,9 +6,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
 
-from firmware_params.errors import ConfigError, DATA_DIR
+from firmware_params.errors import ConfigError, DATA_DIR, read_tagged_yaml
 
 DEFAULT_PARAM_TABLE = DATA_DIR / "firmware_params.yaml"
 
@@ -65,16 +64,7 @@ class ParamSpec:
 def load_param_table(path: str | Path | None = None) -> tuple[ParamSpec, ...]:
     """Read firmware_params.yaml in TOC order; refuse unknown types, duplicates and names the TOC cannot carry."""
     path = Path(path) if path is not None else DEFAULT_PARAM_TABLE
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(path, None, "param table not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(path, None, f"not valid YAML ({exc.__class__.__name__}: {exc})") from None
-    if not isinstance(data, dict) or data.get("type") != "firmware_param_table":
-        raise ConfigError(path, "type", "must be 'firmware_param_table'")
-    if str(data.get("version")) != "1":
-        raise ConfigError(path, "version", f"unsupported version {data.get('version')!r} (expected '1')")
+    data = read_tagged_yaml(path, "param table", "firmware_param_table")
     entries = data.get("params")
     if not isinstance(entries, list) or not entries:
         raise ConfigError(path, "params", "must be a list of {group, name, type, readonly, persistent, default, source}")

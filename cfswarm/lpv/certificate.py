@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, sigma_norm_of_scalar
@@ -21,7 +20,7 @@ from cfswarm.lpv.l2_gain import lti_l2_gain
 from cfswarm.lpv.lmi import DEFAULT_SOLVER
 from cfswarm.lpv.state_space import StateSpace
 from cfswarm.mission import Mission
-from firmware_params import DATA_DIR, ConfigError
+from firmware_params import DATA_DIR, ConfigError, read_yaml
 
 CERTIFICATE_FILE = DATA_DIR / "lpv" / "certificate.yaml"
 
@@ -42,10 +41,9 @@ class CertificateSettings:
 
 def load_certificate_settings(path: str | Path = CERTIFICATE_FILE) -> CertificateSettings:
     """Read and check the certificate settings file."""
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (FileNotFoundError, yaml.YAMLError) as exc:
-        raise ConfigError(path, None, f"cannot read the certificate settings ({exc})") from None
+    data = read_yaml(Path(path), "certificate settings file")
+    if not isinstance(data, dict):
+        raise ConfigError(path, None, "expected the tables identification and laplacian")
     ident, laplacian = data.get("identification", {}), data.get("laplacian", {})
     values = {}
     for key in ("chirp_speed_mps", "chirp_low_hz", "chirp_high_hz", "excitation_s", "convergence_wait_s"):

@@ -6,9 +6,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
 
-from firmware_params import ConfigError, DATA_DIR
+from firmware_params import ConfigError, DATA_DIR, read_yaml
 
 DEFAULT_UNICYCLE_FILE = DATA_DIR / "lpv" / "unicycle.yaml"
 
@@ -66,12 +65,7 @@ def _number(table: dict, key: str, source: Path, where: str, positive: bool = Fa
 def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
     """Read and check the unicycle design file (default firmware_params/lpv/unicycle.yaml)."""
     path = Path(path) if path is not None else DEFAULT_UNICYCLE_FILE
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(path, None, "unicycle design file not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(path, None, f"not valid YAML ({exc})") from None
+    data = read_yaml(path, "unicycle design file")
     if not isinstance(data, dict):
         raise ConfigError(path, None, "expected tables unicycle, scheduling, continuous_time, discrete_time")
     for table in ("unicycle", "scheduling", "continuous_time", "discrete_time"):
