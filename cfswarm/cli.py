@@ -158,12 +158,10 @@ def _open_viz(target: str | None, mission, simulated: bool):
     if target != "live" and not target.endswith(".rrd"):
         raise MissionError("--viz", None, f"expected live, a path ending in .rrd, or none; got {target!r}")
     from cfswarm.viz import RerunViz, VizError
+    from cfswarm.viz_record import scene_arguments
 
     try:
-        return RerunViz(target, n_agents=mission.n_agents, arena_min=mission.arena_min, arena_max=mission.arena_max,
-                        anchors=mission.anchors, field=mission.field, psi_ref=mission.psi_ref,
-                        sources=mission.field.sources(), mission_name=mission.name, simulated=simulated,
-                        faults=mission.sim.faults if simulated else None)
+        return RerunViz(target, **scene_arguments(mission, simulated))
     except VizError as exc:
         raise MissionError("--viz", None, str(exc)) from None
 

@@ -14,6 +14,7 @@ import numpy as np
 import pyarrow as pa
 
 from cfswarm import __version__
+from cfswarm.mission import Mission, parse_mission
 from cfswarm.tick import Tick
 
 VECTOR_COLUMNS = {
@@ -149,3 +150,14 @@ def metadata(table: pa.Table) -> dict[str, object]:
     out["mission"] = json.loads(raw["mission"])
     out["seed"] = int(raw.get("seed", "0"))
     return out
+
+
+def recorded_mission(raw: dict, source: str) -> Mission:
+    """The mission a record flew (its metadata's JSON), validated again; its firmware files are not needed.
+
+    The param and anchor paths of the flight may not exist where the record is replayed, and
+    nothing replay recomputes depends on them, so the defaults stand in.
+    """
+    raw = dict(raw)
+    raw.pop("firmware", None)
+    return parse_mission(raw, f"{source} (recorded mission)", Path(source).stem, None)

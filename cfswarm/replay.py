@@ -9,16 +9,15 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
 from cfswarm.control_loop import ControlLoop
-from cfswarm.mission import Mission, MissionError, parse_mission
+from cfswarm.mission import MissionError
 from cfswarm.navigation import SOURCE_SEEKING
-from cfswarm.record import RecordError, metadata, read
+from cfswarm.record import RecordError, metadata, read, recorded_mission
 from cfswarm.swarm_state import LinkHealth, SwarmState
 from cfswarm.viz import VizError
 from cfswarm.viz_record import RecordLayoutError
@@ -42,13 +41,6 @@ class Difference:
                 f"recorded {self.recorded!r}, recomputed {self.recomputed!r}")
 
 
-def mission_of(table: pa.Table, source: str) -> Mission:
-    """The mission stored in a record's metadata, validated as when it flew (firmware files are not needed)."""
-    raw = dict(metadata(table)["mission"])
-    raw.pop("firmware", None)
-    return parse_mission(raw, f"{source} (recorded mission)", Path(source).stem, None)
-
-
 def _tick_arrays(table: pa.Table, n: int) -> dict[str, np.ndarray]:
     """Columns reshaped to (T, N) per tick (rows are written tick by tick, agents in order)."""
     rows = table.num_rows
@@ -63,7 +55,7 @@ def _tick_arrays(table: pa.Table, n: int) -> dict[str, np.ndarray]:
 
 def check_record(table: pa.Table, source: str) -> tuple[int, Difference | None]:
     """Recompute every flock-phase reference; returns (ticks checked, first difference or None)."""
-    mission = mission_of(table, source)
+    mission = recorded_mission(metadata(table)["mission"], source)
     n = mission.n_agents
     flock = table.filter(pc.equal(table.column("phase"), "flock"))
     if flock.num_rows == 0:
@@ -101,7 +93,7 @@ def check_record(table: pa.Table, source: str) -> tuple[int, Difference | None]:
 
 def record_summary(table: pa.Table, source: str) -> str:
     """What a record says about its flight: phases, duration, per-agent outcome, separation, events."""
-    mission = mission_of(table, source)
+    mission = recorded_mission(metadata(table)["mission"], source)
     n = mission.n_agents
     cols = _tick_arrays(table, n)
     phases = list(dict.fromkeys(cols["phase"][:, 0].tolist()))

@@ -15,10 +15,10 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from cfswarm.graph import neighbour_pairs
-from cfswarm.mission import Mission, parse_mission
+from cfswarm.mission import Mission
+from cfswarm.record import recorded_mission
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.tick import Event, Tick
-from firmware_params import load_anchors
 
 FLOCK_PHASE = "flock"  # the only phase in which the flocking filter runs and the interaction graph exists
 REQUIRED_COLUMNS = (
@@ -32,35 +32,36 @@ class RecordLayoutError(ValueError):
     """A flight record the visualization cannot replay (missing columns, ticks with missing drones)."""
 
 
-def record_mission(mission: dict) -> Mission:
-    """The recorded mission (the schema metadata's JSON) validated again into a Mission."""
-    return parse_mission(mission, "<flight record metadata>", "recorded flight", None)
+def scene_arguments(mission: Mission, simulated: bool) -> dict:
+    """RerunViz keyword arguments (everything but the target) for a mission, live or replayed."""
+    return dict(
+        n_agents=mission.n_agents,
+        arena_min=mission.arena_min,
+        arena_max=mission.arena_max,
+        anchors=mission.anchors,
+        field=mission.field,
+        psi_ref=mission.psi_ref,
+        sources=mission.field.sources(),
+        mission_name=mission.name,
+        simulated=simulated,
+        faults=mission.sim.faults if simulated else None,
+    )
 
 
 def record_scene(table: pa.Table, mission: dict) -> dict:
-    """RerunViz keyword arguments (everything but the target) for a recorded flight; checks the record's layout."""
+    """RerunViz keyword arguments for a recorded flight; checks the record's layout."""
     _check_columns(table)
-    parsed = record_mission(mission)
-    n_agents = _agent_count(table)
+    parsed = recorded_mission(mission, "<flight record>")
+    if _agent_count(table) != parsed.n_agents:
+        raise RecordLayoutError(f"the record has {_agent_count(table)} drones, its mission {parsed.n_agents}")
     simulated = "true_x" in table.column_names and not bool(np.all(np.isnan(_floats(table, "true_x"))))
-    return dict(
-        n_agents=n_agents,
-        arena_min=parsed.arena_min,
-        arena_max=parsed.arena_max,
-        anchors=load_anchors(parsed.anchors_file),
-        field=parsed.field,
-        psi_ref=parsed.psi_ref,
-        sources=parsed.field.sources(),
-        mission_name=parsed.name,
-        simulated=simulated,
-        faults=parsed.sim.faults if simulated else None,
-    )
+    return scene_arguments(parsed, simulated)
 
 
 def record_ticks(table: pa.Table, mission: dict) -> Iterator[Tick]:
     """The record's ticks, in order, as Ticks (one per distinct t, all N agents in agent order)."""
     _check_columns(table)
-    parsed = record_mission(mission)
+    parsed = recorded_mission(mission, "<flight record>")
     potential = parsed.flocking.potential
     m = parsed.dimension
     n = _agent_count(table)

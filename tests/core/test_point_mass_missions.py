@@ -1,7 +1,6 @@
 """Whole missions on point-mass agents: the thesis experiments and the Gaussian / two-source fields."""
 
 import numpy as np
-import pytest
 
 from flights import fly, point_mass
 

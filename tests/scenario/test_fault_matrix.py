@@ -1,6 +1,5 @@
 """The fault matrix on simulated Crazyflies (in-process transport): every fault ends safely on the ground."""
 
-import numpy as np
 import pytest
 
 from cfswarm.record import read

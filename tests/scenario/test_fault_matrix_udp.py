@@ -6,7 +6,6 @@ runs as a child process that is killed, interrupted, or loses a drone mid-flight
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys

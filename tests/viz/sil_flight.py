@@ -9,7 +9,7 @@ from cfswarm.mission import BUILTIN_DIR, Mission, parse_mission
 from cfswarm.record import Recorder
 from cfswarm.runner import FlightResult, MissionRunner
 from cfswarm.viz import RerunViz
-from firmware_params import load_anchors
+from cfswarm.viz_record import scene_arguments
 from sim import open_sim_transport
 
 
@@ -23,23 +23,12 @@ def short_mission(name: str = "source-seeking", *, flock_s: float = 4.0, agent_m
 
 def open_viz(mission: Mission, target: str) -> RerunViz:
     """The visualization for a mission, as `cfswarm fly --viz` opens it."""
-    return RerunViz(
-        target,
-        n_agents=mission.n_agents,
-        arena_min=mission.arena_min,
-        arena_max=mission.arena_max,
-        anchors=load_anchors(mission.anchors_file),
-        field=mission.field,
-        psi_ref=mission.psi_ref,
-        sources=mission.field.sources(),
-        mission_name=mission.name,
-        simulated=True,
-    )
+    return RerunViz(target, **scene_arguments(mission, simulated=True))
 
 
 def fly(mission: Mission, record: Path | None, viz_target: str | None) -> FlightResult:
     """Fly the mission as fast as the machine allows, recording and visualizing when asked."""
-    transport = open_sim_transport(mission.sim, mission.starts, load_anchors(mission.anchors_file), realtime=False)
+    transport = open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=False)
     recorder = Recorder(record, mission.raw, mission.sim.seed) if record is not None else None
     viz = open_viz(mission, viz_target) if viz_target is not None else None
     try:
