@@ -281,13 +281,15 @@ class Server:
 
 def _is_setpoint(datagram: bytes) -> bool:
     """Generic (port 7, channel 0) and legacy RPYT (port 3) setpoints: the streams a lossy radio thins out."""
+    if not datagram:
+        return False
     port, channel = datagram[0] >> 4, datagram[0] & 0x03
     return port == crtp.PORT_COMMANDER_GENERIC and channel == 0 or port == crtp.PORT_COMMANDER
 
 
 def _is_log_data(datagram: bytes) -> bool:
     """Log data packets (port 5, channel 2), the telemetry stream."""
-    return datagram[0] >> 4 == crtp.PORT_LOG and datagram[0] & 0x03 == 2
+    return bool(datagram) and datagram[0] >> 4 == crtp.PORT_LOG and datagram[0] & 0x03 == 2
 
 
 def serve(
