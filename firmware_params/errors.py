@@ -35,6 +35,9 @@ def is_finite(value: int | float) -> bool:
         return False
 
 
+YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when PyYAML has it: ~10x faster to parse
+
+
 def read_yaml(path: Path, what: str) -> Any:
     """The parsed YAML document in `path` (a `what`, e.g. "param file"), refusing what a pilot cannot see.
 
@@ -49,9 +52,11 @@ def read_yaml(path: Path, what: str) -> Any:
         raise ConfigError(path, None, f"is a directory; give the path of the {what} itself") from None
     except UnicodeDecodeError:
         raise ConfigError(path, None, f"not a text file (expected a YAML {what})") from None
+    loader = YAML_LOADER(text)
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = loader.get_single_node()
     except yaml.YAMLError as exc:
+        loader.dispose()
         mark = getattr(exc, "problem_mark", None)
         line = f"line {mark.line + 1}" if mark is not None else None
         problem = getattr(exc, "problem", None) or str(exc)
@@ -59,11 +64,14 @@ def read_yaml(path: Path, what: str) -> Any:
         if context and context_mark is not None and mark is not None and context_mark.line != mark.line:
             problem += f", {context} that starts on line {context_mark.line + 1}"
         raise ConfigError(path, line, f"not valid YAML ({problem}); fix the syntax on that line") from None
-    duplicate = _first_duplicate_key(root, "")
-    if duplicate is not None:
-        key, line, first_line = duplicate
-        raise ConfigError(path, key, f"is given twice (lines {first_line} and {line}); keep one")
-    return yaml.safe_load(text)
+    try:
+        duplicate = _first_duplicate_key(root, "")
+        if duplicate is not None:
+            key, line, first_line = duplicate
+            raise ConfigError(path, key, f"is given twice (lines {first_line} and {line}); keep one")
+        return None if root is None else loader.construct_document(root)
+    finally:
+        loader.dispose()
 
 
 def read_tagged_yaml(path: Path, what: str, kind: str) -> dict:
