@@ -1,6 +1,6 @@
 """Make docs/viz-screenshot.png from a real recording: a simulated flight rendered by a headless Rerun viewer.
 
-    python docs/viz_screenshot.py [--mission level-monitoring] [--at 44] [--out docs/viz-screenshot.png]
+    python docs/viz_screenshot.py [--mission level-monitoring] [--at 50] [--out docs/viz-screenshot.png]
 
 Flies the mission on the simulated Crazyflie swarm (`cfswarm fly --sim --fast --viz FILE.rrd`),
 opens the recording in `rerun --headless` bound to 127.0.0.1, moves the time cursor to --at
@@ -56,7 +56,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mission", default="level-monitoring")
     parser.add_argument("--duration", type=float, default=30.0, help="flocking seconds to fly")
-    parser.add_argument("--at", type=float, default=44.0, help="flight time of the screenshot (s)")
+    parser.add_argument("--at", type=float, default=50.0, help="flight time of the screenshot (s)")
     parser.add_argument("--out", default=str(Path(__file__).resolve().parent / "viz-screenshot.png"))
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
