@@ -58,10 +58,11 @@ def closest_pair(positions: np.ndarray) -> tuple[float, int, int] | None:
 
 def scatter_sum(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
     """Sum rows of values (P, ...) into n bins by index (P,): out[k] = sum of values[index == k]."""
-    flat = values.reshape(values.shape[0], int(np.prod(values.shape[1:])))
-    out = np.empty((n, flat.shape[1]))
-    for column in range(flat.shape[1]):
-        out[:, column] = np.bincount(index, weights=flat[:, column], minlength=n)
+    columns = int(np.prod(values.shape[1:]))
+    if index.size == 0:
+        return np.zeros((n,) + values.shape[1:])
+    bins = (index[:, None] * columns + np.arange(columns)).ravel()  # one bin per (row, column): a single pass
+    out = np.bincount(bins, weights=values.reshape(-1), minlength=n * columns)
     return out.reshape((n,) + values.shape[1:])
 
 
