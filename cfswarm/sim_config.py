@@ -26,10 +26,6 @@ class FaultPlan:
     drone_lost: tuple[DroneLoss, ...] = ()
     battery_start_v: float | None = None
 
-    @property
-    def any(self) -> bool:
-        return self != FaultPlan()
-
 
 @dataclass(frozen=True)
 class SimConfig:
