@@ -192,13 +192,11 @@ class MissionRunner:
     def _check_takeoff(self, state: SwarmState, health: LinkHealth) -> None:
         """The in-flight checks (drones lost, arena, spacing, battery) while the high-level commander climbs."""
         safety = self.loop.safety
-        active = safety.active_mask(state, health)
-        verdict = safety.check(state.t, self.hold, state, health, active)
-        for event in verdict.events:
-            if event.level == "error":  # lost drones; the hold references' clamps are not sent, so not news
-                self._event(event.level, f"{event.text} (during takeoff)", event.agent)
-        if verdict.abort is not None:
-            raise SafetyAbort(f"{verdict.abort} (during takeoff)")
+        events, abort = safety.hazards(state.t, state, health, safety.active_mask(state, health))
+        for event in events:
+            self._event(event.level, f"{event.text} (during takeoff)", event.agent)
+        if abort is not None:
+            raise SafetyAbort(f"{abort} (during takeoff)")
 
     def _flock(self) -> None:
         self._set_phase("flock")

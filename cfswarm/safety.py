@@ -99,33 +99,40 @@ class SafetySupervisor:
     def check(self, t: float, references: References, state: SwarmState, health: LinkHealth | None,
               active: np.ndarray) -> SafetyVerdict:
         """Correct the references of one tick (active: this tick's active_mask), or say why the swarm must land."""
-        events: list[Event] = []
-        for i in np.flatnonzero(self.newly_lost):
-            events.append(Event(t, "error", f"drone {i} lost (stale, invalid or no link): left to its firmware watchdog", i))
+        events, abort = self.hazards(t, state, health, active)
+        if abort is not None:
+            return SafetyVerdict(references, active, events, abort)
+        corrected_events = list(events)
+        corrected = self._clamp(t, references, active, corrected_events)
+        return SafetyVerdict(corrected, active, tuple(corrected_events))
+
+    def hazards(self, t: float, state: SwarmState, health: LinkHealth | None,
+                active: np.ndarray) -> tuple[tuple[Event, ...], str | None]:
+        """The drones lost this tick (as events) and the first reason to land, if any: too few drones left,
+        a drone outside the arena, low battery, two drones too close. Needs no references."""
+        events = tuple(
+            Event(t, "error", f"drone {i} lost (stale, invalid or no link): left to its firmware watchdog", int(i))
+            for i in np.flatnonzero(self.newly_lost)
+        )
         if active.sum() < self.min_agents:
-            return SafetyVerdict(references, active, tuple(events),
-                                 f"only {int(active.sum())} drones left, the mission needs {self.min_agents}")
+            return events, f"only {int(active.sum())} drones left, the mission needs {self.min_agents}"
         pos = np.where(self.usable[:, None], state.positions, 0.0)
         slack = POSITION_FIX_TOLERANCE_M
         outside = self.usable & np.any((pos < self.arena_min - slack) | (pos > self.arena_max + slack), axis=1)
         if outside.any():
             i = int(np.flatnonzero(outside)[0])
-            return SafetyVerdict(references, active, tuple(events),
-                                 f"drone {i} left the arena: estimated at {np.round(pos[i], 2).tolist()}")
+            return events, f"drone {i} left the arena: estimated at {np.round(pos[i], 2).tolist()}"
         if health is not None:
             low = active & (health.battery_v < self.limits.min_battery_v)
             if low.any():
                 i = int(np.flatnonzero(low)[0])
-                return SafetyVerdict(references, active, tuple(events),
-                                     f"drone {i} battery {health.battery_v[i]:.2f} V below {self.limits.min_battery_v} V")
+                return events, f"drone {i} battery {health.battery_v[i]:.2f} V below {self.limits.min_battery_v} V"
         act = np.flatnonzero(self.usable)
         gaps = closest_pair(pos[act])
         if gaps is not None and gaps[0] < self.limits.min_separation_m * 0.6:
             i, j = act[gaps[1]], act[gaps[2]]
-            return SafetyVerdict(references, active, tuple(events),
-                                 f"drones {i} and {j} are {gaps[0]:.2f} m apart (limit {self.limits.min_separation_m} m)")
-        corrected = self._clamp(t, references, active, events)
-        return SafetyVerdict(corrected, active, tuple(events))
+            return events, f"drones {i} and {j} are {gaps[0]:.2f} m apart (limit {self.limits.min_separation_m} m)"
+        return events, None
 
     def _clamp(self, t: float, refs: References, active: np.ndarray, events: list[Event]) -> References:
         position = refs.position.copy()

@@ -63,9 +63,7 @@ class HighLevelCommander:
             return EBUSY
         if self.state[i] != IDLE:
             return WRONG_STATE
-        target_yaw = est_yaw if use_current_yaw else yaw
-        start = np.array([*est_pos, est_yaw])
-        self._plan(i, t, start, 0.0, 0.0, np.array([est_pos[0], est_pos[1], height, target_yaw]), duration, False)
+        self._plan_vertical(i, t, est_pos, est_yaw, height, yaw, use_current_yaw, duration)
         self.state[i] = FLYING
         return OK
 
@@ -76,11 +74,16 @@ class HighLevelCommander:
             return EBUSY
         if self.state[i] == LANDING:
             return WRONG_STATE
+        self._plan_vertical(i, t, est_pos, est_yaw, height, yaw, use_current_yaw, duration)
+        self.state[i] = LANDING
+        return OK
+
+    def _plan_vertical(self, i: int, t: float, est_pos: np.ndarray, est_yaw: float, height: float, yaw: float,
+                       use_current_yaw: bool, duration: float) -> None:
+        """Rest-to-rest segment from the estimate straight up or down to `height`, as takeoff and land plan it."""
         target_yaw = est_yaw if use_current_yaw else yaw
         start = np.array([*est_pos, est_yaw])
         self._plan(i, t, start, 0.0, 0.0, np.array([est_pos[0], est_pos[1], height, target_yaw]), duration, False)
-        self.state[i] = LANDING
-        return OK
 
     def go_to(self, i: int, t: float, blocked: bool, est_pos: np.ndarray, est_yaw: float,
               goal: np.ndarray, yaw: float, duration: float, relative: bool, linear: bool) -> int:

@@ -90,6 +90,17 @@ def wait_on_ground(server, timeout_s: float = 6.0) -> np.ndarray:
     return np.array(server.swarm.truth_position)
 
 
+def fly_to_the_end(path: Path, record: Path, settle_s: float) -> tuple[subprocess.Popen, str, str, np.ndarray, TruthWatch]:
+    """Serve the mission's drones, fly it through `cfswarm fly --uris` to its end; the child, its output,
+    the drones' true positions settle_s later at most, and the watch over their whole flight."""
+    mission = load_mission(path)
+    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
+        flight = start_flight(server, path, record)
+        out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
+        final = wait_on_ground(server, settle_s)
+    return flight, out, err, final, watch
+
+
 @pytest.fixture
 def short_mission():
     path = MISSIONS / "short-source-seeking.toml"
@@ -136,17 +147,12 @@ def test_ctrl_c_mid_flight_lands_every_drone(tmp_path, short_mission):
 
 def test_drone_lost_over_the_radio_falls_to_its_watchdog_while_the_flock_completes(tmp_path):
     path = MISSIONS / "short-source-seeking-drone-lost.toml"
-    mission = load_mission(path)
-    record = tmp_path / "lost.arrows"
-    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
-        flight = start_flight(server, path, record)
-        out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
-        final = wait_on_ground(server, 2.0)
+    flight, out, err, final, watch = fly_to_the_end(path, tmp_path / "lost.arrows", 2.0)
     assert flight.returncode == 0, err
     assert "completed" in out
     assert "drone 3 lost" in err
     assert np.all(final[:, 2] < GROUND_Z_M)
-    watch.assert_safe(mission)
+    watch.assert_safe(load_mission(path))
 
 
 UDP_FAULTS = {
@@ -165,14 +171,10 @@ def test_fault_over_the_radio_ends_with_every_drone_on_the_ground(tmp_path, name
     path = tmp_path / "mission.toml"
     text = (MISSIONS / "short-source-seeking.toml").read_text().replace("min_battery_v = 3.3", LOW_BATTERY_LIMIT)
     path.write_text(text + f"\n[sim.faults]\n{faults}\n")
-    mission = load_mission(path)
     record = tmp_path / "flight.arrows"
-    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
-        flight = start_flight(server, path, record)
-        out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
-        final = wait_on_ground(server, 3.0)
+    flight, out, err, final, watch = fly_to_the_end(path, record, 3.0)
     assert flight.returncode == (0 if completes else 1), err
     assert ("completed" in out) == completes
     assert np.all(final[:, 2] < GROUND_Z_M)
-    watch.assert_safe(mission)
+    watch.assert_safe(load_mission(path))
     assert read(record).column("phase").to_pylist()[-1] == "done"
