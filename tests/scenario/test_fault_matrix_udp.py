@@ -11,6 +11,8 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -58,10 +60,18 @@ class TruthWatch:
         assert np.all(truth >= mission.arena_min - 1e-9) and np.all(truth <= mission.arena_max + 1e-9)
 
 
-def start_flight(server, mission_file: Path, record: Path) -> subprocess.Popen:
+@contextmanager
+def start_flight(server, mission_file: Path, record: Path) -> Iterator[subprocess.Popen]:
+    """`cfswarm fly --uris` against the served drones as a child process, killed on exit if still running."""
     command = [sys.executable, "-m", "cfswarm.cli", "fly", "--uris", ",".join(server.uris),
                "--mission", str(mission_file), "--record", str(record)]
-    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
 
 
 def wait_for_line(process: subprocess.Popen, text: str, timeout_s: float) -> float:
@@ -94,8 +104,8 @@ def fly_to_the_end(path: Path, record: Path, settle_s: float) -> tuple[subproces
     """Serve the mission's drones, fly it through `cfswarm fly --uris` to its end; the child, its output,
     the drones' true positions settle_s later at most, and the watch over their whole flight."""
     mission = load_mission(path)
-    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
-        flight = start_flight(server, path, record)
+    with (served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch,
+          start_flight(server, path, record) as flight):
         out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
         final = wait_on_ground(server, settle_s)
     return flight, out, err, final, watch
@@ -110,8 +120,8 @@ def short_mission():
 def test_killed_ground_station_leaves_drones_to_their_watchdog_and_a_readable_record(tmp_path, short_mission):
     path, mission = short_mission
     record = tmp_path / "killed.arrows"
-    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
-        flight = start_flight(server, path, record)
+    with (served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch,
+          start_flight(server, path, record) as flight):
         t0 = wait_for_line(flight, "phase configure", 60.0)
         wait_for_line(flight, "phase flock", 60.0)
         time.sleep(3.0)
@@ -130,8 +140,8 @@ def test_killed_ground_station_leaves_drones_to_their_watchdog_and_a_readable_re
 def test_ctrl_c_mid_flight_lands_every_drone(tmp_path, short_mission):
     path, mission = short_mission
     record = tmp_path / "interrupted.arrows"
-    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch:
-        flight = start_flight(server, path, record)
+    with (served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch,
+          start_flight(server, path, record) as flight):
         wait_for_line(flight, "phase flock", 60.0)
         time.sleep(2.0)
         flight.send_signal(signal.SIGINT)
