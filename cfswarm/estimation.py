@@ -2,18 +2,21 @@
 
 Each agent i fits the Taylor model Psi_j - Psi_i = d_ij' g_i + d_ij' H_i d_ij / 2 (5.29) to its
 neighbours j. The normal equations (5.31) are accumulated over the pair list (memory O(pairs),
-not O(N^2)), equilibrated, and solved per agent through a batched eigen-decomposition, which is
-also the rank and conditioning check. Agents whose neighbourhood is too small or degenerate get
+not O(N^2)), equilibrated, and solved per agent through an eigen-decomposition, which is also
+the rank and conditioning check; all of it in one compiled pass, since a tick of a few agents
+would otherwise be numpy's per-call overhead. Agents whose neighbourhood is too small or degenerate get
 the thesis's fallback: gradient 0 (Algorithm 3 step 2), Hessian replaced by the identity.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from cfswarm.graph import scatter_sum
+from cfswarm.compiled import inlined_kernel, kernel
 
 MAX_CONDITION = 1e4  # of the equilibrated normal matrix, i.e. 100 on the data matrix Phi_i: beyond it
 # (a nearly collinear neighbourhood) measurement noise is amplified more than a hundredfold and
@@ -30,21 +33,17 @@ class FieldEstimate:
     hessian_ok: np.ndarray
 
 
+@lru_cache(maxsize=64)
+def identity_hessians(n: int, m: int) -> np.ndarray:
+    """The identity stand-in for n Hessians (n, m, m), read-only and shared (Algorithm 3 uses no Hessian)."""
+    return np.broadcast_to(np.eye(m), (n, m, m))
+
+
 def minimum_neighbours(dimension: int, hessian: bool) -> int:
     """Neighbours an agent needs: m for the gradient (Alg. 3), 5 in 2-D / 9 in 3-D with the Hessian (Alg. 2)."""
     if hessian:
         return 5 if dimension == 2 else 9
     return dimension
-
-
-def _quadratic_features(d: np.ndarray) -> np.ndarray:
-    """Rows of Phi_i (5.30) for differences d (P, m): [d, d_k d_l (k <= l), halved on the diagonal]."""
-    m = d.shape[1]
-    columns = [d[:, k] for k in range(m)]
-    for k in range(m):
-        for l in range(k, m):
-            columns.append(d[:, k] * d[:, l] * (0.5 if k == l else 1.0))
-    return np.stack(columns, axis=1)
 
 
 def _hessian_from_parameters(theta: np.ndarray, m: int) -> np.ndarray:
@@ -59,24 +58,98 @@ def _hessian_from_parameters(theta: np.ndarray, m: int) -> np.ndarray:
     return hess
 
 
-def _solve_normal_equations(
-    n: int, owner: np.ndarray, features: np.ndarray, delta: np.ndarray, needed: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Solve sum_j phi phi' theta = sum_j phi delta per agent; returns theta (N, p) and ok (N,)."""
-    normal = scatter_sum(owner, features[:, :, None] * features[:, None, :], n)
-    rhs = scatter_sum(owner, features * delta[:, None], n)
-    counts = np.bincount(owner, minlength=n)
-    diag = np.einsum("nii->ni", normal)
-    scale = 1.0 / np.sqrt(np.where(diag > 0.0, diag, 1.0))
-    equilibrated = normal * scale[:, :, None] * scale[:, None, :]
-    eigenvalues, eigenvectors = np.linalg.eigh(equilibrated)
-    top = eigenvalues[:, -1:]
-    ok = (counts >= needed) & np.all(diag > 0.0, axis=1) & (eigenvalues[:, 0] > top[:, 0] / MAX_CONDITION)
-    safe = np.where(ok[:, None], eigenvalues, 1.0)
-    projected = np.einsum("npk,np->nk", eigenvectors, rhs * scale) / safe
-    theta = np.einsum("npk,nk->np", eigenvectors, projected) * scale
-    theta[~ok] = 0.0
+def _fit(positions: np.ndarray, psi: np.ndarray, pairs: np.ndarray, quadratic: bool, needed: int
+         ) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares Theta_i (5.31) of every agent over both directions of pairs; theta (N, p) and ok (N,)."""
+    n, m = positions.shape
+    width = m + m * (m + 1) // 2 if quadratic else m
+    theta = np.zeros((n, width))
+    ok = np.zeros(n, dtype=bool)
+    _fit_kernel(np.ascontiguousarray(positions, dtype=float), np.ascontiguousarray(psi, dtype=float),
+                np.ascontiguousarray(pairs), width, needed, MAX_CONDITION, theta, ok)
     return theta, ok
+
+
+@inlined_kernel
+def _features(d, width, out):
+    """Row of Phi_i (5.30) for one difference d (m,): [d, d_k d_l (k <= l), halved on the diagonal]."""
+    m = d.shape[0]
+    for k in range(m):
+        out[k] = d[k]
+    if width == m:
+        return
+    col = m
+    for k in range(m):
+        for l in range(k, m):
+            out[col] = d[k] * d[l] * (0.5 if k == l else 1.0)
+            col += 1
+
+
+@kernel
+def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
+    """Accumulate the normal equations per agent over the pairs, equilibrate, and solve them by eigh.
+
+    An agent is ok with at least `needed` neighbours, no empty feature column and a condition
+    number of its equilibrated normal matrix below max_condition; otherwise theta stays 0.
+    """
+    n, m = positions.shape
+    normal = np.zeros((n, width, width))
+    rhs = np.zeros((n, width))
+    counts = np.zeros(n, dtype=np.int64)
+    d = np.empty(m)
+    phi = np.empty(width)
+    flip = np.ones(width)  # phi(-d) = flip * phi(d): the linear features change sign, the quadratic ones do not
+    flip[:m] = -1.0
+    for p in range(pairs.shape[0]):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        for k in range(m):
+            d[k] = positions[j, k] - positions[i, k]
+        _features(d, width, phi)
+        delta = psi[j] - psi[i]  # seen from i; j sees -d and -delta
+        counts[i] += 1
+        counts[j] += 1
+        for a in range(width):
+            term = phi[a] * delta
+            rhs[i, a] += term
+            rhs[j, a] -= flip[a] * term
+            for b in range(a, width):
+                term = phi[a] * phi[b]
+                normal[i, a, b] += term
+                normal[j, a, b] += flip[a] * flip[b] * term
+    for i in range(n):
+        for a in range(width):
+            for b in range(a + 1, width):
+                normal[i, b, a] = normal[i, a, b]
+    scale = np.empty(width)
+    equilibrated = np.empty((width, width))
+    for i in range(n):
+        if counts[i] < needed:
+            continue
+        degenerate = False
+        for a in range(width):
+            if normal[i, a, a] <= 0.0:
+                degenerate = True
+            else:
+                scale[a] = 1.0 / math.sqrt(normal[i, a, a])
+        if degenerate:
+            continue
+        for a in range(width):
+            for b in range(width):
+                equilibrated[a, b] = normal[i, a, b] * scale[a] * scale[b]
+        eigenvalues, eigenvectors = np.linalg.eigh(equilibrated)
+        if not eigenvalues[0] > eigenvalues[width - 1] / max_condition:
+            continue
+        ok[i] = True
+        for k in range(width):
+            projected = 0.0
+            for a in range(width):
+                projected += eigenvectors[a, k] * rhs[i, a] * scale[a]
+            projected /= eigenvalues[k]
+            for a in range(width):
+                theta[i, a] += eigenvectors[a, k] * projected
+        for a in range(width):
+            theta[i, a] *= scale[a]
 
 
 def estimate_field(positions: np.ndarray, psi: np.ndarray, pairs: np.ndarray, hessian: bool) -> FieldEstimate:
@@ -87,18 +160,10 @@ def estimate_field(positions: np.ndarray, psi: np.ndarray, pairs: np.ndarray, he
     gradient-only fit of Algorithm 3 (Hessian = identity) elsewhere.
     """
     n, m = positions.shape
-    owner = np.concatenate([pairs[:, 0], pairs[:, 1]])
-    other = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    d = positions[other] - positions[owner]
-    delta = psi[other] - psi[owner]
-    grad_theta, grad_ok = _solve_normal_equations(n, owner, d, delta, minimum_neighbours(m, False))
-    gradient = grad_theta
-    hess = np.broadcast_to(np.eye(m), (n, m, m)).copy()
-    hess_ok = np.zeros(n, dtype=bool)
-    if hessian:
-        theta, hess_ok = _solve_normal_equations(
-            n, owner, _quadratic_features(d), delta, minimum_neighbours(m, True)
-        )
-        gradient = np.where(hess_ok[:, None], theta[:, :m], gradient)
-        hess = np.where(hess_ok[:, None, None], _hessian_from_parameters(theta, m), hess)
+    grad_theta, grad_ok = _fit(positions, psi, pairs, False, minimum_neighbours(m, False))
+    if not hessian:
+        return FieldEstimate(grad_theta, identity_hessians(n, m), grad_ok, np.zeros(n, dtype=bool))
+    theta, hess_ok = _fit(positions, psi, pairs, True, minimum_neighbours(m, True))
+    gradient = np.where(hess_ok[:, None], theta[:, :m], grad_theta)
+    hess = np.where(hess_ok[:, None, None], _hessian_from_parameters(theta, m), identity_hessians(n, m))
     return FieldEstimate(gradient, hess, grad_ok | hess_ok, hess_ok)

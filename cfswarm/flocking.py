@@ -1,14 +1,20 @@
 """Olfati-Saber flocking primitives: sigma-norm (5.5), bump (5.7), adjacency (5.6), pairwise action (5.3)-(5.4).
 
-All functions take arrays of pair differences z: (P, m) and return per-pair values, so one
-call covers every interacting pair of the swarm.
+The numpy functions take arrays of pair differences z: (P, m) and return per-pair values (the
+specification, plots and tests use them). The control tick uses `PairPotential.interaction`,
+which evaluates the same terms in one compiled pass over the pair list and sums them per agent:
+at a few agents numpy's per-call overhead, not arithmetic, would dominate the tick.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+
+from cfswarm.compiled import inlined_kernel, kernel
 
 
 def sigma_norm(z: np.ndarray, epsilon: float) -> np.ndarray:
@@ -54,18 +60,22 @@ class PairPotential:
     a: float
     b: float
 
-    @property
+    @cached_property
     def d_sigma(self) -> float:
         return float(sigma_norm_of_scalar(self.d, self.epsilon))
 
-    @property
+    @cached_property
     def r_sigma(self) -> float:
         return float(sigma_norm_of_scalar(self.r, self.epsilon))
 
+    @cached_property
+    def c0(self) -> float:
+        """The shift |a - b| / sqrt(4ab) that puts phi's zero at s = d_s."""
+        return float(abs(self.a - self.b) / np.sqrt(4.0 * self.a * self.b))
+
     def action(self, s: np.ndarray) -> np.ndarray:
         """phi_alpha(s) for sigma-distances s (P,): negative = repulsion, positive = attraction."""
-        c0 = abs(self.a - self.b) / np.sqrt(4.0 * self.a * self.b)
-        phi = 0.5 * ((self.a + self.b) * sigma1(s - self.d_sigma + c0) + (self.a - self.b))
+        phi = 0.5 * ((self.a + self.b) * sigma1(s - self.d_sigma + self.c0) + (self.a - self.b))
         return bump(s / self.r_sigma, self.h) * phi
 
     def adjacency(self, z: np.ndarray) -> np.ndarray:
@@ -77,6 +87,19 @@ class PairPotential:
         s = sigma_norm(z, self.epsilon)
         return self.action(s)[:, None] * sigma_gradient(z, self.epsilon)
 
+    def interaction(self, x: np.ndarray, v: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per-agent sum of phi_alpha n_ij + a_ij (p_j - p_i) over pairs (P, 2) (the first two terms of (5.3)).
+
+        x, v: (K, m) positions and velocities; returns u (K, m) and the adjacency a_ij (P,) of each pair.
+        """
+        u = np.zeros(x.shape)
+        weights = np.empty(pairs.shape[0])
+        _interaction_kernel(
+            np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(pairs),
+            self.epsilon, self.h, self.a, self.b, self.c0, self.d_sigma, self.r_sigma, u, weights,
+        )
+        return u, weights
+
     def potential(self, s: np.ndarray, samples: int = 2048) -> np.ndarray:
         """psi_alpha(s) = integral of phi_alpha from d_s (where it is zero) to s; for plots and tests."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
@@ -85,3 +108,37 @@ class PairPotential:
         cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (phi[1:] + phi[:-1]) * np.diff(grid))])
         at_d = np.interp(self.d_sigma, grid, cumulative)
         return np.interp(s, grid, cumulative) - at_d
+
+
+@inlined_kernel
+def _bump_scalar(s: float, h: float) -> float:
+    """rho_h(s) of (5.7) for one value."""
+    if s < 0.0 or s > 1.0:
+        return 0.0
+    if s < h:
+        return 1.0
+    return 0.5 * (1.0 + math.cos(math.pi * (s - h) / (1.0 - h)))
+
+
+@kernel
+def _interaction_kernel(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights):
+    """Fill u (K, m) with the pair sums of (5.3) and weights (P,) with a_ij; one pass over the pairs."""
+    m = x.shape[1]
+    for p in range(pairs.shape[0]):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        squared = 0.0
+        for k in range(m):
+            dz = x[j, k] - x[i, k]
+            squared += dz * dz
+        root = math.sqrt(1.0 + epsilon * squared)
+        s = (root - 1.0) / epsilon
+        weight = _bump_scalar(s / r_sigma, h)
+        shifted = s - d_sigma + c0
+        phi = 0.5 * ((a + b) * shifted / math.sqrt(1.0 + shifted * shifted) + (a - b))
+        along = weight * phi / root  # phi_alpha(s) times the length of n_ij = z / root
+        weights[p] = weight
+        for k in range(m):
+            term = along * (x[j, k] - x[i, k]) + weight * (v[j, k] - v[i, k])
+            u[i, k] += term
+            u[j, k] -= term

@@ -16,14 +16,15 @@ Navigation modes:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from cfswarm.estimation import estimate_field
+from cfswarm.estimation import estimate_field, identity_hessians
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential
-from cfswarm.graph import neighbour_pairs, scatter_sum
+from cfswarm.graph import neighbour_pairs
 from cfswarm.navigation import GammaAgent, MissionLaw
 from cfswarm.swarm_state import References, SwarmState
 
@@ -90,34 +91,30 @@ class FlockingFilter:
             self.reset(state)
         m = self.dimension
         n = state.n_agents
-        valid = state.valid
-        index = np.flatnonzero(valid)
+        everyone = bool(state.valid.all())
+        index = np.arange(n) if everyone else np.flatnonzero(state.valid)
         x = state.positions[index, :m]
         v = state.velocities[index, :m]
-        k = index.size
         pot = self.params.potential
 
         pairs = neighbour_pairs(x, pot.r)
-        diff = x[pairs[:, 1]] - x[pairs[:, 0]]
-        force = pot.force(diff)
-        weights = pot.adjacency(diff)
-        alignment = weights[:, None] * (v[pairs[:, 1]] - v[pairs[:, 0]])
-        pair_term = force + alignment
-        u = scatter_sum(pairs[:, 0], pair_term, k) - scatter_sum(pairs[:, 1], pair_term, k)
+        u, weights = pot.interaction(x, v, pairs)
         u -= self.params.c * v
 
         sign = self.field.sign
-        gradient, hessian, gradient_ok = self._field_knowledge(x, sign * state.psi[index])
+        signed_psi = sign * state.psi[index]
+        gradient, hessian, gradient_ok = self._field_knowledge(x, signed_psi)
         if self.params.navigation == "per_agent":
-            u += self.law.acceleration(sign * state.psi[index], gradient, hessian, v)
-        elif k > 0:  # the shared gamma-agent needs at least one measurement to move on
-            u_r = self._step_gamma(dt, x, sign * state.psi[index], gradient, hessian)
+            u += self.law.acceleration(signed_psi, gradient, hessian, v)
+        elif index.size > 0:  # the shared gamma-agent needs at least one measurement to move on
+            u_r = self._step_gamma(dt, x, signed_psi, gradient, hessian)
             u += self.params.c1 * (self.gamma.position - x) + self.params.c2 * (self.gamma.velocity - v) + u_r
 
         p_old = self.p[index]
         p_new = p_old + dt * u
-        speed = np.linalg.norm(p_new, axis=1, keepdims=True)
-        p_new *= np.minimum(1.0, self.params.max_speed / np.maximum(speed, 1e-12))
+        speed = np.sqrt(np.einsum("km,km->k", p_new, p_new))
+        if speed.max(initial=0.0) > self.params.max_speed:
+            p_new *= np.minimum(1.0, self.params.max_speed / np.maximum(speed, 1e-12))[:, None]
         self.p[index] = p_new
         self.q += dt * self.p  # agents without a usable state this tick coast on their last reference velocity
 
@@ -139,17 +136,20 @@ class FlockingFilter:
         the centroid: nobody measures the field farther out, and a gamma-agent that ran ahead of
         a lagging flock would otherwise coast past the source on the flock's gradient.
         """
-        centroid = x.mean(axis=0)
-        mean_gradient = gradient.mean(axis=0)
-        mean_hessian = hessian.mean(axis=0)
+        k = x.shape[0]
+        centroid = np.add.reduce(x) / k
+        mean_gradient = np.add.reduce(gradient) / k
         offset = self.gamma.position - centroid
-        psi = float(signed_psi.mean())
-        if self.params.hessian != "identity":
+        psi = float(np.add.reduce(signed_psi)) / k
+        if self.params.hessian == "identity":
+            mean_hessian = hessian[0]
+        else:
+            mean_hessian = np.add.reduce(hessian) / k
+            psi += float(mean_gradient @ offset)
             mean_gradient = mean_gradient + mean_hessian @ offset
-            psi += float(gradient.mean(axis=0) @ offset)
         u_r = self.gamma.step(dt, self.law, psi, mean_gradient, mean_hessian, self.params.max_speed)
         lead = self.gamma.position - centroid
-        distance = float(np.linalg.norm(lead))
+        distance = math.sqrt(float(lead @ lead))
         limit = self.params.potential.r
         if distance > limit:
             self.gamma.position = centroid + lead * (limit / distance)
@@ -160,9 +160,8 @@ class FlockingFilter:
         m = self.dimension
         k = x.shape[0]
         sign = self.field.sign
-        points = self._points3(x)
         if self.params.gradient == "true":
-            gradient = sign * self.field.gradient(points)[:, :m]
+            gradient = sign * self.field.gradient(self._points3(x))[:, :m]
             gradient_ok = np.ones(k, dtype=bool)
             estimate = None
         else:
@@ -170,11 +169,11 @@ class FlockingFilter:
             estimate = estimate_field(x, signed_psi, comm_pairs, hessian=self.params.hessian == "estimated")
             gradient, gradient_ok = estimate.gradient, estimate.gradient_ok
         if self.params.hessian == "true":
-            hessian = sign * self.field.hessian(points)[:, :m, :m]
+            hessian = sign * self.field.hessian(self._points3(x))[:, :m, :m]
         elif self.params.hessian == "estimated" and estimate is not None:
             hessian = estimate.hessian
         else:
-            hessian = np.broadcast_to(np.eye(m), (k, m, m))
+            hessian = identity_hessians(k, m)
         return gradient, hessian, gradient_ok
 
     def _points3(self, x: np.ndarray) -> np.ndarray:
@@ -186,12 +185,10 @@ class FlockingFilter:
     def _references(self, acceleration: np.ndarray) -> References:
         """Full-state references (N, 3): planar missions fly at `height` with zero vertical motion."""
         n, m = self.q.shape
-        position = np.zeros((n, 3))
-        velocity = np.zeros((n, 3))
-        accel = np.zeros((n, 3))
-        position[:, :m] = self.q
-        velocity[:, :m] = self.p
-        accel[:, :m] = acceleration
+        block = np.zeros((3, n, 3))  # position, velocity, acceleration in one allocation
+        block[0, :, :m] = self.q
+        block[1, :, :m] = self.p
+        block[2, :, :m] = acceleration
         if m == 2:
-            position[:, 2] = self.height
-        return References(position, velocity, accel)
+            block[0, :, 2] = self.height
+        return References(block[0], block[1], block[2])

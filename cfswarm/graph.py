@@ -1,13 +1,16 @@
-"""The swarm's interaction graph: neighbour pairs within a range (cKDTree), sigma-adjacency, Laplacian, lambda_2."""
+"""The swarm's interaction graph: neighbour pairs within a range (compiled all-pairs or cKDTree), adjacency, Laplacian, lambda_2."""
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 from scipy.spatial import cKDTree
+
+from cfswarm.compiled import kernel
 
 DENSE_EIGEN_LIMIT = 400
 
@@ -32,13 +35,51 @@ def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
     n = positions.shape[0]
     if n < 2:
         return np.zeros((0, 2), dtype=np.intp)
-    pairs = all_pairs(n) if n <= SMALL_SWARM or not np.isfinite(radius) else None
-    if pairs is None:
-        return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
     if not np.isfinite(radius):
-        return pairs
-    diff = positions[pairs[:, 1]] - positions[pairs[:, 0]]
-    return pairs[np.einsum("pk,pk->p", diff, diff) <= radius * radius]
+        return all_pairs(n)
+    if n > SMALL_SWARM:
+        return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
+    pairs = np.empty((n * (n - 1) // 2, 2), dtype=np.intp)
+    count = _pairs_within(np.ascontiguousarray(positions, dtype=float), radius * radius, pairs)
+    return pairs[:count]
+
+
+@kernel
+def _pairs_within(positions, squared_radius, out):
+    """Write the pairs i < j at most sqrt(squared_radius) apart into out (in row order); returns how many."""
+    n, m = positions.shape
+    count = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            squared = 0.0
+            for k in range(m):
+                dz = positions[j, k] - positions[i, k]
+                squared += dz * dz
+            if squared <= squared_radius:
+                out[count, 0] = i
+                out[count, 1] = j
+                count += 1
+    return count
+
+
+@kernel
+def _closest_pair_kernel(positions):
+    """(squared distance, i, j) of the closest pair i < j, the first in row order on a tie."""
+    n, m = positions.shape
+    best = np.inf
+    best_i = 0
+    best_j = 1
+    for i in range(n):
+        for j in range(i + 1, n):
+            squared = 0.0
+            for k in range(m):
+                dz = positions[j, k] - positions[i, k]
+                squared += dz * dz
+            if squared < best:
+                best = squared
+                best_i = i
+                best_j = j
+    return best, best_i, best_j
 
 
 def closest_pair(positions: np.ndarray) -> tuple[float, int, int] | None:
@@ -47,23 +88,11 @@ def closest_pair(positions: np.ndarray) -> tuple[float, int, int] | None:
     if n < 2:
         return None
     if n <= SMALL_SWARM:
-        pairs = all_pairs(n)
-        diff = positions[pairs[:, 1]] - positions[pairs[:, 0]]
-        k = int(np.argmin(np.einsum("pk,pk->p", diff, diff)))
-        return float(np.linalg.norm(diff[k])), int(pairs[k, 0]), int(pairs[k, 1])
+        squared, i, j = _closest_pair_kernel(np.ascontiguousarray(positions, dtype=float))
+        return math.sqrt(squared), int(i), int(j)
     distances, neighbours = cKDTree(positions).query(positions, k=2)
     i = int(np.argmin(distances[:, 1]))
     return float(distances[i, 1]), i, int(neighbours[i, 1])
-
-
-def scatter_sum(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
-    """Sum rows of values (P, ...) into n bins by index (P,): out[k] = sum of values[index == k]."""
-    columns = int(np.prod(values.shape[1:]))
-    if index.size == 0:
-        return np.zeros((n,) + values.shape[1:])
-    bins = (index[:, None] * columns + np.arange(columns)).ravel()  # one bin per (row, column): a single pass
-    out = np.bincount(bins, weights=values.reshape(-1), minlength=n * columns)
-    return out.reshape((n,) + values.shape[1:])
 
 
 def adjacency_matrix(n: int, pairs: np.ndarray, weights: np.ndarray) -> np.ndarray | scipy.sparse.csr_matrix:

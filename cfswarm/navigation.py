@@ -6,6 +6,7 @@ agents: gradients (N, m), Hessians (N, m, m), velocities (N, m).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,7 +88,7 @@ class GammaAgent:
         """Advance the gamma-agent one tick (semi-implicit Euler, speed capped like the drones') and return u_r (m,)."""
         u_r = law.acceleration(np.array([psi]), gradient[None], hessian[None], self.velocity[None])[0]
         velocity = self.velocity + dt * u_r
-        speed = float(np.linalg.norm(velocity))
+        speed = math.sqrt(float(velocity @ velocity))
         if speed > max_speed:
             velocity *= max_speed / speed
         u_r = (velocity - self.velocity) / dt
