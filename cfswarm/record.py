@@ -60,7 +60,7 @@ class Recorder:
 
     def append(self, tick: Tick) -> None:
         """Buffer one tick (N rows); flush when a second of flight time has gathered."""
-        self._pending.append(tick_columns(tick))
+        self._pending.append(_without_adjacency(tick))
         if self._last_flush_t is None:
             self._last_flush_t = tick.t
         if tick.t - self._last_flush_t >= self.flush_every_s:
@@ -70,8 +70,7 @@ class Recorder:
     def flush(self) -> None:
         if not self._pending:
             return
-        columns = {name: np.concatenate([chunk[name] for chunk in self._pending]) for name in self._pending[0]}
-        batch = pa.RecordBatch.from_pydict(columns, schema=self.schema)
+        batch = pa.RecordBatch.from_pydict(ticks_columns(self._pending), schema=self.schema)
         self._writer.write_batch(batch)
         self._sink.flush()
         self.rows += batch.num_rows
@@ -86,36 +85,57 @@ class Recorder:
         self._writer = None
 
 
-def tick_columns(tick: Tick) -> dict[str, np.ndarray]:
-    """The N rows of one tick as column arrays (the record's schema)."""
-    state, refs = tick.state, tick.references
-    n = state.n_agents
+def _without_adjacency(tick: Tick) -> Tick:
+    """The tick as buffered until the next flush: the record has no use for the (N, N) adjacency."""
+    return Tick(tick.t, tick.phase, tick.state, tick.references, tick.gradient, tick.true_gradient, None,
+                tick.lambda2, tick.min_separation, tick.health, tick.events)
+
+
+def ticks_columns(ticks: list[Tick]) -> dict[str, np.ndarray]:
+    """The rows of consecutive ticks (N agents each) as column arrays of the record's schema, built in one pass."""
+    n = ticks[0].state.n_agents
+    nan_rows = np.full(n, np.nan)
     nan3 = np.full((n, 3), np.nan)
+
+    def stacked(values: list[np.ndarray | None], missing: np.ndarray) -> np.ndarray:
+        return np.concatenate([missing if value is None else value for value in values])
+
+    states = [tick.state for tick in ticks]
+    refs = [tick.references for tick in ticks]
+    health = [tick.health for tick in ticks]
     vectors = {
-        "": state.positions, "v": state.velocities, "ref_": refs.position, "ref_v": refs.velocity,
-        "ref_a": refs.acceleration, "grad_": tick.gradient, "true_grad_": tick.true_gradient,
-        "true_": state.true_positions if state.true_positions is not None else nan3,
+        "": stacked([state.positions for state in states], nan3),
+        "v": stacked([state.velocities for state in states], nan3),
+        "ref_": stacked([ref.position for ref in refs], nan3),
+        "ref_v": stacked([ref.velocity for ref in refs], nan3),
+        "ref_a": stacked([ref.acceleration for ref in refs], nan3),
+        "grad_": stacked([tick.gradient for tick in ticks], nan3),
+        "true_grad_": stacked([tick.true_gradient for tick in ticks], nan3),
+        "true_": stacked([state.true_positions for state in states], nan3),
     }
     columns: dict[str, np.ndarray] = {
-        "t": np.full(n, tick.t), "agent": np.arange(n, dtype=np.int32), "phase": np.full(n, tick.phase, dtype=object)}
+        "t": np.repeat([tick.t for tick in ticks], n),
+        "agent": np.tile(np.arange(n, dtype=np.int32), len(ticks)),
+        "phase": np.repeat(np.array([tick.phase for tick in ticks], dtype=object), n),
+    }
     for prefix, names in VECTOR_COLUMNS.items():
         for axis, name in enumerate(names):
-            columns[name] = np.asarray(vectors[prefix][:, axis], dtype=float)
-    health = tick.health
-    columns["psi"] = state.psi if state.psi is not None else np.full(n, np.nan)
-    columns["age"] = state.age if state.age is not None else np.zeros(n)
-    columns["vbat"] = health.battery_v if health is not None else np.full(n, np.nan)
-    columns["latency_s"] = health.latency_p95_s if health is not None and health.latency_p95_s.size else np.full(n, np.nan)
-    columns["loss"] = health.packet_loss if health is not None and health.packet_loss.size else np.full(n, np.nan)
-    columns["lambda2"] = np.full(n, tick.lambda2)
-    columns["min_separation"] = np.full(n, tick.min_separation)
-    columns["valid"] = state.valid.astype(bool)
-    columns["link_ok"] = health.link_ok.astype(bool) if health is not None else np.ones(n, dtype=bool)
-    events = np.full(n, "", dtype=object)
-    for event in tick.events:
-        row = event.agent if event.agent is not None and 0 <= event.agent < n else 0
-        line = f"{event.level}: {event.text}"
-        events[row] = f"{events[row]}\n{line}" if events[row] else line
+            columns[name] = np.ascontiguousarray(vectors[prefix][:, axis], dtype=float)
+    columns["psi"] = stacked([state.psi for state in states], nan_rows)
+    columns["age"] = stacked([state.age for state in states], np.zeros(n))
+    columns["vbat"] = stacked([None if h is None else h.battery_v for h in health], nan_rows)
+    columns["latency_s"] = stacked([None if h is None or not h.latency_p95_s.size else h.latency_p95_s for h in health], nan_rows)
+    columns["loss"] = stacked([None if h is None or not h.packet_loss.size else h.packet_loss for h in health], nan_rows)
+    columns["lambda2"] = np.repeat([tick.lambda2 for tick in ticks], n)
+    columns["min_separation"] = np.repeat([tick.min_separation for tick in ticks], n)
+    columns["valid"] = np.concatenate([state.valid for state in states]).astype(bool)
+    columns["link_ok"] = stacked([None if h is None else h.link_ok for h in health], np.ones(n, dtype=bool)).astype(bool)
+    events = np.full(n * len(ticks), "", dtype=object)
+    for k, tick in enumerate(ticks):
+        for event in tick.events:
+            row = k * n + (event.agent if event.agent is not None and 0 <= event.agent < n else 0)
+            line = f"{event.level}: {event.text}"
+            events[row] = f"{events[row]}\n{line}" if events[row] else line
     columns["event"] = events
     return columns
 

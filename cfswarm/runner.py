@@ -278,14 +278,16 @@ class MissionRunner:
         if state.true_positions is not None and self.airborne and self.phase in ("takeoff", "flock", "land"):
             flying = state.true_positions[:, 2] > 0.05
             self.min_true_sep = min(self.min_true_sep, min_separation(state.true_positions[flying]))
-        adjacency = np.zeros((n, n))
+        matrix = None
         if pairs is not None and weights is not None and pairs.size:
             matrix = adjacency_matrix(n, pairs, weights)
-            adjacency = matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
             flock = np.flatnonzero(active) if active is not None else np.arange(n)
             self.last_lambda2 = algebraic_connectivity(matrix[flock][:, flock])  # the drones still in the flock
         elif pairs is not None:
             self.last_lambda2 = 0.0
+        adjacency = None  # only the live view draws the (N, N) graph
+        if self.viz is not None:
+            adjacency = np.zeros((n, n)) if matrix is None else matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
         lifted = np.nan_to_num(state.positions)
         true_gradient = self.mission.field.gradient(lifted)
         tick = Tick(state.t, self.phase, state, refs, gradient if gradient is not None else np.zeros((n, 3)),

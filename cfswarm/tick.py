@@ -25,7 +25,8 @@ class Tick:
 
     gradient: (N, 3) gradient estimate the navigation used; true_gradient: (N, 3) the field's
     analytic gradient at the measured positions (for comparison); adjacency: (N, N)
-    sigma-adjacency a_ij (5.6) of the interaction graph; lambda2: its algebraic connectivity.
+    sigma-adjacency a_ij (5.6) of the interaction graph, None where nothing draws it (the
+    recorder keeps lambda2 only); lambda2: its algebraic connectivity.
     """
 
     t: float
@@ -34,7 +35,7 @@ class Tick:
     references: References
     gradient: np.ndarray
     true_gradient: np.ndarray
-    adjacency: np.ndarray
+    adjacency: np.ndarray | None
     lambda2: float
     min_separation: float
     health: LinkHealth | None = None
