@@ -7,12 +7,18 @@ this run: simulated time over wall time (the real-time factor), the share of wal
 part of the pipeline takes, the cost relative to the point-mass model on the same scenario,
 and the start-up time of a fresh process (import, construct, first step; numba cache warm).
 
+The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
+Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
+LARGE_SWARM_COMM_RANGE_M instead, as (5.2) models it: all-pairs estimation is O(N^2) by
+definition (half a million pairs at 1000 drones), and no radio reaches a thousand drones at once.
+
     python scripts/bench_sim.py [--agents 3 100 1000] [--duration 60]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import subprocess
 import sys
 import time
@@ -29,6 +35,8 @@ RATE_HZ = 50.0
 SPACING_M = 0.6
 TAKEOFF_S = 3.0
 TARGETS = {3: 100.0, 100: 20.0, 1000: 1.0}
+BROADCAST_LIMIT = 10
+LARGE_SWARM_COMM_RANGE_M = 1.5
 STARTUP_TARGETS = {3: 1.0, 1000: 5.0}
 
 STARTUP_SNIPPET = """
@@ -79,6 +87,10 @@ def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, f
     from sim import open_sim_transport
 
     mission = load_mission("source-seeking")
+    if n > BROADCAST_LIMIT:
+        mission = dataclasses.replace(
+            mission, flocking=dataclasses.replace(mission.flocking, comm_range=LARGE_SWARM_COMM_RANGE_M)
+        )
     transport = open_sim_transport(SimConfig(agent_model=agent_model, seed=1), grid_starts(n), None, realtime=False)
     transport.connect()
     transport.configure(load_param_file(), load_anchors())
@@ -131,7 +143,8 @@ def main() -> None:
         factor = args.duration / wall
         target = TARGETS.get(n)
         verdict = "" if target is None else f" (target >= {target:g}x: {'met' if factor >= target else 'NOT met'})"
-        print(f"{n} drones, {args.duration:g} s simulated: real-time factor {factor:.2f}x{verdict}")
+        reach = "everyone hears everyone" if n <= BROADCAST_LIMIT else f"comm range {LARGE_SWARM_COMM_RANGE_M:g} m"
+        print(f"{n} drones ({reach}), {args.duration:g} s simulated: real-time factor {factor:.2f}x{verdict}")
         for label, seconds in sorted(parts.items(), key=lambda item: -item[1]):
             print(f"    {label:24s} {seconds / wall:6.1%} of wall time")
         transport_only = args.duration / max(wall - parts["flocking filter"], 1e-9)
