@@ -10,46 +10,92 @@ from __future__ import annotations
 import numpy as np
 
 from firmware_params import CrazyflieConstants
+from sim.compiled import inlined_kernel, kernel
 
 PM_STATE_BATTERY = 0
 PM_STATE_LOW_POWER = 3
 PM_STATE_SHUTDOWN = 4
+SECONDS_PER_HOUR = 3600.0
+
+# Rows of the cell array (3, N).
+SOC, CURRENT, VBAT = range(3)
+
+# Slots of the constants vector the kernels read.
+K_HOVER_THRUST = 0
+K_HOVER_CURRENT = 1
+K_ELECTRONICS_CURRENT = 2
+K_CAPACITY_AH = 3
+K_INTERNAL_RESISTANCE = 4
+K_CRITICAL_V = 5
+N_CONSTANTS = 6
+
+
+@inlined_kernel
+def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
+    """vbat := OCV(soc) - current * internal resistance where powered, else 0."""
+    for i in range(powered.shape[0]):
+        ocv = np.interp(cells[SOC, i], ocv_soc, ocv_v)
+        cells[VBAT, i] = ocv - cells[CURRENT, i] * k[K_INTERNAL_RESISTANCE] if powered[i] else 0.0
+
+
+@kernel
+def terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
+    """Recompute every drone's vbat from its charge and current (cells (3, N), powered (N,))."""
+    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v)
+
+
+@kernel
+def battery_update(dt, thrust_sum, samples, cells, powered, k, ocv_soc, ocv_v):
+    """Draw current for dt s at the mean total thrust thrust_sum / samples (N,) N; shut down below the critical voltage."""
+    for i in range(powered.shape[0]):
+        load = max(thrust_sum[i] / samples, 0.0) / k[K_HOVER_THRUST]
+        motor_current = (k[K_HOVER_CURRENT] - k[K_ELECTRONICS_CURRENT]) * load**1.5
+        cells[CURRENT, i] = k[K_ELECTRONICS_CURRENT] + motor_current if powered[i] else 0.0
+        cells[SOC, i] = max(cells[SOC, i] - cells[CURRENT, i] * dt / (k[K_CAPACITY_AH] * SECONDS_PER_HOUR), 0.0)
+    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v)
+    for i in range(powered.shape[0]):
+        if cells[VBAT, i] < k[K_CRITICAL_V]:
+            powered[i] = False
+            cells[VBAT, i] = 0.0
 
 
 class Battery:
-    """State of charge (N,) in 0..1 and the last terminal voltage (N,) V and current (N,) A."""
+    """State of charge (N,) in 0..1 and the last terminal voltage (N,) V and current (N,) A: rows of cells (3, N)."""
 
     def __init__(self, n: int, constants: CrazyflieConstants, start_v: float | None = None):
+        c = constants
         self.c = constants
-        start_soc = 1.0 if start_v is None else float(np.interp(start_v, constants.battery_ocv_v, constants.battery_ocv_soc))
-        self.soc = np.full(n, start_soc)
-        self.current = np.full(n, constants.battery_electronics_current_a)
+        start_soc = 1.0 if start_v is None else float(np.interp(start_v, c.battery_ocv_v, c.battery_ocv_soc))
+        self.cells = np.zeros((3, n))
+        self.cells[SOC] = start_soc
+        self.cells[CURRENT] = c.battery_electronics_current_a
+        self.soc, self.current, self.vbat = self.cells
         self.powered = np.ones(n, dtype=bool)
-        self.vbat = self._terminal_voltage()
+        self.k = np.zeros(N_CONSTANTS)
+        self.k[K_HOVER_THRUST] = c.mass_kg * c.gravity_mps2
+        self.k[K_HOVER_CURRENT], self.k[K_ELECTRONICS_CURRENT] = c.battery_hover_current_a, c.battery_electronics_current_a
+        self.k[K_CAPACITY_AH], self.k[K_INTERNAL_RESISTANCE] = c.battery_capacity_ah, c.battery_internal_resistance_ohm
+        self.k[K_CRITICAL_V] = c.battery_critical_v
+        self.ocv_soc = np.ascontiguousarray(c.battery_ocv_soc, dtype=float)
+        self.ocv_v = np.ascontiguousarray(c.battery_ocv_v, dtype=float)
+        terminal_voltages(self.cells, self.powered, self.k, self.ocv_soc, self.ocv_v)
 
-    def _terminal_voltage(self) -> np.ndarray:
-        ocv = np.interp(self.soc, self.c.battery_ocv_soc, self.c.battery_ocv_v)
-        return np.where(self.powered, ocv - self.current * self.c.battery_internal_resistance_ohm, 0.0)
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """cells, powered, constants and the OCV table, as the kernels take them."""
+        return self.cells, self.powered, self.k, self.ocv_soc, self.ocv_v
 
     def update(self, dt: float, total_thrust_n: np.ndarray) -> np.ndarray:
         """Draw current for dt seconds at the given total motor thrust (N,) N; returns vbat (N,) V.
 
         A drone whose loaded voltage falls below the critical level shuts down (powered False).
         """
-        c = self.c
-        hover_thrust = c.mass_kg * c.gravity_mps2
-        motor_current = (c.battery_hover_current_a - c.battery_electronics_current_a) * (np.maximum(total_thrust_n, 0.0) / hover_thrust) ** 1.5
-        self.current = np.where(self.powered, c.battery_electronics_current_a + motor_current, 0.0)
-        self.soc = np.maximum(self.soc - self.current * dt / (c.battery_capacity_ah * 3600.0), 0.0)
-        self.vbat = self._terminal_voltage()
-        self.powered &= self.vbat >= c.battery_critical_v
-        self.vbat[~self.powered] = 0.0
+        battery_update(float(dt), np.ascontiguousarray(total_thrust_n, dtype=float), 1.0, *self.arrays())
         return self.vbat
 
     def cut(self, mask: np.ndarray) -> None:
         """Power lost (battery unplugged or dead) on the drones in mask."""
         self.powered &= ~mask
-        self.vbat = np.where(self.powered, self.vbat, 0.0)
+        self.vbat[~self.powered] = 0.0
 
     def pm_state(self) -> np.ndarray:
         """(N,) pm.state: 0 on battery, 3 low power (below PM_BAT_LOW_VOLTAGE), 4 shut down."""

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from sim import setpoint as sp
+from sim.compiled import kernel
 
 PRIORITY_DISABLE = 0
 PRIORITY_HIGHLEVEL = 1
@@ -34,12 +35,8 @@ class Commander:
 
     def set(self, mask: np.ndarray, modes: np.ndarray, values: np.ndarray, priority: int, t: float) -> np.ndarray:
         """Offer setpoints (rows of modes (N,7), values (N,21)) to the drones in mask (N,); returns the accepted mask."""
-        accepted = mask & (priority >= self.priority)
-        self.modes[accepted] = modes[accepted]
-        self.values[accepted] = values[accepted]
-        self.priority[accepted] = priority
-        self.timestamp[accepted] = t
-        return accepted
+        return _offer(np.ascontiguousarray(mask, dtype=bool), modes, values, int(priority), float(t),
+                      self.modes, self.values, self.priority, self.timestamp)
 
     def relax_priority(self, i: int) -> None:
         """notify-setpoint-stop: drop drone i's priority to LOWEST so the high-level commander can take over."""
@@ -48,6 +45,20 @@ class Commander:
     def age(self, t: float) -> np.ndarray:
         """(N,) seconds since each drone's last accepted setpoint."""
         return t - self.timestamp
+
+
+@kernel
+def _offer(mask, modes, values, priority, t, stored_modes, stored_values, stored_priority, timestamp):
+    """Store the offered rows where mask and priority >= the stored priority; returns that accepted mask (N,)."""
+    accepted = np.zeros(mask.shape[0], dtype=np.bool_)
+    for i in range(mask.shape[0]):
+        if mask[i] and priority >= stored_priority[i]:
+            accepted[i] = True
+            stored_modes[i] = modes[i]
+            stored_values[i] = values[i]
+            stored_priority[i] = priority
+            timestamp[i] = t
+    return accepted
 
 
 def _row() -> tuple[np.ndarray, np.ndarray]:

@@ -26,7 +26,8 @@ except ImportError as exc:
 
 KERNEL_MODULES = (
     "compiled.py", "kernel_constants.py", "setpoint.py", "pid.py", "controller_pid.py",
-    "controller_mellinger.py", "power_distribution.py", "dynamics.py", "stabilizer.py",
+    "controller_mellinger.py", "power_distribution.py", "dynamics.py", "stabilizer.py", "random_pool.py",
+    "imu.py", "lps.py", "estimator.py", "supervisor.py", "battery.py", "commander.py", "lockstep.py",
 )
 _HERE = Path(__file__).resolve().parent
 _SOURCE_HASH = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in KERNEL_MODULES)).hexdigest()[:16]

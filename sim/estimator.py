@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from firmware_params.lps_params import EstimatorParams, KalmanParams, load_estimator_params
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel, kernel
 from sim.lps import TdoaBatch
 
 STATE_SIZE = 9  # x, y, z (world), px, py, pz (body velocity), d0, d1, d2 (attitude error)
@@ -32,7 +32,8 @@ K_OPEN_LEVEL = 4
 K_ACCEPT_DRAIN = 5
 K_MAX_POSITION = 6
 K_MAX_VELOCITY = 7
-N_CONSTANTS = 8
+K_NOISE_STEP = 8
+N_CONSTANTS = 9
 
 
 class EstimatorInputError(ValueError):
@@ -85,17 +86,19 @@ def _rotation_matrix(q, rotation, i):
 
 
 @kernel
-def _predict(state, q, rotation, covariance, acc, gyro, flying, dt, noise, k):
+def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per_loop, k):
     """kalmanCorePredict and the process noise for every drone (shapes as in KalmanEstimator).
 
     With theta = gyro dt the linearisation is
         A = [[I, R dt, -R [v]x dt], [0, I - [theta]x, -g [R^T e_z]x dt], [0, 0, exp(-[theta]x)]]
     (exp to second order); P := A P A^T exploits its zero blocks. The state moves with the
     rotated body velocity, the specific force (only its z axis when flying), gravity and the
-    Coriolis term; the reference quaternion turns by theta. Then noise (9,) is added to the
-    diagonal and the covariance bounded.
+    Coriolis term; the reference quaternion turns by theta. Then the process noise of dt worth
+    of firmware loops (noise_per_loop (9,) variance each) is added to the diagonal and the
+    covariance bounded.
     """
     g = k[K_GRAVITY]
+    loops = dt / k[K_NOISE_STEP]
     transition = np.zeros((STATE_SIZE, STATE_SIZE))
     product = np.zeros((STATE_SIZE, STATE_SIZE))
     half_dt2 = 0.5 * dt * dt
@@ -161,21 +164,20 @@ def _predict(state, q, rotation, covariance, acc, gyro, flying, dt, noise, k):
         _rotation_matrix(q, rotation, i)
 
         for a in range(STATE_SIZE):
-            p[a, a] += noise[a]
+            p[a, a] += loops * noise_per_loop[a]
         _bound_covariance(p, k)
 
 
-@kernel
-def _scalar_update(state, covariance, i, h0, h1, h2, error, variance, gated, level, k):
+@inlined_kernel
+def _scalar_update(state, covariance, i, h0, h1, h2, error, variance, gated, level, k, ph):
     """One scalar measurement of drone i with H = (h0, h1, h2) on position (kalmanCoreScalarUpdate).
 
     K = P H^T / (H P H^T + R); state += K error; P -= K (H P), then the bounds. The firmware
     writes the covariance step in Joseph form; for the optimal gain it equals this symmetric
     form. With gated, the TDoA outlier filter (KalmanEstimator's docstring) decides first.
-    Returns whether the sample was used.
+    Returns whether the sample was used; ph (9,) is scratch.
     """
     p = covariance[i]
-    ph = np.empty(STATE_SIZE)
     for a in range(STATE_SIZE):
         ph[a] = p[a, 0] * h0 + p[a, 1] * h1 + p[a, 2] * h2
     innovation_variance = h0 * ph[0] + h1 * ph[1] + h2 * ph[2] + variance
@@ -199,46 +201,96 @@ def _scalar_update(state, covariance, i, h0, h1, h2, error, variance, gated, lev
     return True
 
 
-@kernel
-def _update_tdoa(state, covariance, level, drone, pos_a, pos_b, distance_diff, std, k):
-    """The TDoA measurements (M,), in order, each on its drone: model |p - pos_b| - |p - pos_a|.
+@inlined_kernel
+def _tdoa_update(state, covariance, level, i, pos_a, a, pos_b, b, distance_diff, variance, k, ph):
+    """One TDoA measurement of drone i between anchors pos_a[a] and pos_b[b] (rows of (., 3)): |p - B| - |p - A|.
 
     Jacobian (p - pos_b)/|p - pos_b| - (p - pos_a)/|p - pos_a| at the current estimate, so
     every update relinearises after the previous one. A difference longer than the anchors'
     separation is impossible and dropped before the outlier filter sees it.
     """
+    ax, ay, az = state[i, 0] - pos_a[a, 0], state[i, 1] - pos_a[a, 1], state[i, 2] - pos_a[a, 2]
+    bx, by, bz = state[i, 0] - pos_b[b, 0], state[i, 1] - pos_b[b, 1], state[i, 2] - pos_b[b, 2]
+    to_a = math.sqrt(ax * ax + ay * ay + az * az)
+    to_b = math.sqrt(bx * bx + by * by + bz * bz)
+    sx, sy, sz = pos_b[b, 0] - pos_a[a, 0], pos_b[b, 1] - pos_a[a, 1], pos_b[b, 2] - pos_a[a, 2]
+    separation = math.sqrt(sx * sx + sy * sy + sz * sz)
+    if to_a == 0.0 or to_b == 0.0 or abs(distance_diff) > separation:
+        return
+    error = distance_diff - (to_b - to_a)
+    _scalar_update(
+        state, covariance, i, bx / to_b - ax / to_a, by / to_b - ay / to_a, bz / to_b - az / to_a,
+        error, variance, True, level, k, ph,
+    )
+
+
+@kernel
+def _update_tdoa(state, covariance, level, drone, pos_a, pos_b, distance_diff, std, k):
+    """The TDoA measurements (M,) of a batch, in order, each on its drone (see _tdoa_update)."""
+    ph = np.empty(STATE_SIZE)
     for m in range(drone.shape[0]):
-        i = drone[m]
-        ax, ay, az = state[i, 0] - pos_a[m, 0], state[i, 1] - pos_a[m, 1], state[i, 2] - pos_a[m, 2]
-        bx, by, bz = state[i, 0] - pos_b[m, 0], state[i, 1] - pos_b[m, 1], state[i, 2] - pos_b[m, 2]
-        to_a = math.sqrt(ax * ax + ay * ay + az * az)
-        to_b = math.sqrt(bx * bx + by * by + bz * bz)
-        sx, sy, sz = pos_b[m, 0] - pos_a[m, 0], pos_b[m, 1] - pos_a[m, 1], pos_b[m, 2] - pos_a[m, 2]
-        separation = math.sqrt(sx * sx + sy * sy + sz * sz)
-        if to_a == 0.0 or to_b == 0.0 or abs(distance_diff[m]) > separation:
-            continue
-        error = distance_diff[m] - (to_b - to_a)
-        _scalar_update(
-            state, covariance, i, bx / to_b - ax / to_a, by / to_b - ay / to_a, bz / to_b - az / to_a,
-            error, std[m] * std[m], True, level, k,
-        )
+        _tdoa_update(state, covariance, level, drone[m], pos_a, m, pos_b, m, distance_diff[m], std[m] * std[m], k, ph)
+
+
+@inlined_kernel
+def fuse_tdoa(state, covariance, level, tags, values, count, anchor_positions, std, k, ph):
+    """The first `count` TDoA measurements of the LPS kernel's buffers (sim.lps.measure_tags), all with one std."""
+    for m in range(count):
+        _tdoa_update(state, covariance, level, tags[0, m], anchor_positions, tags[1, m], anchor_positions, tags[2, m],
+                     values[0, m], std * std, k, ph)
 
 
 @kernel
 def _update_position(state, covariance, mask, positions, variance, level, k):
     """External positions (N, 3) of the drones in mask (N,): three scalar updates each (kalmanCoreUpdateWithPosition)."""
+    ph = np.empty(STATE_SIZE)
+    h = np.zeros(3)
     for i in range(state.shape[0]):
         if mask[i]:
             for axis in range(3):
-                h = np.zeros(3)
+                h[:] = 0.0
                 h[axis] = 1.0
                 _scalar_update(
-                    state, covariance, i, h[0], h[1], h[2], positions[i, axis] - state[i, axis], variance[i], False, level, k
+                    state, covariance, i, h[0], h[1], h[2], positions[i, axis] - state[i, axis], variance[i], False, level, k, ph
                 )
 
 
 @kernel
-def _finalize(state, q, rotation, covariance, k):
+def reset_rows(mask, positions, state, q, rotation, covariance, acc, level, initial_positions, initial_variance, k):
+    """Re-initialise the drones in mask (N,) at positions (N, 3) (KalmanEstimator.reset)."""
+    for i in range(state.shape[0]):
+        if mask[i]:
+            for a in range(STATE_SIZE):
+                state[i, a] = 0.0
+                for b in range(STATE_SIZE):
+                    covariance[i, a, b] = 0.0
+                covariance[i, a, a] = min(initial_variance[a], k[K_MAX_COVARIANCE])
+            for axis in range(3):
+                state[i, axis] = positions[i, axis]
+                initial_positions[i, axis] = positions[i, axis]
+                for b in range(3):
+                    rotation[i, axis, b] = 1.0 if axis == b else 0.0
+                acc[i, axis] = 0.0
+            acc[i, 2] = k[K_GRAVITY]
+            q[i, 0], q[i, 1], q[i, 2], q[i, 3] = 1.0, 0.0, 0.0, 0.0
+            level[i] = 0.0
+
+
+@kernel
+def world_estimate(state, q, rotation, position, velocity, quaternion_xyzw):
+    """stateEstimate of every drone: position (N, 3), world velocity R v (N, 3) and attitude (N, 4 xyzw) into the outputs."""
+    for i in range(state.shape[0]):
+        for axis in range(3):
+            position[i, axis] = state[i, axis]
+            velocity[i, axis] = (
+                rotation[i, axis, 0] * state[i, 3] + rotation[i, axis, 1] * state[i, 4] + rotation[i, axis, 2] * state[i, 5]
+            )
+        quaternion_xyzw[i, 0], quaternion_xyzw[i, 1], quaternion_xyzw[i, 2] = q[i, 1], q[i, 2], q[i, 3]
+        quaternion_xyzw[i, 3] = q[i, 0]
+
+
+@kernel
+def finalize_all(state, q, rotation, covariance, k):
     """kalmanCoreFinalize for every drone with a nonzero attitude error; returns the drones out of bounds (N,).
 
     The error delta is folded into the quaternion (q := q ⊗ exp(delta / 2)) and reset to zero;
@@ -320,7 +372,8 @@ class KalmanEstimator:
         self._k[K_ACCEPT_DRAIN] = p.outlier_accept_drain
         self._k[K_MAX_POSITION] = p.max_position_m
         self._k[K_MAX_VELOCITY] = p.max_velocity_m_s
-        self._noise_cache: tuple[float, np.ndarray] | None = None
+        self._k[K_NOISE_STEP] = p.process_noise_step_s
+        self._noise_per_loop = self._process_noise_per_loop()
         self._not_flying = np.zeros(self.n, dtype=bool)
         self.reset(np.ones(self.n, dtype=bool), initial_positions)
 
@@ -369,14 +422,13 @@ class KalmanEstimator:
         """
         mask = self._mask_argument(mask)
         positions = self._positions_argument(positions)
-        self._x[mask] = 0.0
-        self._x[mask, 0:3] = positions[mask]
-        self._initial_positions[mask] = positions[mask]
-        self._q[mask] = (1.0, 0.0, 0.0, 0.0)
-        self._rotation[mask] = np.eye(3)
-        self._P[mask] = np.diag(np.minimum(self._initial_variance, self.params.max_covariance))
-        self._acc[mask] = (0.0, 0.0, self.params.gravity_m_s2)
-        self._outlier_level[mask] = 0.0
+        reset_rows(mask, positions, *self.arrays()[:9])
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The filter's arrays as the compiled kernels take them: state, quaternion, rotation, covariance,
+        accelerometer, outlier level, initial positions and variances, constants, per-loop process noise."""
+        return (self._x, self._q, self._rotation, self._P, self._acc, self._outlier_level, self._initial_positions,
+                self._initial_variance, self._k, self._noise_per_loop)
 
     def predict(self, dt: float, acc: np.ndarray, gyro: np.ndarray, flying: np.ndarray | None = None) -> None:
         """Propagate every drone `dt` seconds with its averaged IMU (acc (N, 3) m/s^2, gyro (N, 3) rad/s, body frame).
@@ -394,7 +446,7 @@ class KalmanEstimator:
         gyro = np.ascontiguousarray(gyro, dtype=float).reshape(self.n, 3)
         flying = self._not_flying if flying is None else np.ascontiguousarray(flying, dtype=bool)
         self._acc[:] = acc
-        _predict(self._x, self._q, self._rotation, self._P, acc, gyro, flying, float(dt), self._process_noise(dt), self._k)
+        predict_all(self._x, self._q, self._rotation, self._P, acc, gyro, flying, float(dt), self._noise_per_loop, self._k)
 
     def update_tdoa(self, batch: TdoaBatch) -> None:
         """Fuse TDoA measurements (kalman_core's TDoA model) in batch order, then fold the attitude errors in.
@@ -434,28 +486,23 @@ class KalmanEstimator:
 
     def _finalize(self) -> None:
         """Fold the attitude errors into the quaternions; re-initialise drones that left the supervisor's bounds."""
-        lost = _finalize(self._x, self._q, self._rotation, self._P, self._k)
+        lost = finalize_all(self._x, self._q, self._rotation, self._P, self._k)
         if lost.any():
             self.reset(lost, self._initial_positions)
 
-    def _process_noise(self, dt: float) -> np.ndarray:
-        """Variance (9,) added over dt: the firmware adds (noise * step)^2 terms on every 1 kHz loop."""
-        if self._noise_cache is not None and self._noise_cache[0] == dt:
-            return self._noise_cache[1]
+    def _process_noise_per_loop(self) -> np.ndarray:
+        """Variance (9,) the firmware adds on each 1 kHz loop: (noise * step)^2 terms."""
         p = self.params
         step = p.process_noise_step_s
-        loops = dt / step
         position_xy = (p.pNAcc_xy * step * step + p.pNVel * step + p.pNPos) ** 2
         position_z = (p.pNAcc_z * step * step + p.pNVel * step + p.pNPos) ** 2
         velocity_xy = (p.pNAcc_xy * step + p.pNVel) ** 2
         velocity_z = (p.pNAcc_z * step + p.pNVel) ** 2
         attitude_rp = (p.mNGyro_rollpitch * step + p.pNAtt) ** 2
         attitude_yaw = (p.mNGyro_yaw * step + p.pNAtt) ** 2
-        noise = loops * np.array(
+        return np.array(
             [position_xy, position_xy, position_z, velocity_xy, velocity_xy, velocity_z, attitude_rp, attitude_rp, attitude_yaw]
         )
-        self._noise_cache = (dt, noise)
-        return noise
 
     def _mask_argument(self, mask: np.ndarray) -> np.ndarray:
         """`mask` as a bool array (N,), or an EstimatorInputError naming the expected shape."""

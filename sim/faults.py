@@ -33,21 +33,20 @@ class FaultInjector:
         self._loss_agents = np.array([loss.agent for loss in plan.drone_lost], dtype=int)
         self._loss_times = np.array([loss.t for loss in plan.drone_lost], dtype=float)
         self._loss_power = np.array([loss.kind == "power" for loss in plan.drone_lost], dtype=bool)
-        self._outages = np.array(plan.lps_outages, dtype=float).reshape(-1, 2)
+        self._applied = np.zeros(len(plan.drone_lost), dtype=bool)  # (L,) losses already reported by lost()
+        self.lps_outage_windows = np.array(plan.lps_outages, dtype=float).reshape(-1, 2)  # (W, 2) [start, end) s, every drone
         self._none = np.zeros(n, dtype=bool)
 
-    def lps_outage(self, t: float) -> np.ndarray:
-        """(N,) True where the LPS is out at time t (outage windows apply to every drone)."""
-        if self._outages.shape[0] == 0:
-            return self._none
-        out = bool(np.any((self._outages[:, 0] <= t) & (t < self._outages[:, 1])))
-        return np.full(self.n, out)
+    def pending(self) -> bool:
+        """Whether a drone loss of the plan has not been reported by lost() yet."""
+        return not self._applied.all()
 
     def lost(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """((N,) link lost, (N,) power lost) by time t."""
         if self._loss_times.size == 0:
             return self._none, self._none
         due = self._loss_times <= t
+        self._applied |= due
         link = np.zeros(self.n, dtype=bool)
         power = np.zeros(self.n, dtype=bool)
         link[self._loss_agents[due & ~self._loss_power]] = True

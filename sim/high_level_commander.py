@@ -138,6 +138,10 @@ class HighLevelCommander:
         values[moving, sp.RATE_YAW] = np.degrees(velocity[moving, 3])
         return self.state != DISABLED, modes, values
 
+    def all_disabled(self) -> bool:
+        """Whether every drone's planner is DISABLED (nothing to inject: the lockstep may run on without it)."""
+        return bool((self.state == DISABLED).all())
+
     def active(self) -> np.ndarray:
         """(N,) True while FLYING or LANDING (supervisor.info bit 8)."""
         return (self.state == FLYING) | (self.state == LANDING)

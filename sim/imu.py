@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from firmware_params.lps_params import ImuParams, load_estimator_params
+from sim.compiled import kernel
+from sim.random_pool import RandomPool, next_normal
+
+# Slots of the IMU constants vector imu_k the kernel reads.
+K_ACC_RANDOM_WALK = 0
+K_GYRO_RANDOM_WALK = 1
+K_ACC_NOISE_DENSITY = 2
+K_GYRO_NOISE_DENSITY = 3
+K_NOISE_ON = 4
+N_CONSTANTS = 5
+NORMALS_PER_DRONE = 12  # bias walk and white noise, accelerometer and gyro, three axes each
 
 
 class ImuInputError(ValueError):
@@ -19,27 +32,32 @@ class Imu:
     random walk, so a long flight sees slowly changing offsets the Kalman filter does not model.
     """
 
-    def __init__(self, n: int, rng: np.random.Generator, noise_on: bool = True, params: ImuParams | None = None):
+    def __init__(self, n: int, rng: np.random.Generator, noise_on: bool = True, params: ImuParams | None = None,
+                 pool: RandomPool | None = None):
         self.n = int(n)
         self.rng = rng
+        self.pool = pool if pool is not None else RandomPool(rng)
         self.noise_on = bool(noise_on)
         self.params = params if params is not None else load_estimator_params().imu
+        p = self.params
+        self.bias = np.zeros((2, self.n, 3))  # accelerometer (m/s^2) and gyro (rad/s) biases, (2, N, 3)
         if self.noise_on:
-            self._acc_bias = rng.normal(0.0, self.params.acc_bias_initial_std, (self.n, 3))  # (N, 3) m/s^2
-            self._gyro_bias = rng.normal(0.0, self.params.gyro_bias_initial_std, (self.n, 3))  # (N, 3) rad/s
-        else:
-            self._acc_bias = np.zeros((self.n, 3))
-            self._gyro_bias = np.zeros((self.n, 3))
+            self.bias[0] = rng.normal(0.0, p.acc_bias_initial_std, (self.n, 3))
+            self.bias[1] = rng.normal(0.0, p.gyro_bias_initial_std, (self.n, 3))
+        self.k = np.zeros(N_CONSTANTS)
+        self.k[K_ACC_RANDOM_WALK], self.k[K_GYRO_RANDOM_WALK] = p.acc_bias_random_walk, p.gyro_bias_random_walk
+        self.k[K_ACC_NOISE_DENSITY], self.k[K_GYRO_NOISE_DENSITY] = p.acc_noise_density, p.gyro_noise_density
+        self.k[K_NOISE_ON] = float(self.noise_on)
 
     @property
     def acc_bias(self) -> np.ndarray:
         """Current accelerometer biases (N, 3) in m/s^2."""
-        return self._acc_bias.copy()
+        return self.bias[0].copy()
 
     @property
     def gyro_bias(self) -> np.ndarray:
         """Current gyro biases (N, 3) in rad/s."""
-        return self._gyro_bias.copy()
+        return self.bias[1].copy()
 
     def sample(
         self, specific_force_body: np.ndarray, omega_body: np.ndarray, dt: float = 0.001
@@ -54,17 +72,32 @@ class Imu:
         """
         if not dt > 0:
             raise ImuInputError(f"IMU sample interval must be positive, got {dt} s; pass the time the reading averages over")
-        acc = np.array(specific_force_body, dtype=float)
-        gyro = np.array(omega_body, dtype=float)
-        if not self.noise_on:
-            return acc, gyro
-        p = self.params
-        normals = self.rng.standard_normal((4, self.n, 3))
-        root_dt = np.sqrt(dt)
-        self._acc_bias += normals[0] * (p.acc_bias_random_walk * root_dt)
-        self._gyro_bias += normals[1] * (p.gyro_bias_random_walk * root_dt)
-        white_scale = 1.0 / np.sqrt(2.0 * dt)
-        acc += self._acc_bias + normals[2] * (p.acc_noise_density * white_scale)
-        gyro += self._gyro_bias + normals[3] * (p.gyro_noise_density * white_scale)
-        return acc, gyro
+        acc = np.ascontiguousarray(specific_force_body, dtype=float).reshape(self.n, 3)
+        gyro = np.ascontiguousarray(omega_body, dtype=float).reshape(self.n, 3)
+        readings = np.empty((2, self.n, 3))
+        self.pool.reserve(0, NORMALS_PER_DRONE * self.n)
+        imu_sample(acc, gyro, float(dt), self.bias, readings, self.k, self.pool.normal, self.pool.cursor)
+        return readings[0], readings[1]
 
+
+@kernel
+def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor):
+    """Readings (2, N, 3) (accelerometer, gyro) of the ideal means acc_mean, gyro_mean (N, 3) over dt; walks bias (2, N, 3).
+
+    Per drone and axis, from the pool's normals: both biases walk, then each reading is the
+    mean plus its bias plus white noise (see Imu.sample).
+    """
+    if k[K_NOISE_ON] == 0.0:
+        readings[0] = acc_mean
+        readings[1] = gyro_mean
+        return
+    root_dt = math.sqrt(dt)
+    white_scale = 1.0 / math.sqrt(2.0 * dt)
+    acc_walk, gyro_walk = k[K_ACC_RANDOM_WALK] * root_dt, k[K_GYRO_RANDOM_WALK] * root_dt
+    acc_white, gyro_white = k[K_ACC_NOISE_DENSITY] * white_scale, k[K_GYRO_NOISE_DENSITY] * white_scale
+    for i in range(acc_mean.shape[0]):
+        for axis in range(3):
+            bias[0, i, axis] += next_normal(normal, cursor) * acc_walk
+            bias[1, i, axis] += next_normal(normal, cursor) * gyro_walk
+            readings[0, i, axis] = acc_mean[i, axis] + (bias[0, i, axis] + next_normal(normal, cursor) * acc_white)
+            readings[1, i, axis] = gyro_mean[i, axis] + (bias[1, i, axis] + next_normal(normal, cursor) * gyro_white)

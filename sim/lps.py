@@ -8,7 +8,29 @@ import numpy as np
 
 from firmware_params import AnchorLayout
 from firmware_params.lps_params import LpsParams, load_lps_params
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel, kernel
+from sim.random_pool import RandomPool, next_normal, next_uniform
+
+# Slots of the LPS constants vector the kernel reads (filled from LpsParams in Tdoa3Lps).
+K_PERIOD = 0
+K_TX_HALF_WIDTH = 1
+K_PACKET_LOSS = 2
+K_WHITE_STD = 3
+K_MULTIPATH_AMPLITUDE = 4
+K_OUTLIER_RATE = 5
+K_OUTLIER_MIN = 6
+K_OUTLIER_MAX = 7
+K_NOISE_ON = 8
+K_FIRMWARE_STD = 9
+N_CONSTANTS = 10
+
+# Rows of the tag-state array heard (2, N, K).
+HEARD_LATEST = 0  # the tag holds anchor k's newest packet
+HEARD_EVER = 1  # the tag has paired a packet of anchor k (its LOCO2 memory marks the anchor valid)
+# Rows of the anchor array (2, K, 3).
+TRUE_POSITIONS = 0
+KNOWN_POSITIONS = 1
+UNIFORMS_PER_RECEPTION = 5  # arrival, partner choice, outlier test, size and sign
 
 
 class LpsConfigError(ValueError):
@@ -59,11 +81,13 @@ class Tdoa3Lps:
         noise_on: bool = True,
         params: LpsParams | None = None,
         start_time: float = 0.0,
+        pool: RandomPool | None = None,
     ):
         self.params = params if params is not None else load_lps_params()
         p = self.params
         self.anchors = anchors
         self.rng = rng
+        self.pool = pool if pool is not None else RandomPool(rng)
         self.noise_on = bool(noise_on)
         self.total_rate_hz = float(total_rate_hz if total_rate_hz is not None else p.total_rate_hz)
         self.std_m = float(std_m if std_m is not None else p.std_m)
@@ -74,22 +98,31 @@ class Tdoa3Lps:
         k = anchors.count
         self.anchor_rate_hz = float(np.clip(self.total_rate_hz / k, p.anchor_rate_min_hz, p.anchor_rate_max_hz))
         self._period = 1.0 / self.anchor_rate_hz
-        self._true_positions = np.array(anchors.positions, dtype=float)  # (K, 3)
-        self._known_positions = self._true_positions.copy()  # (K, 3), what the tags believe
-        self._next_tx = start_time + rng.uniform(0.0, self._period, k)  # (K,)
-        self._white_std = self.std_m * np.sqrt(p.white_variance_share)
+        self.anchor_positions = np.zeros((2, k, 3))  # (2, K, 3): true positions, and those the tags believe
+        self.anchor_positions[TRUE_POSITIONS] = anchors.positions
+        self.anchor_positions[KNOWN_POSITIONS] = anchors.positions
+        self.next_tx = start_time + rng.uniform(0.0, self._period, k)  # (K,)
         features = p.multipath_features_per_anchor
-        self._multipath_amplitude = self.std_m * np.sqrt((1.0 - p.white_variance_share) / 2.0) * np.sqrt(2.0 / features)
-        self._wavevectors = rng.normal(0.0, 1.0 / p.multipath_correlation_length_m, (k, features, 3))  # (K, F, 3)
-        self._phases = rng.uniform(0.0, 2.0 * np.pi, (k, features))  # (K, F)
-        self._wavevectors_flat = self._wavevectors.reshape(-1, 3).T.astype(np.float32)  # (3, K * F)
-        self._phases_flat = self._phases.reshape(-1).astype(np.float32)  # (K * F,)
-        self._heard_latest: np.ndarray | None = None  # (N, K) bool: tag holds anchor k's newest packet
+        wavevectors = rng.normal(0.0, 1.0 / p.multipath_correlation_length_m, (k, features, 3))  # (K, F, 3)
+        phases = rng.uniform(0.0, 2.0 * np.pi, (k, features))  # (K, F)
+        self.wavevectors = np.ascontiguousarray(wavevectors.reshape(-1, 3).T, dtype=np.float32)  # (3, K * F)
+        self.phases = phases.reshape(-1).astype(np.float32)  # (K * F,)
+        self.k = np.zeros(N_CONSTANTS)
+        self.k[K_PERIOD] = self._period
+        self.k[K_TX_HALF_WIDTH] = p.tx_randomisation_s
+        self.k[K_PACKET_LOSS] = p.packet_loss if self.noise_on else 0.0
+        self.k[K_WHITE_STD] = self.std_m * np.sqrt(p.white_variance_share)
+        self.k[K_MULTIPATH_AMPLITUDE] = self.std_m * np.sqrt((1.0 - p.white_variance_share) / 2.0) * np.sqrt(2.0 / features)
+        self.k[K_OUTLIER_RATE] = self.outlier_rate
+        self.k[K_OUTLIER_MIN], self.k[K_OUTLIER_MAX] = p.outlier_min_m, p.outlier_max_m
+        self.k[K_NOISE_ON] = float(self.noise_on)
+        self.k[K_FIRMWARE_STD] = self.firmware_std_m
+        self.heard: np.ndarray | None = None  # (2, N, K) bool tag state, rows HEARD_LATEST and HEARD_EVER
 
     @property
     def known_positions(self) -> np.ndarray:
         """Anchor positions (K, 3) the tags believe, in the layout's anchor order."""
-        return self._known_positions.copy()
+        return self.anchor_positions[KNOWN_POSITIONS].copy()
 
     def set_known_positions(self, ids: np.ndarray, positions: np.ndarray) -> None:
         """Make the tags believe anchors `ids` (J,) stand at `positions` (J, 3), as an LPP position packet would."""
@@ -98,7 +131,19 @@ class Tdoa3Lps:
         if positions.shape[0] != ids.shape[0] or not np.all(np.isfinite(positions)):
             raise LpsConfigError("give one finite [x, y, z] position per anchor id")
         index = self._anchor_index(ids)
-        self._known_positions[index] = positions
+        self.anchor_positions[KNOWN_POSITIONS, index] = positions
+
+    def serve(self, n: int) -> np.ndarray:
+        """The tag state (2, N, K) of n tags, created on first use; LpsConfigError if it serves another number."""
+        if self.heard is None:
+            self.heard = np.zeros((2, n, self.anchors.count), dtype=bool)
+        if self.heard.shape[1] != n:
+            raise LpsConfigError(f"this LPS serves {self.heard.shape[1]} tags; pass positions (N, 3) and outage (N,) for all of them")
+        return self.heard
+
+    def max_sends(self, window_s: float) -> int:
+        """An upper bound on the packets all anchors send in window_s seconds after the previous window."""
+        return self.anchors.count * (int(window_s // (self._period - self.params.tx_randomisation_s)) + 2)
 
     def measure(self, t: float, dt: float, true_positions: np.ndarray, outage: np.ndarray) -> TdoaBatch:
         """Every TDoA measurement the N tags (true_positions (N, 3)) receive during [t, t + dt).
@@ -110,76 +155,31 @@ class Tdoa3Lps:
         """
         true_positions = np.ascontiguousarray(true_positions, dtype=float)
         n = true_positions.shape[0]
-        if self._heard_latest is None:
-            self._heard_latest = np.zeros((n, self.anchors.count), dtype=bool)
-        if self._heard_latest.shape[0] != n or true_positions.shape != (n, 3) or np.shape(outage) != (n,):
-            raise LpsConfigError(f"this LPS serves {self._heard_latest.shape[0]} tags; pass positions (N, 3) and outage (N,) for all of them")
-        tx_times, tx_anchors = self._transmissions(t + dt)
-        drone, a, b, times = self._pairings(tx_times, tx_anchors, ~np.ascontiguousarray(outage, dtype=bool))
-        distance_diff = self._distance_differences(true_positions, drone, a, b)
+        heard = self.serve(n)
+        if true_positions.shape != (n, 3) or np.shape(outage) != (n,):
+            raise LpsConfigError(f"this LPS serves {heard.shape[1]} tags; pass positions (N, 3) and outage (N,) for all of them")
+        until = t + dt
+        sends = self.max_sends(max(until - float(self.next_tx.min()), 0.0))
+        self.pool.reserve(sends * (1 + UNIFORMS_PER_RECEPTION * n), sends * n)
+        tags = np.empty((3, sends * n), dtype=np.int64)
+        values = np.empty((2, sends * n))
+        count = measure_tags(
+            until, true_positions, ~np.ascontiguousarray(outage, dtype=bool), self.next_tx, heard, self.anchor_positions,
+            self.wavevectors, self.phases, self.k, self.pool.uniform, self.pool.normal, self.pool.cursor, tags, values,
+        )
+        order = np.argsort(values[1, :count], kind="stable")
+        drone, a, b = tags[:, :count][:, order]
+        known = self.anchor_positions[KNOWN_POSITIONS]
         return TdoaBatch(
             drone=drone,
             anchor_a=self.anchors.ids[a],
             anchor_b=self.anchors.ids[b],
-            pos_a=self._known_positions[a],
-            pos_b=self._known_positions[b],
-            distance_diff=distance_diff,
-            std=np.full(drone.size, self.firmware_std_m),
-            time=times,
+            pos_a=known[a],
+            pos_b=known[b],
+            distance_diff=values[0, :count][order],
+            std=np.full(count, self.firmware_std_m),
+            time=values[1, :count][order],
         )
-
-    def _pairings(
-        self, tx_times: np.ndarray, tx_anchors: np.ndarray, listening: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Which tag pairs which anchors for packets (E,) sent by tx_anchors at tx_times: (drone, a, b, time), each (M,).
-
-        A tag that receives anchor b's packet pairs it with a random anchor a != b whose latest
-        packet it also received (the firmware checks the sequence number anchor b reports for a
-        against the one it stored); see _pair_packets.
-        """
-        n = self._heard_latest.shape[0]
-        e = tx_anchors.size
-        loss = self.params.packet_loss if self.noise_on else 0.0
-        arrival_draws = self.rng.random((e, n)) if self.noise_on else np.ones((e, n))
-        choice_draws = self.rng.random((e, n))
-        return _pair_packets(self._heard_latest, tx_anchors, tx_times, listening, arrival_draws, loss, choice_draws)
-
-    def _transmissions(self, until: float) -> tuple[np.ndarray, np.ndarray]:
-        """Times (E,) and anchor indices (E,) of all packets sent before `until`, in time order."""
-        half_width = self.params.tx_randomisation_s
-        rounds = max(int((until - self._next_tx.min()) // (self._period - half_width)) + 1, 0)
-        jitter = self.rng.uniform(-half_width, half_width, (rounds, self._next_tx.size))  # (R, K)
-        return _schedule(self._next_tx, self._period, until, jitter)
-
-    def _distance_differences(self, tag_positions: np.ndarray, drone: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Measured |p - B| - |p - A| (M,) for tags drone (M,) at tag_positions (N, 3) and anchor indices a, b (M,)."""
-        m = drone.size
-        if not self.noise_on or m == 0:
-            exact = np.zeros((tag_positions.shape[0], self.anchors.count))
-            return _differences(tag_positions, drone, a, b, self._true_positions, exact, np.zeros(m), 0.0)
-        white = self.rng.standard_normal(m)
-        distance_diff = _differences(
-            tag_positions, drone, a, b, self._true_positions, self._multipath(tag_positions), white, self._white_std
-        )
-        if self.outlier_rate > 0:
-            outlier = self.rng.random(m) < self.outlier_rate
-            size = self.rng.uniform(self.params.outlier_min_m, self.params.outlier_max_m, m)
-            sign = np.where(self.rng.random(m) < 0.5, -1.0, 1.0)
-            distance_diff += np.where(outlier, size * sign, 0.0)
-        return distance_diff
-
-    def _multipath(self, tag_positions: np.ndarray) -> np.ndarray:
-        """Range error (N, K) of every anchor at tag positions (N, 3): a random smooth field per anchor.
-
-        A sum of random cosines (random Fourier features of a Gaussian kernel with the
-        configured correlation length) whose variance is the multipath share of the error.
-        The phases and cosines are float32 (the firmware's precision; numpy's vectorised float32
-        cosine is an order of magnitude faster than float64): the error, ~1e-6 of the amplitude,
-        is far below anything a TDoA measurement resolves.
-        """
-        k, features = self._phases.shape
-        phase = tag_positions.astype(np.float32) @ self._wavevectors_flat + self._phases_flat  # (N, K * F) float32
-        return np.cos(phase).reshape(-1, k, features).sum(axis=2).astype(np.float64) * self._multipath_amplitude
 
     def _anchor_index(self, ids: np.ndarray) -> np.ndarray:
         """Layout indices of anchor ids; names the first id the layout does not have."""
@@ -192,84 +192,118 @@ class Tdoa3Lps:
         return matches.argmax(axis=1)
 
 
-@kernel
-def _schedule(next_tx, period, until, jitter):
+@inlined_kernel
+def _multipath(position, i, anchor, features, wavevectors, phases, amplitude):
+    """Range error of `anchor` at tag i's position (N, 3): a random smooth field per anchor.
+
+    A sum of random cosines (random Fourier features of a Gaussian kernel with the configured
+    correlation length) whose variance is the multipath share of the error. The phases and
+    cosines are float32, the firmware's precision: the error, ~1e-6 of the amplitude, is far
+    below anything a TDoA measurement resolves.
+    """
+    x, y, z = np.float32(position[i, 0]), np.float32(position[i, 1]), np.float32(position[i, 2])
+    total = np.float32(0.0)
+    for j in range(anchor * features, (anchor + 1) * features):
+        total += np.cos(x * wavevectors[0, j] + y * wavevectors[1, j] + z * wavevectors[2, j] + phases[j])
+    return np.float64(total) * amplitude
+
+
+@inlined_kernel
+def _schedule(until, next_tx, k, uniform, cursor):
     """Packets sent before `until`, in time order: (times (E,), anchor indices (E,)); advances next_tx (K,).
 
-    Each anchor sends at next_tx and then every period + jitter (one row of jitter (R, K) per send).
+    Each anchor sends at next_tx and then every period plus a uniform jitter of +-tx_randomisation.
     """
-    times = np.empty(jitter.size)
-    anchors = np.empty(jitter.size, dtype=np.int64)
+    period, half_width = k[K_PERIOD], k[K_TX_HALF_WIDTH]
+    rounds = max(int((until - next_tx.min()) // (period - half_width)) + 2, 0)
+    times = np.empty(rounds * next_tx.shape[0])
+    anchors = np.empty(rounds * next_tx.shape[0], dtype=np.int64)
     count = 0
     for anchor in range(next_tx.shape[0]):
-        sent = 0
         while next_tx[anchor] < until:
             times[count] = next_tx[anchor]
             anchors[count] = anchor
             count += 1
-            next_tx[anchor] += period + jitter[sent, anchor]
-            sent += 1
-    order = np.argsort(times[:count], kind="mergesort")
-    return times[:count][order], anchors[:count][order]
+            next_tx[anchor] += period + (2.0 * next_uniform(uniform, cursor) - 1.0) * half_width
+    for e in range(1, count):  # insertion sort by time, stable: few packets per window
+        time, anchor = times[e], anchors[e]
+        j = e
+        while j > 0 and times[j - 1] > time:
+            times[j], anchors[j] = times[j - 1], anchors[j - 1]
+            j -= 1
+        times[j], anchors[j] = time, anchor
+    return times[:count], anchors[:count]
 
 
 @kernel
-def _pair_packets(heard, tx_anchors, tx_times, listening, arrival_draws, loss, choice_draws):
-    """Pair every received packet (E events, N tags) with a partner anchor: (drone, partner, sender, time), each (M,).
+def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, wavevectors, phases, k, uniform, normal,
+                 cursor, tags, values):
+    """The TDoA measurements of all packets sent before `until` (Tdoa3Lps.measure); returns their number M.
 
-    A tag listening (N,) receives event e when arrival_draws[e, i] >= loss. heard (N, K) says
-    whether a tag holds anchor k's newest packet and is updated as packets arrive; a tag
-    that receives event e pairs it with one of the anchors != sender it holds, picked
-    uniformly by choice_draws (E, N) (the firmware's default random matching).
-    Output is in event-major, tag-ascending order, i.e. in time order.
+    Writes tags (3, >= M) = (drone, partner anchor a, sender anchor b) and values (2, >= M) =
+    (distance difference, arrival time), drone by drone and each drone's in time order. A tag
+    listening (N,) receives a packet unless lost; it pairs it with one of the other anchors
+    whose latest packet it holds (heard (2, N, K), updated), picked uniformly (the firmware's
+    default random matching). Random numbers come from the pool (uniform, normal, cursor).
     """
-    n, k = heard.shape
-    events = tx_anchors.shape[0]
-    drone = np.empty(events * n, dtype=np.int64)
-    partner = np.empty(events * n, dtype=np.int64)
-    sender_of = np.empty(events * n, dtype=np.int64)
-    time_of = np.empty(events * n)
+    n, n_anchors = positions.shape[0], next_tx.shape[0]
+    features = phases.shape[0] // n_anchors
+    noise_on = k[K_NOISE_ON] != 0.0
+    loss, outlier_rate = k[K_PACKET_LOSS], k[K_OUTLIER_RATE]
+    truth = anchor_positions[TRUE_POSITIONS]
+    times, senders = _schedule(until, next_tx, k, uniform, cursor)
+    if times.shape[0] * n > tags.shape[1]:
+        raise ValueError("TDoA output buffers too small for this window")
+    range_error = np.zeros(n_anchors)
+    known_error = np.zeros(n_anchors, dtype=np.bool_)
     count = 0
-    for e in range(events):
-        sender = tx_anchors[e]
-        for i in range(n):
-            received = listening[i] and arrival_draws[e, i] >= loss
+    for i in range(n):
+        known_error[:] = False
+        for e in range(times.shape[0]):
+            sender = senders[e]
+            received = listening[i]
+            if received and loss > 0.0:
+                received = next_uniform(uniform, cursor) >= loss
             if received:
                 held = 0
-                for a in range(k):
-                    if a != sender and heard[i, a]:
+                for a in range(n_anchors):
+                    if a != sender and heard[HEARD_LATEST, i, a]:
                         held += 1
                 if held > 0:
-                    pick = min(int(choice_draws[e, i] * held), held - 1)
-                    for a in range(k):
-                        if a != sender and heard[i, a]:
+                    pick = min(int(next_uniform(uniform, cursor) * held), held - 1)
+                    partner = 0
+                    for a in range(n_anchors):
+                        if a != sender and heard[HEARD_LATEST, i, a]:
                             if pick == 0:
-                                partner[count] = a
+                                partner = a
                                 break
                             pick -= 1
-                    drone[count] = i
-                    sender_of[count] = sender
-                    time_of[count] = tx_times[e]
+                    to_a = 0.0
+                    to_b = 0.0
+                    for axis in range(3):
+                        da = positions[i, axis] - truth[partner, axis]
+                        db = positions[i, axis] - truth[sender, axis]
+                        to_a += da * da
+                        to_b += db * db
+                    to_a, to_b = np.sqrt(to_a), np.sqrt(to_b)
+                    difference = to_b - to_a
+                    if noise_on:
+                        for anchor in (partner, sender):
+                            if not known_error[anchor]:
+                                range_error[anchor] = _multipath(
+                                    positions, i, anchor, features, wavevectors, phases, k[K_MULTIPATH_AMPLITUDE]
+                                )
+                                known_error[anchor] = True
+                        difference = (
+                            (to_b + range_error[sender]) - (to_a + range_error[partner])
+                            + k[K_WHITE_STD] * next_normal(normal, cursor)
+                        )
+                        if outlier_rate > 0.0 and next_uniform(uniform, cursor) < outlier_rate:
+                            size = k[K_OUTLIER_MIN] + (k[K_OUTLIER_MAX] - k[K_OUTLIER_MIN]) * next_uniform(uniform, cursor)
+                            difference += size if next_uniform(uniform, cursor) >= 0.5 else -size
+                    tags[0, count], tags[1, count], tags[2, count] = i, partner, sender
+                    values[0, count], values[1, count] = difference, times[e]
+                    heard[HEARD_EVER, i, sender] = True
                     count += 1
-            heard[i, sender] = received
-    return drone[:count], partner[:count], sender_of[:count], time_of[:count]
-
-
-@kernel
-def _differences(tag_positions, drone, a, b, anchor_positions, range_error, white, white_std):
-    """|p - B| + error_B - |p - A| - error_A + white_std * white (M,) for tags drone (M,), anchors a, b (M,).
-
-    range_error (N, K) is each anchor's range error at each tag, white (M,) standard normal draws.
-    """
-    out = np.empty(drone.shape[0])
-    for m in range(drone.shape[0]):
-        i = drone[m]
-        to_a = 0.0
-        to_b = 0.0
-        for axis in range(3):
-            da = tag_positions[i, axis] - anchor_positions[a[m], axis]
-            db = tag_positions[i, axis] - anchor_positions[b[m], axis]
-            to_a += da * da
-            to_b += db * db
-        out[m] = (np.sqrt(to_b) + range_error[i, b[m]]) - (np.sqrt(to_a) + range_error[i, a[m]]) + white_std * white[m]
-    return out
+            heard[HEARD_LATEST, i, sender] = received
+    return count

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from firmware_params import CrazyflieConstants
+from sim.compiled import kernel
 
 PRE_FLIGHT_CHECKS_NOT_PASSED = 0
 PRE_FLIGHT_CHECKS_PASSED = 1
@@ -47,65 +48,128 @@ def _state_table(states: tuple[int, ...]) -> np.ndarray:
     return table
 
 
-_IS_ARMED = _state_table(_ARMED_STATES)
-_IS_MOTORS_ALLOWED = _state_table(_MOTORS_ALLOWED)
-_IS_CAN_FLY = _state_table(_CAN_FLY)
+IS_ARMED = _state_table(_ARMED_STATES)
+IS_MOTORS_ALLOWED = _state_table(_MOTORS_ALLOWED)
+IS_CAN_FLY = _state_table(_CAN_FLY)
+
+# The params the supervisor reads, in the order of the index array its kernel takes.
+SUPERVISOR_PARAMS = ("stabilizer.stop", "supervisor.tmblChckEn", "supervisor.landedTimeout")
+P_STOP, P_TUMBLE_CHECK, P_LANDED_TIMEOUT = range(3)
+MS_PER_S = 1000.0
+
+# Rows of the flag array (3, N) and the timer array (5, N).
+AUTO_ARM, TUMBLED, EMERGENCY = range(3)
+LAST_MOTOR_ON, LANDED_SINCE, TILT_SINCE, UPSIDE_DOWN_SINCE, KEEPALIVE_AT = range(5)
+
+# Slots of the constants vector the kernel reads.
+K_TUMBLE_LOW_G = 0
+K_TUMBLE_UPSIDE_DOWN_G = 1
+K_TUMBLE_LOW_TIME = 2
+K_TUMBLE_UPSIDE_DOWN_TIME = 3
+K_EMERGENCY_WATCHDOG = 4
+K_FLYING_WINDOW = 5
+K_WDT_LEVEL_OUT = 6
+K_WDT_SHUTDOWN = 7
+K_GRAVITY = 8
+N_CONSTANTS = 9
+
+
+@kernel
+def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_values, param_index, k):
+    """One 25 Hz supervisor step of every drone (Supervisor.update); acc (N, 3) is the last accelerometer reading, m/s^2."""
+    for i in range(state.shape[0]):
+        if param_values[i, param_index[P_STOP]] != 0.0:
+            flags[EMERGENCY, i] = True
+        acc_z_g = acc[i, 2] / k[K_GRAVITY]
+        if acc_z_g < k[K_TUMBLE_LOW_G]:
+            timers[TILT_SINCE, i] = min(timers[TILT_SINCE, i], t)
+        else:
+            timers[TILT_SINCE, i] = np.inf
+        if acc_z_g < k[K_TUMBLE_UPSIDE_DOWN_G]:
+            timers[UPSIDE_DOWN_SINCE, i] = min(timers[UPSIDE_DOWN_SINCE, i], t)
+        else:
+            timers[UPSIDE_DOWN_SINCE, i] = np.inf
+        tumbled = param_values[i, param_index[P_TUMBLE_CHECK]] != 0.0 and (
+            t - timers[TILT_SINCE, i] > k[K_TUMBLE_LOW_TIME] or t - timers[UPSIDE_DOWN_SINCE, i] > k[K_TUMBLE_UPSIDE_DOWN_TIME]
+        )
+        flags[TUMBLED, i] = tumbled
+        keepalive = timers[KEEPALIVE_AT, i]
+        if np.isfinite(keepalive) and t - keepalive > k[K_EMERGENCY_WATCHDOG]:
+            flags[EMERGENCY, i] = True
+        flying = t - timers[LAST_MOTOR_ON, i] < k[K_FLYING_WINDOW]
+        auto_arm = flags[AUTO_ARM, i]
+        age = t - setpoint_timestamp[i]
+        landed_timeout = param_values[i, param_index[P_LANDED_TIMEOUT]] / MS_PER_S
+        s = state[i]
+        new = s
+        in_flight = s == FLYING or s == WARNING_LEVEL_OUT
+        if s == PRE_FLIGHT_CHECKS_NOT_PASSED and not tumbled:
+            new = PRE_FLIGHT_CHECKS_PASSED
+        if s == PRE_FLIGHT_CHECKS_PASSED and auto_arm and not tumbled:
+            new = READY_TO_FLY
+        if s == READY_TO_FLY and not auto_arm:
+            new = PRE_FLIGHT_CHECKS_PASSED
+        if s == READY_TO_FLY and auto_arm and flying:
+            new = FLYING
+        if s == LANDED and flying:
+            new = FLYING
+        if s == LANDED and not flying and t - timers[LANDED_SINCE, i] > landed_timeout:
+            new = RESET
+        if s == RESET:
+            new = PRE_FLIGHT_CHECKS_NOT_PASSED
+        if in_flight:
+            if age > k[K_WDT_SHUTDOWN]:
+                new = EXCEPT_FREE_FALL
+            elif age > k[K_WDT_LEVEL_OUT]:
+                new = WARNING_LEVEL_OUT
+            else:
+                new = FLYING
+            if not flying and new != EXCEPT_FREE_FALL:
+                new = LANDED
+                timers[LANDED_SINCE, i] = t
+            if tumbled:
+                new = CRASHED
+        if s == EXCEPT_FREE_FALL:
+            new = LOCKED
+        if flags[EMERGENCY, i] and s != LOCKED and s != EXCEPT_FREE_FALL:
+            new = EXCEPT_FREE_FALL
+        if s == LOCKED:
+            new = LOCKED
+        state[i] = new
 
 
 class Supervisor:
     """Supervisor state (N,) and the timers behind it; all times are sim seconds.
 
     The simulation starts after boot: pre-flight checks passed and auto-armed (ReadyToFly).
+    Flags (auto_arm, tumbled, emergency) and timers are rows of two arrays, as the kernel takes them.
     """
 
     def __init__(self, n: int, constants: CrazyflieConstants):
+        c = constants
         self.c = constants
         self.state = np.full(n, READY_TO_FLY, dtype=np.int64)
-        self.auto_arm = np.ones(n, dtype=bool)
-        self.last_motor_on = np.full(n, -np.inf)  # (N,) when a motor last ran above idle (set by the 1 kHz loop)
-        self.landed_since = np.zeros(n)
-        self.tilt_since = np.full(n, np.inf)
-        self.upside_down_since = np.full(n, np.inf)
-        self.tumbled = np.zeros(n, dtype=bool)
-        self.emergency = np.zeros(n, dtype=bool)
-        self.keepalive_at = np.full(n, np.nan)
+        self.flags = np.zeros((3, n), dtype=bool)
+        self.flags[AUTO_ARM] = True
+        self.timers = np.zeros((5, n))
+        self.timers[LAST_MOTOR_ON] = -np.inf  # when a motor last ran above idle (set by the 1 kHz loop)
+        self.timers[TILT_SINCE] = np.inf
+        self.timers[UPSIDE_DOWN_SINCE] = np.inf
+        self.timers[KEEPALIVE_AT] = np.nan
+        self.auto_arm, self.tumbled, self.emergency = self.flags
+        self.last_motor_on, self.landed_since, self.tilt_since, self.upside_down_since, self.keepalive_at = self.timers
+        self.k = np.zeros(N_CONSTANTS)
+        self.k[K_TUMBLE_LOW_G], self.k[K_TUMBLE_UPSIDE_DOWN_G] = c.tumble_low_g, c.tumble_upside_down_g
+        self.k[K_TUMBLE_LOW_TIME], self.k[K_TUMBLE_UPSIDE_DOWN_TIME] = c.tumble_low_time_s, c.tumble_upside_down_time_s
+        self.k[K_EMERGENCY_WATCHDOG], self.k[K_FLYING_WINDOW] = c.emergency_stop_watchdog_s, c.flying_detect_window_s
+        self.k[K_WDT_LEVEL_OUT], self.k[K_WDT_SHUTDOWN] = c.commander_wdt_level_out_s, c.commander_wdt_shutdown_s
+        self.k[K_GRAVITY] = c.gravity_mps2
 
-    def update(self, t: float, setpoint_age: np.ndarray, acc_z_g: np.ndarray, tumble_check: np.ndarray,
-               landed_timeout_s: np.ndarray) -> None:
-        """One 25 Hz supervisor step: tumble detection, watchdogs, emergency stops, state transitions."""
-        c = self.c
-        low = acc_z_g < c.tumble_low_g
-        upside_down = acc_z_g < c.tumble_upside_down_g
-        self.tilt_since = np.where(low, np.minimum(self.tilt_since, t), np.inf)
-        self.upside_down_since = np.where(upside_down, np.minimum(self.upside_down_since, t), np.inf)
-        self.tumbled = tumble_check & (
-            (t - self.tilt_since > c.tumble_low_time_s) | (t - self.upside_down_since > c.tumble_upside_down_time_s)
-        )
-        watchdog_expired = np.isfinite(self.keepalive_at) & (t - self.keepalive_at > c.emergency_stop_watchdog_s)
-        self.emergency |= watchdog_expired
-        flying = t - self.last_motor_on < c.flying_detect_window_s
-        s = self.state
-        new = s.copy()
-        in_flight = (s == FLYING) | (s == WARNING_LEVEL_OUT)
-        new[(s == PRE_FLIGHT_CHECKS_NOT_PASSED) & ~self.tumbled] = PRE_FLIGHT_CHECKS_PASSED
-        new[(s == PRE_FLIGHT_CHECKS_PASSED) & self.auto_arm & ~self.tumbled] = READY_TO_FLY
-        new[(s == READY_TO_FLY) & ~self.auto_arm] = PRE_FLIGHT_CHECKS_PASSED
-        new[(s == READY_TO_FLY) & self.auto_arm & flying] = FLYING
-        new[(s == LANDED) & flying] = FLYING
-        new[(s == LANDED) & ~flying & (t - self.landed_since > landed_timeout_s)] = RESET
-        new[s == RESET] = PRE_FLIGHT_CHECKS_NOT_PASSED
-        new[in_flight & (setpoint_age <= c.commander_wdt_level_out_s)] = FLYING
-        new[in_flight & (setpoint_age > c.commander_wdt_level_out_s)] = WARNING_LEVEL_OUT
-        new[in_flight & (setpoint_age > c.commander_wdt_shutdown_s)] = EXCEPT_FREE_FALL
-        touched_down = in_flight & ~flying & (new != EXCEPT_FREE_FALL)
-        new[touched_down] = LANDED
-        self.landed_since[touched_down] = t
-        new[in_flight & self.tumbled] = CRASHED
-        new[s == EXCEPT_FREE_FALL] = LOCKED
-        emergency = self.emergency & (s != LOCKED) & (s != EXCEPT_FREE_FALL)
-        new[emergency] = EXCEPT_FREE_FALL
-        new[s == LOCKED] = LOCKED
-        self.state = new
+    def update(self, t: float, setpoint_timestamp: np.ndarray, acc: np.ndarray, param_values: np.ndarray,
+               param_index: np.ndarray) -> None:
+        """One 25 Hz supervisor step: a nonzero stabilizer.stop latches an emergency stop, then tumble detection,
+        watchdogs, emergency stops, state transitions (acc (N, 3) m/s^2; params through SUPERVISOR_PARAMS' index)."""
+        supervisor_update(t, self.state, self.flags, self.timers, setpoint_timestamp, acc, param_values, param_index, self.k)
 
     def emergency_stop(self, i: int) -> None:
         """Latch an emergency stop on drone i; applied at the next supervisor step (and motors stop then)."""
@@ -135,11 +199,11 @@ class Supervisor:
 
     def motors_allowed(self) -> np.ndarray:
         """(N,) True in the states where the firmware lets the motors run."""
-        return _IS_MOTORS_ALLOWED[self.state] & ~self.emergency
+        return IS_MOTORS_ALLOWED[self.state] & ~self.emergency
 
     def can_fly(self) -> np.ndarray:
         """(N,) True where the high-level commander may inject setpoints (and is not blocked)."""
-        return _IS_CAN_FLY[self.state] & ~self.emergency
+        return IS_CAN_FLY[self.state] & ~self.emergency
 
     def level_out(self) -> np.ndarray:
         """(N,) True while the supervisor overrides the setpoint to level the drone (Warning, level out)."""
@@ -150,7 +214,7 @@ class Supervisor:
         s = self.state
         bits = np.zeros(s.shape[0], dtype=np.uint16)
         bits |= np.where(s == PRE_FLIGHT_CHECKS_PASSED, BIT_CAN_BE_ARMED, 0).astype(np.uint16)
-        bits |= np.where(_IS_ARMED[s], BIT_ARMED, 0).astype(np.uint16)
+        bits |= np.where(IS_ARMED[s], BIT_ARMED, 0).astype(np.uint16)
         bits |= np.where(self.auto_arm, BIT_AUTO_ARMED, 0).astype(np.uint16)
         bits |= np.where(self.can_fly(), BIT_CAN_FLY, 0).astype(np.uint16)
         bits |= np.where((s == FLYING) | (s == WARNING_LEVEL_OUT), BIT_FLYING, 0).astype(np.uint16)

@@ -22,6 +22,7 @@ import numpy as np
 from cfswarm.sim_config import FaultPlan
 from firmware_params import AnchorLayout, load_anchors, load_crazyflie_constants
 from sim import commander as cmd
+from sim import lockstep
 from sim import setpoint as sp
 from sim.attitude import firmware_rpy_deg
 from sim.battery import Battery
@@ -30,16 +31,18 @@ from sim.controller_pid import N_AXES, PID_GAIN_PARAMS
 from sim.estimator import KalmanEstimator
 from sim.faults import FaultInjector
 from sim.high_level_commander import DISABLED, HighLevelCommander
-from sim.imu import Imu
+from sim.imu import NORMALS_PER_DRONE, Imu
 from sim.kernel_constants import pack_kernel_constants
-from sim.lps import Tdoa3Lps
+from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.params import ParamError, ParamStore
-from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID, run_main_loop
-from sim.supervisor import FLYING, WARNING_LEVEL_OUT, Supervisor
+from sim.random_pool import RandomPool
+from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID
+from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
 
 LOCO_MODES = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
 CONTROLLER_AUTO = 0
 ESTIMATOR_KALMAN = 2
+CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
 
 
 class CrazyflieSwarm:
@@ -68,11 +71,13 @@ class CrazyflieSwarm:
         self._ticks_per_supervisor = round(self.constants.rate_main_loop_hz / self.constants.rate_supervisor_hz)
         self._main_dt = 1.0 / self.constants.rate_main_loop_hz
         lps_rng, imu_rng, fault_rng = rng.spawn(3)
+        self._pool = RandomPool(lps_rng)
         self.params = ParamStore(n)
         for axis, name in enumerate(("kalman.initialX", "kalman.initialY", "kalman.initialZ")):
             self.params.values[:, self.params.index(name)] = starts[:, axis].astype(np.float32)
         self._gidx_pid = np.array([self.params.index(name) for name in PID_GAIN_PARAMS], dtype=np.int64)
         self._gidx_mel = np.array([self.params.index(name) for name in MELLINGER_PARAMS], dtype=np.int64)
+        self._param_index = np.array([self.params.index(name) for name in (*SUPERVISOR_PARAMS, "loco.mode")], dtype=np.int64)
         self._install_param_behaviour()
 
         self.commander = cmd.Commander(n)
@@ -81,12 +86,9 @@ class CrazyflieSwarm:
         self.battery = Battery(n, self.constants, faults.battery_start_v)
         self.faults = FaultInjector(faults, n, fault_rng)
         self.anchors = anchors if anchors is not None else load_anchors()
-        self.lps = Tdoa3Lps(self.anchors, lps_rng, outlier_rate=faults.lps_outlier_rate, noise_on=lps_noise)
-        self.imu = Imu(n, imu_rng, noise_on=imu_noise)
+        self.lps = Tdoa3Lps(self.anchors, lps_rng, outlier_rate=faults.lps_outlier_rate, noise_on=lps_noise, pool=self._pool)
+        self.imu = Imu(n, imu_rng, noise_on=imu_noise, pool=self._pool)
         self.estimator = KalmanEstimator(n, starts)
-        self._heard = np.zeros((n, self.anchors.count), dtype=bool)  # (N, K) tag heard anchor k
-        self._anchor_index = np.zeros(int(self.anchors.ids.max()) + 1, dtype=np.int64)
-        self._anchor_index[self.anchors.ids] = np.arange(self.anchors.count)
 
         self._pos = starts.copy()
         self._vel = np.zeros((n, 3))
@@ -104,16 +106,35 @@ class CrazyflieSwarm:
         self._controller_type = np.full(n, CONTROLLER_PID, dtype=np.int64)
         self._acc_sum = np.zeros((n, 3))
         self._gyro_sum = np.zeros((n, 3))
-        self._summed_ticks = 0
         self._thrust_sum = np.zeros(n)  # (N,) total motor thrust summed over 100 Hz samples, for the battery
-        self._thrust_samples = 0
-        self._tick = 0
+        self._readings = np.zeros((2, n, 3))  # the last IMU reading: accelerometer (m/s^2), gyro (rad/s)
+        self._readings[0, :, 2] = self.constants.gravity_mps2
+        self._acc_reading, self._gyro_reading = self._readings
+        self._clock = np.zeros(lockstep.CLOCK_SIZE, dtype=np.int64)
+        self._clock[lockstep.TICKS_PER_PERIOD] = self._ticks_per_hl
+        self._clock[lockstep.TICKS_PER_SUPERVISOR] = self._ticks_per_supervisor
+        self._clock[lockstep.ANCHOR_LOCO_MODE] = LOCO_MODES[self.anchors.mode]
         self._target_time = 0.0
         self._link_up = np.ones(n, dtype=bool)
         self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
         self._last_packet = np.full(n, -np.inf)  # (N,) sim time of the last packet received
-        self._gyro_reading = np.zeros((n, 3))
-        self._acc_reading = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
+
+        period_s = self._ticks_per_hl * self._main_dt
+        sends = self.lps.max_sends(period_s)
+        self._uniforms_per_period = sends * (1 + UNIFORMS_PER_RECEPTION * n)
+        self._normals_per_period = sends * n + NORMALS_PER_DRONE * n
+        self._lockstep_arrays = (
+            self._clock, self.commander.modes, self.commander.values, self.commander.timestamp, self.params.values,
+            self._param_index, self._gidx_pid, self._gidx_mel, self._k,
+            self._pos, self._vel, self._quat, self._omega, self._motor_thrust, self._motor_cmd, self._control,
+            self._integ, self._prev, self._desired, self._mel_memory, self._prev_modes, self._controller_type,
+            self._specific_force, self._acc_sum, self._gyro_sum, self._thrust_sum, self._readings,
+            self.supervisor.state, self.supervisor.flags, self.supervisor.timers, self.supervisor.k,
+            *self.battery.arrays(), self.imu.bias, self.imu.k, *self.estimator.arrays(),
+            self.lps.next_tx, self.lps.serve(n), self.lps.anchor_positions, self.lps.wavevectors, self.lps.phases,
+            self.lps.k, self.faults.lps_outage_windows,
+            np.empty((3, sends * n), dtype=np.int64), np.empty((2, sends * n)),
+        )
         self._supervisor_step(0.0)
 
     # ----- time -------------------------------------------------------------------------------
@@ -121,60 +142,33 @@ class CrazyflieSwarm:
     @property
     def t(self) -> float:
         """Simulated time in seconds (main-loop ticks / 1000)."""
-        return self._tick * self._main_dt
+        return int(self._clock[lockstep.TICK]) * self._main_dt
 
     def step(self, duration_s: float) -> None:
-        """Advance the whole swarm by duration_s seconds in lockstep 1 kHz ticks (fractions carry over)."""
+        """Advance the whole swarm by duration_s seconds in lockstep 1 kHz ticks (fractions carry over).
+
+        In steady flight (no high-level commander injecting, no drone loss to come) the compiled
+        lockstep runs up to CHUNK_PERIODS estimator periods per call; otherwise one period at a
+        time, after the high-level commander's injection and the faults that switch on.
+        """
         if duration_s < 0:
             raise ValueError(f"cannot step the simulation backwards ({duration_s} s)")
         self._target_time += duration_s
         target_tick = int(round(self._target_time / self._main_dt))
-        while self._tick < target_tick:
-            if self._tick % self._ticks_per_hl == 0:
+        per_period = self._ticks_per_hl
+        while self._clock[lockstep.TICK] < target_tick:
+            tick = int(self._clock[lockstep.TICK])
+            period_start = tick - tick % per_period
+            end = min(target_tick, period_start + CHUNK_PERIODS * per_period)
+            if tick == period_start and (self.faults.pending() or not self.hl.all_disabled()):
                 self._hundred_hz()
-            ticks = min(target_tick - self._tick, self._ticks_per_hl - self._tick % self._ticks_per_hl)
-            self._run_ticks(ticks)
-            if self._tick % self._ticks_per_hl == 0:
-                self._end_of_estimator_period()
-
-    def _run_ticks(self, ticks: int) -> None:
-        """Run the compiled stabilizer loop `ticks` ticks with the current setpoints, estimate and motor permission."""
-        modes, values = self._effective_setpoints()
-        allowed = self.supervisor.motors_allowed() & self.battery.powered
-        run_main_loop(
-            ticks, self._tick, modes, values, self.estimator.position, self.estimator.velocity,
-            np.ascontiguousarray(self.estimator.quaternion), self._pos, self._vel, self._quat, self._omega, self._motor_thrust,
-            self._motor_cmd, allowed, self._control, self._integ, self._prev,
-            self._desired, self._mel_memory, self._prev_modes, self._controller_type, self.params.values,
-            self._gidx_pid, self._gidx_mel, self._k, self._specific_force, self._acc_sum, self._gyro_sum,
-            self.supervisor.last_motor_on, self.imu.gyro_bias,
-        )
-        self._tick += ticks
-        self._summed_ticks += ticks
-
-    def _effective_setpoints(self) -> tuple[np.ndarray, np.ndarray]:
-        """The commander's setpoints with the supervisor's level-out override (x/y off, level, no yaw rate).
-
-        Without an override these are the commander's own arrays (the compiled loop only reads them).
-        """
-        level = self.supervisor.level_out()
-        if not level.any():
-            return self.commander.modes, self.commander.values
-        modes = self.commander.modes.copy()
-        values = self.commander.values.copy()
-        modes[level, sp.MODE_X] = sp.DISABLE
-        modes[level, sp.MODE_Y] = sp.DISABLE
-        modes[level, sp.MODE_ROLL] = sp.ABS
-        modes[level, sp.MODE_PITCH] = sp.ABS
-        modes[level, sp.MODE_YAW] = sp.VELOCITY
-        modes[level, sp.MODE_QUAT] = sp.DISABLE
-        values[level, sp.ATT_ROLL] = 0.0
-        values[level, sp.ATT_PITCH] = 0.0
-        values[level, sp.RATE_YAW] = 0.0
-        return modes, values
+                end = min(target_tick, tick + per_period)
+            periods = -(-(end - period_start) // per_period)
+            self._pool.reserve(periods * self._uniforms_per_period, periods * self._normals_per_period)
+            lockstep.run_lockstep(end, *self._lockstep_arrays, self._pool.uniform, self._pool.normal, self._pool.cursor)
 
     def _hundred_hz(self) -> None:
-        """Faults that switch on, the high-level commander's injection and (every 4th time) the supervisor."""
+        """Faults that switch on and the high-level commander's injection (the lockstep runs the supervisor)."""
         t = self.t
         link_lost, power_lost = self.faults.lost(t)
         self._link_up &= ~link_lost
@@ -182,53 +176,10 @@ class CrazyflieSwarm:
             self.battery.cut(power_lost)
         inject, modes, values = self.hl.setpoints(t)
         self.commander.set(inject & self.supervisor.can_fly(), modes, values, cmd.PRIORITY_HIGHLEVEL, t)
-        if self._tick % self._ticks_per_supervisor == 0:
-            self._supervisor_step(t)
-            self._battery_step()
 
     def _supervisor_step(self, t: float) -> None:
-        """One 25 Hz supervisor update; a nonzero stabilizer.stop latches an emergency stop first."""
-        stop = self.params.column("stabilizer.stop") != 0
-        self.supervisor.emergency |= stop
-        self.supervisor.update(
-            t,
-            self.commander.age(t),
-            self._acc_reading[:, 2] / self.constants.gravity_mps2,
-            self.params.column("supervisor.tmblChckEn") != 0,
-            self.params.column("supervisor.landedTimeout") / 1000.0,
-        )
-
-    def _end_of_estimator_period(self) -> None:
-        """Kalman predict with the IMU averaged over the period, then the LPS measurements of the period."""
-        dt = self._summed_ticks * self._main_dt
-        acc_mean = self._acc_sum / self._summed_ticks
-        gyro_mean = self._gyro_sum / self._summed_ticks
-        self._acc_sum[:] = 0.0
-        self._gyro_sum[:] = 0.0
-        self._summed_ticks = 0
-        self._acc_reading, self._gyro_reading = self.imu.sample(acc_mean, gyro_mean, dt)
-        flying = (self.supervisor.state == FLYING) | (self.supervisor.state == WARNING_LEVEL_OUT)
-        self.estimator.predict(dt, self._acc_reading, self._gyro_reading, flying)
-        outage = self.faults.lps_outage(self.t - dt) | ~self.battery.powered | ~self._loco_mode_matches()
-        batch = self.lps.measure(self.t - dt, dt, self._pos, outage)
-        if batch.count:
-            self._heard[batch.drone, self._anchor_index[batch.anchor_b]] = True
-            self.estimator.update_tdoa(batch)
-        self._thrust_sum += self._motor_thrust.sum(axis=1)
-        self._thrust_samples += 1
-
-    def _battery_step(self) -> None:
-        """Battery update at the supervisor's 25 Hz with the mean total thrust since the last one."""
-        if self._thrust_samples:
-            dt = self._thrust_samples * self._ticks_per_hl * self._main_dt
-            self.battery.update(dt, self._thrust_sum / self._thrust_samples)
-            self._thrust_sum[:] = 0.0
-            self._thrust_samples = 0
-
-    def _loco_mode_matches(self) -> np.ndarray:
-        """(N,) True where the drone's loco.mode (0 = auto) can range with the installed anchors' mode."""
-        mode = self.params.column("loco.mode")
-        return (mode == 0) | (mode == LOCO_MODES[self.anchors.mode])
+        """One supervisor update outside the lockstep (at boot)."""
+        self.supervisor.update(t, self.commander.timestamp, self._acc_reading, self.params.values, self._param_index)
 
     # ----- params -----------------------------------------------------------------------------
 
@@ -444,7 +395,7 @@ class CrazyflieSwarm:
         """Anchor id -> ((x, y, z), valid) as drone i's LOCO2 memory reports it: valid once the tag heard the anchor."""
         known = self.lps.known_positions
         return {
-            int(anchor_id): (tuple(float(v) for v in known[k]), bool(self._heard[i, k]))
+            int(anchor_id): (tuple(float(v) for v in known[k]), bool(self.lps.heard[HEARD_EVER, i, k]))
             for k, anchor_id in enumerate(self.anchors.ids)
         }
 

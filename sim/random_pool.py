@@ -1,0 +1,61 @@
+"""Random numbers drawn ahead in blocks from one Generator, for the compiled kernels to consume in order.
+
+A numpy Generator passed into a numba kernel costs tens of microseconds per call to unbox, and a
+draw per measurement from Python costs more; so uniform [0, 1) and standard-normal numbers are
+drawn in large blocks and the kernels take them one by one through a cursor. Blocks are drawn
+at points fixed by what the kernels consumed, so a seed still replays bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim.compiled import inlined_kernel
+
+UNIFORM = 0  # cursor slot: next unused uniform
+NORMAL = 1  # cursor slot: next unused normal
+MIN_BLOCK = 1 << 15
+
+
+class RandomPool:
+    """Unused uniforms (U,) and standard normals (G,) from rng, and the cursor (2,) of the next unused one of each."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.uniform = np.empty(0)
+        self.normal = np.empty(0)
+        self.cursor = np.zeros(2, dtype=np.int64)
+
+    def reserve(self, uniforms: int, normals: int) -> None:
+        """Make at least `uniforms` and `normals` unused numbers available (refilling keeps the unused ones first)."""
+        if self.uniform.size - self.cursor[UNIFORM] < uniforms:
+            self.uniform = self._refill(self.uniform, int(self.cursor[UNIFORM]), uniforms, self.rng.random)
+            self.cursor[UNIFORM] = 0
+        if self.normal.size - self.cursor[NORMAL] < normals:
+            self.normal = self._refill(self.normal, int(self.cursor[NORMAL]), normals, self.rng.standard_normal)
+            self.cursor[NORMAL] = 0
+
+    @staticmethod
+    def _refill(block: np.ndarray, used: int, needed: int, draw) -> np.ndarray:
+        """A new block: the unused tail of `block`, then fresh draws up to at least `needed` (and twice that ahead)."""
+        unused = block[used:]
+        fresh = np.empty(max(MIN_BLOCK, 2 * needed, unused.size))
+        fresh[:unused.size] = unused
+        draw(out=fresh[unused.size:])
+        return fresh
+
+
+@inlined_kernel
+def next_uniform(uniform: np.ndarray, cursor: np.ndarray) -> float:
+    """The next unused uniform [0, 1) number of the pool."""
+    value = uniform[cursor[UNIFORM]]
+    cursor[UNIFORM] += 1
+    return value
+
+
+@inlined_kernel
+def next_normal(normal: np.ndarray, cursor: np.ndarray) -> float:
+    """The next unused standard-normal number of the pool."""
+    value = normal[cursor[NORMAL]]
+    cursor[NORMAL] += 1
+    return value
