@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfswarm.compiled import kernel
 from cfswarm.estimation import estimate_field, identity_hessians
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential
@@ -110,21 +111,16 @@ class FlockingFilter:
             u_r = self._step_gamma(dt, x, signed_psi, gradient, hessian)
             u += self.params.c1 * (self.gamma.position - x) + self.params.c2 * (self.gamma.velocity - v) + u_r
 
-        p_old = self.p[index]
-        p_new = p_old + dt * u
-        speed = np.sqrt(np.einsum("km,km->k", p_new, p_new))
-        if speed.max(initial=0.0) > self.params.max_speed:
-            p_new *= np.minimum(1.0, self.params.max_speed / np.maximum(speed, 1e-12))[:, None]
-        self.p[index] = p_new
-        self.q += dt * self.p  # agents without a usable state this tick coast on their last reference velocity
-
-        acceleration = np.zeros((n, m))
-        acceleration[index] = (p_new - p_old) / dt
+        block = np.zeros((3, n, 3))  # position, velocity, acceleration references in one allocation
+        _integrate(self.q, self.p, index, u, dt, self.params.max_speed, block)
+        if m == 2:
+            block[0, :, 2] = self.height
         gradient_full = np.zeros((n, 3))
         gradient_full[index, :m] = sign * gradient
         ok_full = np.zeros(n, dtype=bool)
         ok_full[index] = gradient_ok
-        return FilterOutput(self._references(acceleration), gradient_full, index[pairs], weights, ok_full)
+        references = References(block[0], block[1], block[2])
+        return FilterOutput(references, gradient_full, index[pairs], weights, ok_full)
 
     def _step_gamma(self, dt: float, x: np.ndarray, signed_psi: np.ndarray, gradient: np.ndarray,
                     hessian: np.ndarray) -> np.ndarray:
@@ -182,13 +178,32 @@ class FlockingFilter:
             return x
         return np.column_stack([x, np.full(x.shape[0], self.height)])
 
-    def _references(self, acceleration: np.ndarray) -> References:
-        """Full-state references (N, 3): planar missions fly at `height` with zero vertical motion."""
-        n, m = self.q.shape
-        block = np.zeros((3, n, 3))  # position, velocity, acceleration in one allocation
-        block[0, :, :m] = self.q
-        block[1, :, :m] = self.p
-        block[2, :, :m] = acceleration
-        if m == 2:
-            block[0, :, 2] = self.height
-        return References(block[0], block[1], block[2])
+
+@kernel
+def _integrate(q, p, index, u, dt, max_speed, block):
+    """Euler step of the virtual layer: p += dt u for the agents in index (speed capped), q += dt p for all.
+
+    Agents without a usable state this tick coast on their last reference velocity. Fills block
+    (3, N, 3) with the position, velocity and acceleration references in the first m columns.
+    """
+    n, m = q.shape
+    for row in range(index.size):
+        i = index[row]
+        squared = 0.0
+        for k in range(m):
+            new = p[i, k] + dt * u[row, k]
+            block[1, i, k] = new
+            squared += new * new
+        speed = math.sqrt(squared)
+        if speed > max_speed:
+            factor = min(1.0, max_speed / max(speed, 1e-12))
+            for k in range(m):
+                block[1, i, k] *= factor
+        for k in range(m):
+            block[2, i, k] = (block[1, i, k] - p[i, k]) / dt
+            p[i, k] = block[1, i, k]
+    for i in range(n):
+        for k in range(m):
+            q[i, k] += dt * p[i, k]
+            block[0, i, k] = q[i, k]
+            block[1, i, k] = p[i, k]

@@ -62,26 +62,6 @@ def grid_starts(n: int) -> np.ndarray:
     return np.column_stack([grid + 0.5, np.zeros(n)])
 
 
-class Stopwatch:
-    """Accumulated wall time per named part of the pipeline."""
-
-    def __init__(self):
-        self.totals: dict[str, float] = {}
-
-    def wrap(self, owner: object, name: str, label: str) -> None:
-        """Time every call of owner.name under `label` (an instance attribute shadows the method)."""
-        method = getattr(owner, name)
-
-        def timed(*args, **kwargs):
-            start = time.perf_counter()
-            try:
-                return method(*args, **kwargs)
-            finally:
-                self.totals[label] = self.totals.get(label, 0.0) + time.perf_counter() - start
-
-        setattr(owner, name, timed)
-
-
 def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, float]]:
     """Wall seconds of duration_s simulated flocking with n agents of agent_model, and the per-part split."""
     from sim import open_sim_transport
@@ -98,29 +78,32 @@ def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, f
     transport.advance(TAKEOFF_S)
     flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
     field_rng = np.random.default_rng(2)
-    watch = Stopwatch()
-    if agent_model == "crazyflie":
-        swarm = transport.swarm
-        watch.wrap(swarm, "_run_ticks", "1 kHz loop (compiled)")
-        watch.wrap(swarm.estimator, "predict", "Kalman predict")
-        watch.wrap(swarm.estimator, "update_tdoa", "Kalman TDoA update")
-        watch.wrap(swarm.lps, "measure", "LPS model")
     dt = 1.0 / RATE_HZ
     steps = int(round(duration_s * RATE_HZ))
-    flocking_s = 0.0
+    parts = {"states()": 0.0, "field sensor": 0.0, "flocking filter": 0.0, "send()": 0.0, "advance() (the simulator)": 0.0}
     start = time.perf_counter()
     for _ in range(steps):
+        mark = time.perf_counter()
         state = transport.states()
+        mark = _lap(parts, "states()", mark)
         psi = mission.field.measure(np.nan_to_num(state.positions), field_rng)
-        tick_start = time.perf_counter()
+        mark = _lap(parts, "field sensor", mark)
         output = flocking.step(dt, SwarmState(state.t, state.positions, state.velocities, state.valid, psi))
-        flocking_s += time.perf_counter() - tick_start
+        mark = _lap(parts, "flocking filter", mark)
         transport.send(output.references)
+        mark = _lap(parts, "send()", mark)
         transport.advance(dt)
+        _lap(parts, "advance() (the simulator)", mark)
     wall = time.perf_counter() - start
-    watch.totals["flocking filter"] = flocking_s
     transport.close()
-    return wall, watch.totals
+    return wall, parts
+
+
+def _lap(parts: dict[str, float], label: str, since: float) -> float:
+    """Add the time since `since` to parts[label]; returns now."""
+    now = time.perf_counter()
+    parts[label] += now - since
+    return now
 
 
 def startup_seconds(n: int) -> float:
@@ -147,7 +130,7 @@ def main() -> None:
         print(f"{n} drones ({reach}), {args.duration:g} s simulated: real-time factor {factor:.2f}x{verdict}")
         for label, seconds in sorted(parts.items(), key=lambda item: -item[1]):
             print(f"    {label:24s} {seconds / wall:6.1%} of wall time")
-        transport_only = args.duration / max(wall - parts["flocking filter"], 1e-9)
+        transport_only = args.duration / max(wall - parts["flocking filter"] - parts["field sensor"], 1e-9)
         print(f"    transport path alone: {transport_only:.2f}x real time")
         print(f"    cost relative to the point-mass model: {wall / point_mass_wall:.1f}x")
         startup_target = STARTUP_TARGETS.get(n)
