@@ -1,7 +1,8 @@
 """Benchmark: one flocking-filter step for N = 3 ... 10000 agents, against a per-agent-loop implementation.
 
-Prints the vectorised step time, the per-agent-loop time measured in the same run (N <= 1000;
-beyond that the loop takes minutes), their ratio, and the scaling time(10000) / time(1000).
+Prints the time of FlockingFilter.step (arrays over agents, with its compiled per-pair kernels),
+the per-agent-loop time measured in the same run (N <= 1000; beyond that the loop takes
+minutes), their ratio, and the scaling time(10000) / time(1000).
 Targets (issue 2): >= 50x at N = 1000; time(10000) / time(1000) <= 15.
 """
 
@@ -87,7 +88,7 @@ def main() -> None:
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     vector_times = {}
-    print(f"{'N':>6} {'vectorised':>12} {'per-agent loop':>15} {'ratio':>8}")
+    print(f"{'N':>6} {'filter step':>12} {'per-agent loop':>15} {'ratio':>8}")
     for n in [int(s) for s in args.sizes.split(",")]:
         state, params, law, field = scenario(n, rng)
         filt = FlockingFilter(params, law, field, 0.5)
