@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from firmware_params import CrazyflieConstants
-from sim.compiled import inlined_kernel, kernel
+from sim.compiled import borrowed, inlined_kernel, kernel
 
 PM_STATE_BATTERY = 0
 PM_STATE_LOW_POWER = 3
@@ -47,6 +47,7 @@ def terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
 @kernel
 def battery_update(dt, thrust_sum, samples, cells, powered, k, ocv_soc, ocv_v):
     """Draw current for dt s at the mean total thrust thrust_sum / samples (N,) N; shut down below the critical voltage."""
+    cells, powered, k, ocv_soc, ocv_v = borrowed(cells), borrowed(powered), borrowed(k), borrowed(ocv_soc), borrowed(ocv_v)
     for i in range(powered.shape[0]):
         load = max(thrust_sum[i] / samples, 0.0) / k[K_HOVER_THRUST]
         motor_current = (k[K_HOVER_CURRENT] - k[K_ELECTRONICS_CURRENT]) * load**1.5

@@ -19,6 +19,8 @@ from pathlib import Path
 
 try:
     import numba
+    from numba import types
+    from numba.extending import intrinsic
 except ImportError as exc:
     raise ImportError(
         "the Crazyflie simulator compiles its 1 kHz loop with numba, which is not installed; run `pip install numba`"
@@ -27,7 +29,7 @@ except ImportError as exc:
 KERNEL_MODULES = (
     "compiled.py", "kernel_constants.py", "setpoint.py", "pid.py", "controller_pid.py",
     "controller_mellinger.py", "power_distribution.py", "dynamics.py", "stabilizer.py", "random_pool.py",
-    "imu.py", "lps.py", "estimator.py", "supervisor.py", "battery.py", "commander.py", "lockstep.py",
+    "imu.py", "lps.py", "estimator.py", "supervisor.py", "battery.py", "commander.py", "lockstep.py", "wire.py",
 )
 _HERE = Path(__file__).resolve().parent
 _SOURCE_HASH = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in KERNEL_MODULES)).hexdigest()[:16]
@@ -54,3 +56,22 @@ def kernel(function: Callable) -> Callable:
 def inlined_kernel(function: Callable) -> Callable:
     """A kernel that numba inlines into its callers (the small helpers of the 1 kHz loop)."""
     return numba.njit(cache=True, fastmath=False, nogil=True, inline="always")(function)
+
+
+@intrinsic
+def borrowed(typingctx, array):
+    """The same array without its reference count, for the arguments of a kernel's hot loops.
+
+    numba counts references to an array with atomic increments and decrements each time it is
+    handed to an inlined helper; in the 1 kHz loop those cost more than the arithmetic. A
+    borrowed view skips them, so it must not outlive the array it views: use it only on a
+    kernel's own arguments, which its Python caller holds for the whole call.
+    """
+
+    def codegen(context, builder, signature, args):
+        view = context.make_array(signature.args[0])(context, builder, value=args[0])
+        view.meminfo = context.get_constant_null(types.MemInfoPointer(types.voidptr))
+        view.parent = context.get_constant_null(types.pyobject)
+        return view._getvalue()
+
+    return array(array), codegen

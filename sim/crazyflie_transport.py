@@ -24,9 +24,8 @@ from sim.faults import DelayLine
 from sim.params import ParamError
 from sim.supervisor import BIT_FLYING
 from sim.swarm import CrazyflieSwarm
+from sim.wire import quantise_full_state
 
-FULL_STATE_SCALE = 1000.0  # m -> mm on the wire (crazyflie-facts D.1 type 6)
-INT16_MAX = 32767
 CONVERGED_VARIANCE_SPREAD = 0.001  # cflib reset_estimator: max - min of 10 samples below this
 CONVERGENCE_SAMPLES = 10
 CONVERGENCE_SAMPLE_PERIOD_S = 0.1
@@ -59,6 +58,7 @@ class CrazyflieTransport(Transport):
         self._dropped = np.zeros(self.n_agents)
         self._variance_history: list[np.ndarray] = []
         self._next_variance_sample = 0.0
+        self._all = np.ones(self.n_agents, dtype=bool)
         self._connected = False
         self._closed = False
         self._wall_start: float | None = None
@@ -148,10 +148,16 @@ class CrazyflieTransport(Transport):
                 velocity[received] = sample_velocity[received]
                 self._last_received[received] = stamp
         else:
-            live = np.array(self.swarm.link_up)
-            position[live] = self.swarm.est_position[live]
-            velocity[live] = self.swarm.est_velocity[live]
-            self._last_received[live] = t
+            live = self.swarm.link_up
+            estimate_position, estimate_velocity = self.swarm.estimate()
+            if live.all():
+                position, velocity = estimate_position, estimate_velocity
+                self._last_state = (position, velocity)
+                self._last_received.fill(t)
+            else:
+                position[live] = estimate_position[live]
+                velocity[live] = estimate_velocity[live]
+                self._last_received[live] = t
         age = t - self._last_received
         valid = self.swarm.link_up & np.isfinite(position).all(axis=1) & (age <= STALE_S + self.config.faults.latency_s)
         return SwarmState(
@@ -167,15 +173,18 @@ class CrazyflieTransport(Transport):
         """Full-state setpoints (quantised as on the wire) to the drones in mask, through the radio's loss and latency."""
         if references.n_agents != self.n_agents:
             raise TransportError(f"references for {references.n_agents} drones sent to a swarm of {self.n_agents}")
-        stacked = np.stack([references.position, references.velocity, references.acceleration]).astype(float)  # (3, N, 3)
-        if not np.isfinite(stacked).all():
-            bad = np.flatnonzero(~np.isfinite(stacked).all(axis=(0, 2)))
-            raise TransportError(f"non-finite reference for drones {bad.tolist()}; nothing sent")
-        wire = np.clip(np.trunc(stacked * FULL_STATE_SCALE), -INT16_MAX - 1, INT16_MAX) / FULL_STATE_SCALE
+        wire = np.empty((3, self.n_agents, 3))
+        finite = quantise_full_state(
+            *(np.ascontiguousarray(a, dtype=float) for a in (references.position, references.velocity, references.acceleration)),
+            wire,
+        )
+        if not finite.all():
+            raise TransportError(f"non-finite reference for drones {np.flatnonzero(~finite).tolist()}; nothing sent")
         mask = self._mask(mask)
         self._sent += mask
         delivered = self.swarm.faults.setpoints_delivered(mask)
-        self._dropped += mask & ~delivered
+        if delivered is not mask:
+            self._dropped += mask & ~delivered
         if self.config.faults.latency_s > 0:
             self._uplink.put(self.swarm.t, (delivered, *wire))
         else:
@@ -237,7 +246,7 @@ class CrazyflieTransport(Transport):
 
     def _mask(self, mask: np.ndarray | None) -> np.ndarray:
         if mask is None:
-            return np.ones(self.n_agents, dtype=bool)
+            return self._all
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (self.n_agents,):
             raise TransportError(f"mask of shape {mask.shape} for a swarm of {self.n_agents} drones")

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from firmware_params.lps_params import EstimatorParams, KalmanParams, load_estimator_params
-from sim.compiled import inlined_kernel, kernel
+from sim.compiled import borrowed, inlined_kernel, kernel
 from sim.lps import TdoaBatch
 
 STATE_SIZE = 9  # x, y, z (world), px, py, pz (body velocity), d0, d1, d2 (attitude error)
@@ -97,6 +97,8 @@ def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per
     of firmware loops (noise_per_loop (9,) variance each) is added to the diagonal and the
     covariance bounded.
     """
+    state, q, rotation, covariance = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance)
+    acc, gyro, flying, noise_per_loop, k = borrowed(acc), borrowed(gyro), borrowed(flying), borrowed(noise_per_loop), borrowed(k)
     g = k[K_GRAVITY]
     loops = dt / k[K_NOISE_STEP]
     transition = np.zeros((STATE_SIZE, STATE_SIZE))
@@ -227,6 +229,8 @@ def _tdoa_update(state, covariance, level, i, pos_a, a, pos_b, b, distance_diff,
 @kernel
 def _update_tdoa(state, covariance, level, drone, pos_a, pos_b, distance_diff, std, k):
     """The TDoA measurements (M,) of a batch, in order, each on its drone (see _tdoa_update)."""
+    state, covariance, level, drone, k = borrowed(state), borrowed(covariance), borrowed(level), borrowed(drone), borrowed(k)
+    pos_a, pos_b, distance_diff, std = borrowed(pos_a), borrowed(pos_b), borrowed(distance_diff), borrowed(std)
     ph = np.empty(STATE_SIZE)
     for m in range(drone.shape[0]):
         _tdoa_update(state, covariance, level, drone[m], pos_a, m, pos_b, m, distance_diff[m], std[m] * std[m], k, ph)
@@ -298,6 +302,7 @@ def finalize_all(state, q, rotation, covariance, k):
     rows and columns. A drone whose position or velocity left the supervisor's bounds is
     flagged for re-initialisation.
     """
+    state, q, rotation, covariance, k = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance), borrowed(k)
     n = state.shape[0]
     lost = np.zeros(n, dtype=np.bool_)
     reset_jacobian = np.zeros((3, 3))

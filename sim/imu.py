@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from firmware_params.lps_params import ImuParams, load_estimator_params
-from sim.compiled import kernel
+from sim.compiled import borrowed, kernel
 from sim.random_pool import RandomPool, next_normal
 
 # Slots of the IMU constants vector imu_k the kernel reads.
@@ -87,6 +87,8 @@ def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor):
     Per drone and axis, from the pool's normals: both biases walk, then each reading is the
     mean plus its bias plus white noise (see Imu.sample).
     """
+    acc_mean, gyro_mean, bias, readings = borrowed(acc_mean), borrowed(gyro_mean), borrowed(bias), borrowed(readings)
+    k, normal, cursor = borrowed(k), borrowed(normal), borrowed(cursor)
     if k[K_NOISE_ON] == 0.0:
         readings[0] = acc_mean
         readings[1] = gyro_mean

@@ -17,7 +17,7 @@ import numpy as np
 from sim import kernel_constants as kc
 from sim import setpoint as sp
 from sim.battery import battery_update
-from sim.compiled import inlined_kernel, kernel
+from sim.compiled import borrowed, inlined_kernel, kernel
 from sim.estimator import (
     STATE_SIZE,
     finalize_all,
@@ -94,6 +94,10 @@ def run_lockstep(
     readings (2, N, 3) receives each period's accelerometer and gyro reading; tdoa_tags and
     tdoa_values are the LPS kernel's output buffers, large enough for one period.
     """
+    est_x, est_cov, est_level, tdoa_tags, tdoa_values = (
+        borrowed(est_x), borrowed(est_cov), borrowed(est_level), borrowed(tdoa_tags), borrowed(tdoa_values)
+    )
+    lps_anchors, est_k = borrowed(lps_anchors), borrowed(est_k)
     n = pos.shape[0]
     per_period, per_supervisor = clock[TICKS_PER_PERIOD], clock[TICKS_PER_SUPERVISOR]
     dt_tick = k[kc.DT]

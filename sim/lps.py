@@ -8,7 +8,7 @@ import numpy as np
 
 from firmware_params import AnchorLayout
 from firmware_params.lps_params import LpsParams, load_lps_params
-from sim.compiled import inlined_kernel, kernel
+from sim.compiled import borrowed, inlined_kernel, kernel
 from sim.random_pool import RandomPool, next_normal, next_uniform
 
 # Slots of the LPS constants vector the kernel reads (filled from LpsParams in Tdoa3Lps).
@@ -246,6 +246,11 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
     whose latest packet it holds (heard (2, N, K), updated), picked uniformly (the firmware's
     default random matching). Random numbers come from the pool (uniform, normal, cursor).
     """
+    positions, listening, next_tx, heard, anchor_positions = (
+        borrowed(positions), borrowed(listening), borrowed(next_tx), borrowed(heard), borrowed(anchor_positions)
+    )
+    wavevectors, phases, k, uniform, normal = borrowed(wavevectors), borrowed(phases), borrowed(k), borrowed(uniform), borrowed(normal)
+    cursor, tags, values = borrowed(cursor), borrowed(tags), borrowed(values)
     n, n_anchors = positions.shape[0], next_tx.shape[0]
     features = phases.shape[0] // n_anchors
     noise_on = k[K_NOISE_ON] != 0.0

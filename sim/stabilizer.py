@@ -14,7 +14,7 @@ import numpy as np
 
 from sim import kernel_constants as kc
 from sim import setpoint as sp
-from sim.compiled import inlined_kernel, kernel
+from sim.compiled import borrowed, inlined_kernel, kernel
 from sim.controller_mellinger import N_MELLINGER_STATE, mellinger_controller
 from sim.controller_pid import DES_YAW, attitude_controller, position_controller, reset_pid_state, update_desired_yaw
 from sim.dynamics import dynamics_step
@@ -52,7 +52,16 @@ def run_main_loop(
     plus the IMU's current gyro bias gyro_bias (N,3) rad/s (its white noise is left to the 100 Hz
     readings). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
     estimator's IMU average; last_motor_on (N,) records the time a motor last ran (flight detection).
+    The arguments are borrowed (sim.compiled.borrowed) for the helpers every tick inlines.
     """
+    modes, values_sp, est_pos, est_vel = borrowed(modes), borrowed(values_sp), borrowed(est_pos), borrowed(est_vel)
+    est_quat, pos, vel, quat, omega = borrowed(est_quat), borrowed(pos), borrowed(vel), borrowed(quat), borrowed(omega)
+    motor_thrust, motor_cmd, allowed = borrowed(motor_thrust), borrowed(motor_cmd), borrowed(allowed)
+    control, integ, prev, desired = borrowed(control), borrowed(integ), borrowed(prev), borrowed(desired)
+    mel_memory, prev_modes, controller_type = borrowed(mel_memory), borrowed(prev_modes), borrowed(controller_type)
+    values, gidx_pid, gidx_mel, k = borrowed(values), borrowed(gidx_pid), borrowed(gidx_mel), borrowed(k)
+    specific_force, acc_sum, gyro_sum = borrowed(specific_force), borrowed(acc_sum), borrowed(gyro_sum)
+    last_motor_on, gyro_bias = borrowed(last_motor_on), borrowed(gyro_bias)
     n = modes.shape[0]
     position_divider = int(k[kc.POSITION_DIVIDER])
     attitude_divider = int(k[kc.ATTITUDE_DIVIDER])

@@ -28,7 +28,7 @@ from sim.attitude import firmware_rpy_deg
 from sim.battery import Battery
 from sim.controller_mellinger import MELLINGER_PARAMS, N_MELLINGER_STATE
 from sim.controller_pid import N_AXES, PID_GAIN_PARAMS
-from sim.estimator import KalmanEstimator
+from sim.estimator import KalmanEstimator, world_estimate
 from sim.faults import FaultInjector
 from sim.high_level_commander import DISABLED, HighLevelCommander
 from sim.imu import NORMALS_PER_DRONE, Imu
@@ -119,6 +119,9 @@ class CrazyflieSwarm:
         self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
         self._last_packet = np.full(n, -np.inf)  # (N,) sim time of the last packet received
 
+        self._full_state_modes, self._full_state_values = sp.null_setpoints(n)  # level attitude, zero rates
+        self._full_state_modes[:, sp.MODE_X:sp.MODE_Z + 1] = sp.ABS
+        self._full_state_modes[:, sp.MODE_QUAT] = sp.ABS
         period_s = self._ticks_per_hl * self._main_dt
         sends = self.lps.max_sends(period_s)
         self._uniforms_per_period = sends * (1 + UNIFORMS_PER_RECEPTION * n)
@@ -288,17 +291,14 @@ class CrazyflieSwarm:
 
         Drones whose link is down drop the packet. Returns the (N,) mask the commanders accepted.
         """
+        t = self.t
         mask = np.asarray(mask, dtype=bool) & self._link_up
-        self._last_packet[mask] = self.t
-        modes = np.zeros((self.n, sp.N_MODES), dtype=np.int64)
-        modes[:, sp.MODE_X:sp.MODE_Z + 1] = sp.ABS
-        modes[:, sp.MODE_QUAT] = sp.ABS
-        values = np.zeros((self.n, sp.N_VALUES))
+        self._last_packet[mask] = t
+        values = self._full_state_values
         values[:, sp.POS] = pos
         values[:, sp.VEL] = vel
         values[:, sp.ACC] = acc
-        values[:, sp.QUAT_W] = 1.0
-        accepted = self.commander.set(mask, modes, values, cmd.PRIORITY_CRTP, self.t)
+        accepted = self.commander.set(mask, self._full_state_modes, values, cmd.PRIORITY_CRTP, t)
         self.hl.disable(accepted)
         return accepted
 
@@ -426,6 +426,12 @@ class CrazyflieSwarm:
     def est_position(self) -> np.ndarray:
         """(N,3) onboard estimate (stateEstimate.x/y/z), m."""
         return self._read_only(self.estimator.position)
+
+    def estimate(self) -> tuple[np.ndarray, np.ndarray]:
+        """New (N,3) arrays of the onboard estimate: stateEstimate.x/y/z (m) and vx/vy/vz (m/s), in one kernel call."""
+        position, velocity = np.empty((self.n, 3)), np.empty((self.n, 3))
+        world_estimate(*self.estimator.arrays()[:3], position, velocity, np.empty((self.n, 4)))
+        return position, velocity
 
     @property
     def est_velocity(self) -> np.ndarray:
