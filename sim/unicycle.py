@@ -1,8 +1,11 @@
 """LPV dynamic unicycles behind the Transport interface: the thesis's agents of Missions IV and V (section 5.4.1).
 
 Each agent is the nonlinear dynamic unicycle (3.1) whose handle point (3.2) tracks the flocking
-filter's position references through the gain-scheduled LPV controller synthesised by Theorem 2.1
-(cached in firmware_params/lpv/). The ground station sees the handle point as the agent's
+filter's references (q, p, p_dot) (5.27) through the gain-scheduled LPV controller synthesised by
+Theorem 2.1 (cached in firmware_params/lpv/), with p and p_dot as feed-forward. A streamed q is
+the filter's position at the end of its tick, q_prev + T p, so between setpoints the handle point
+follows the filter's own segment q - (T - age) p, T the streaming period, instead of a staircase
+its feed-forward would fight. The ground station sees the handle point as the agent's
 position. A unicycle drives in the plane: its z follows the commander's takeoff and landing plan
 kinematically, so the runner's takeoff/land/watchdog contract of the point-mass model (whose
 modes, watchdog and faults this class reuses) holds unchanged.
@@ -18,6 +21,7 @@ from cfswarm.lpv.controller_cache import load_controller
 from cfswarm.lpv.parameters import load_unicycle_design
 from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.sim_config import SimConfig
+from cfswarm.swarm_state import References
 from firmware_params import AnchorLayout
 from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
 
@@ -32,6 +36,16 @@ class UnicycleTransport(PointMassTransport):
         states = UnicycleTrackingLoop.states_with_handle_at(self.position[:, :2], headings, design.constants)
         self.control_dt = design.controller_sample_time_s
         self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, self.control_dt)
+        self.stream_period = np.zeros(self.n_agents)  # (N,) s between the last two streamed setpoints
+
+    def send(self, references: References, mask: np.ndarray | None = None) -> None:
+        """Take streamed references as the point masses do, and note each agent's streaming period."""
+        previous, streaming = self.last_setpoint.copy(), self.mode == SETPOINT
+        super().send(references, mask)
+        renewed = self.last_setpoint != previous
+        self.stream_period[renewed] = np.where(
+            streaming[renewed], np.minimum(self.last_setpoint[renewed] - previous[renewed], LEVEL_OUT_S), 0.0
+        )
 
     def advance(self, dt: float) -> float:
         """Let dt pass in steps of the controller's sample time (the controller is discretised at it)."""
@@ -51,14 +65,19 @@ class UnicycleTransport(PointMassTransport):
         self._apply_faults()
         age = self.t - self.last_setpoint
         self.mode[(self.mode == SETPOINT) & (age > SHUTDOWN_S)] = FALLING
-        planned, planned_vel, _, finished = self.segments.evaluate(self.t)
+        planned, planned_vel, planned_acc, finished = self.segments.evaluate(self.t)
         planner = (self.mode == HIGH_LEVEL) | (self.mode == LANDING)
         handle = self.tracking.handle_positions()
-        target = np.where(planner[:, None], planned[:, :2], self.reference.position[:, :2])
+        streamed = self.reference.position[:, :2] + self.reference.velocity[:, :2] * (age - self.stream_period)[:, None]
+        target = np.where(planner[:, None], planned[:, :2], streamed)
+        target_vel = np.where(planner[:, None], planned_vel[:, :2], self.reference.velocity[:, :2])
+        target_acc = np.where(planner[:, None], planned_acc[:, :2], self.reference.acceleration[:, :2])
         level_out = (self.mode == SETPOINT) & (age > LEVEL_OUT_S)
         target = np.where(level_out[:, None], handle, target)
+        target_vel = np.where(level_out[:, None], 0.0, target_vel)
+        target_acc = np.where(level_out[:, None], 0.0, target_acc)
         driving = np.isin(self.mode, (HIGH_LEVEL, SETPOINT, LANDING))
-        self.tracking.step(target, driving)
+        self.tracking.step(target, driving, target_vel, target_acc)
         falling = self.mode == FALLING
         height = np.where(planner, planned[:, 2], self.position[:, 2])
         climb = np.where(planner, planned_vel[:, 2], 0.0)

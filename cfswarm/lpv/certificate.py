@@ -33,6 +33,7 @@ class CertificateSettings:
     chirp_low_hz: float
     chirp_high_hz: float
     excitation_s: float
+    fade_in_s: float
     fit_samples_per_cycle: int
     max_model_order: int
     convergence_wait_s: float
@@ -46,7 +47,7 @@ def load_certificate_settings(path: str | Path = CERTIFICATE_FILE) -> Certificat
         raise ConfigError(path, None, "expected the tables identification and laplacian")
     ident, laplacian = data.get("identification", {}), data.get("laplacian", {})
     values = {}
-    for key in ("chirp_speed_mps", "chirp_low_hz", "chirp_high_hz", "excitation_s", "convergence_wait_s"):
+    for key in ("chirp_speed_mps", "chirp_low_hz", "chirp_high_hz", "excitation_s", "fade_in_s", "convergence_wait_s"):
         value = ident.get(key)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
             raise ConfigError(path, f"identification.{key}", f"must be a positive number, got {value!r}")
@@ -190,13 +191,16 @@ def fit_stable_arx(inputs: np.ndarray, outputs: np.ndarray, max_order: int, samp
     return min(stable, key=lambda item: (item[0], item[1]))[2]
 
 
-def chirp_reference(times: np.ndarray, amplitude_speed: float, f_low: float, f_high: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity and acceleration (K,) of a log chirp whose speed amplitude stays amplitude_speed (m/s)."""
+def chirp_reference(
+    times: np.ndarray, amplitude_speed: float, f_low: float, f_high: float, fade_in_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity and acceleration (K,) of a log chirp whose speed amplitude rises from rest over fade_in_s to amplitude_speed (m/s)."""
     duration = times[-1] - times[0]
     ratio = f_high / f_low
     frequency = f_low * ratio ** ((times - times[0]) / duration)
     phase = 2 * np.pi * f_low * duration / np.log(ratio) * (ratio ** ((times - times[0]) / duration) - 1.0)
-    amplitude = amplitude_speed / (2 * np.pi * frequency)
+    envelope = np.sin(0.5 * np.pi * np.clip((times - times[0]) / fade_in_s, 0.0, 1.0)) ** 2
+    amplitude = envelope * amplitude_speed / (2 * np.pi * frequency)
     position = amplitude * np.sin(phase)
     velocity = np.gradient(position, times)
     acceleration = np.gradient(velocity, times)
@@ -230,7 +234,7 @@ def identify_tracking_gain(mission: Mission, seed: int = 1, solver: str = DEFAUL
     hover = np.column_stack([mission.starts[:, :2], np.full(n, mission.takeoff_height_m)])
     times = np.arange(0.0, excitation_s or SETTINGS.excitation_s, dt)
     position, velocity, acceleration = chirp_reference(
-        times, SETTINGS.chirp_speed_mps, SETTINGS.chirp_low_hz, SETTINGS.chirp_high_hz
+        times, SETTINGS.chirp_speed_mps, SETTINGS.chirp_low_hz, SETTINGS.chirp_high_hz, SETTINGS.fade_in_s
     )
     errors = np.empty((n, times.size))
     with transport:

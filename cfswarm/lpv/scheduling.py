@@ -36,6 +36,16 @@ class SchedulingRange:
         """(2,) or (1,) the extreme rates -rate_bound, +rate_bound (one zero rate when the bound is 0)."""
         return np.array([-self.rate_bound, self.rate_bound]) if self.rate_bound > 0 else np.zeros(1)
 
+    def admissible_step(self, schedule: np.ndarray, measured: np.ndarray, dt: float) -> np.ndarray:
+        """(K,) the scheduling signal one step dt later, moved towards measured (K,) within the range and the rate bound.
+
+        A first-order filter of time constant (high - low) / rate_bound on the clipped measurement:
+        from any point of [low, high] it never moves faster than rate_bound nor leaves the range, so
+        a controller synthesised for the sets P (2.4) and X (2.5) is always run inside them.
+        """
+        gain = min(1.0, dt * self.rate_bound / (self.high - self.low))
+        return schedule + gain * (np.clip(measured, self.low, self.high) - schedule)
+
     def convex_coordinates(self, rho: np.ndarray) -> np.ndarray:
         """(K, 2) coordinates alpha with rho = alpha_0 low + alpha_1 high, alpha >= 0, sum 1 (2.9); rho: (K,) clipped to the range."""
         share = (np.clip(rho, self.low, self.high) - self.low) / (self.high - self.low)

@@ -10,12 +10,35 @@ from cfswarm.runner import MissionRunner
 MISSIONS = "cfswarm/missions"
 
 
-def fly(name: str, duration_s: float | None = None):
+class FlockTrace:
+    """Collects the measured states of the flock phase, tick by tick (a TickSink)."""
+
+    def __init__(self):
+        self.times, self.positions, self.velocities, self.psi = [], [], [], []
+
+    def log_tick(self, tick) -> None:
+        if tick.phase == "flock":
+            self.times.append(tick.t)
+            self.positions.append(tick.state.positions[:, :2].copy())
+            self.velocities.append(tick.state.velocities[:, :2].copy())
+            self.psi.append(tick.state.psi.copy())
+
+    def log_event(self, event) -> None:
+        pass
+
+    def since(self, seconds: float):
+        """(T,), (T, N, 2), (T, N, 2), (T, N) from `seconds` after the flock phase began."""
+        times = np.array(self.times)
+        keep = times >= times[0] + seconds
+        return times[keep], np.array(self.positions)[keep], np.array(self.velocities)[keep], np.array(self.psi)[keep]
+
+
+def fly(name: str, duration_s: float | None = None, trace: FlockTrace | None = None):
     mission = load_mission(f"{MISSIONS}/{name}.toml")
     if duration_s is not None:
         mission = mission.with_overrides(duration_s=duration_s)
     transport = sim.open_sim_transport(mission.sim, mission.starts, None, realtime=False)
-    return MissionRunner(mission, transport, None, out=None).run()
+    return MissionRunner(mission, transport, None, viz=trace, out=None).run()
 
 
 def test_mission_iv_unicycles_gather_around_the_gaussian_source():
@@ -35,12 +58,27 @@ def test_mission_iv_two_groups_each_find_the_source_nearest_to_them():
     np.testing.assert_allclose(group_b.mean(axis=0), [17.0, 5.0], atol=0.5)
 
 
-def test_mission_v_unicycles_reach_the_level_curve_psi_9_and_circulate():
-    result = fly("mission-v-level-monitoring", duration_s=45.0)
-    assert result.completed
-    assert result.final_psi.mean() == pytest.approx(9.0, abs=0.3)
-    radius = np.linalg.norm(result.final_positions[:, :2].mean(axis=0) - [50.0, 50.0])
-    assert radius == pytest.approx(20.5, abs=3.0)  # Psi = 9 is the circle of radius 20.5 m
+def test_mission_v_unicycles_reach_the_level_curve_psi_9_and_circle_it_at_the_required_speed_without_oscillating():
+    trace = FlockTrace()
+    result = fly("mission-v-level-monitoring", duration_s=90.0, trace=trace)
+    assert result.completed and result.landed.all()
+    times, positions, velocities, psi = trace.since(30.0)  # on the curve by then
+    centre = np.array([50.0, 50.0])
+    # The flock's centroid travels along the curve at the mission's speed alpha = 0.7 m/s; the
+    # damping c of (5.3) against beta of (5.21) leaves beta / (beta + c) of it, 0.677 m/s here.
+    offset = positions.mean(axis=1) - centre
+    angle = np.unwrap(np.arctan2(offset[:, 1], offset[:, 0]))
+    centroid_speed = np.polyfit(times, angle, 1)[0] * np.linalg.norm(offset, axis=1).mean()
+    assert centroid_speed == pytest.approx(0.7, rel=0.05)
+    # Every unicycle moves steadily at that speed: no oscillation of its own or through the filter.
+    speed = np.linalg.norm(velocities, axis=2)  # (T, N)
+    assert np.all(np.abs(speed.mean(axis=0) - 0.7) < 0.035)
+    assert np.all(speed.std(axis=0) < 0.02)
+    assert speed.max() < 0.75
+    # On the curve: the flock of 10 at 4 m spacing straddles it, |grad Psi| is about 0.09 per metre.
+    assert np.abs(psi - 9.0).mean() < 0.3
+    radii = np.linalg.norm(positions - centre, axis=2)
+    assert np.abs(radii.mean() - 20.5) < 1.5
 
 
 def test_every_shipped_unicycle_mission_is_valid_and_uses_the_unicycle_model():

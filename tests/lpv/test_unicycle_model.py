@@ -75,6 +75,21 @@ def test_convex_coordinates_rebuild_the_parameter_from_the_vertices():
     assert scheduling.convex_coordinates(rho) @ scheduling.vertices() == pytest.approx(rho)
 
 
+def test_admissible_schedule_stays_in_range_under_the_rate_bound_and_settles_on_the_measurement():
+    scheduling = SchedulingRange("v_t", -1.0, 1.0, rate_bound=2.0)
+    rng = np.random.default_rng(0)
+    schedule, dt = np.zeros(50), 0.01
+    for _ in range(300):
+        measured = rng.uniform(-3.0, 3.0, 50)  # far outside the range and jumping every step
+        following = scheduling.admissible_step(schedule, measured, dt)
+        assert np.all(np.abs(following - schedule) <= 2.0 * dt + 1e-12)
+        assert np.all((following >= -1.0) & (following <= 1.0))
+        schedule = following
+    for _ in range(2000):
+        schedule = scheduling.admissible_step(schedule, np.full(50, 0.3), dt)
+    assert schedule == pytest.approx(np.full(50, 0.3))
+
+
 def test_basis_derivatives_are_the_derivatives_of_the_basis():
     basis = PolynomialBasis(3)
     assert basis.derivatives(0.5) == pytest.approx((basis.values(0.5 + 1e-6) - basis.values(0.5 - 1e-6)) / 2e-6)
