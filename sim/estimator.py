@@ -139,18 +139,38 @@ def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per
         transition[8, 7] = -tx + 0.5 * tz * ty
         transition[8, 8] = 1.0 + 0.5 * (tz * tz - theta_sq)
 
-        for a in range(STATE_SIZE):  # product = A P; A's row a is zero before column 3 (6 from row 6) but for I
-            first = 3 if a < 6 else 6
-            for b in range(STATE_SIZE):
-                total = p[a, b] if a < 3 else 0.0
-                for m in range(first, STATE_SIZE):
+        for b in range(STATE_SIZE):  # product = A P; A's row a is zero before column 3 (6 from row 6) but for I
+            for a in range(3):
+                total = p[a, b]
+                for m in range(3, STATE_SIZE):
                     total += transition[a, m] * p[m, b]
                 product[a, b] = total
-        for a in range(STATE_SIZE):  # P = (A P) A^T, symmetric by construction
-            for b in range(a, STATE_SIZE):
-                first = 3 if b < 6 else 6
-                total = product[a, b] if b < 3 else 0.0
-                for m in range(first, STATE_SIZE):
+            for a in range(3, 6):
+                total = 0.0
+                for m in range(3, STATE_SIZE):
+                    total += transition[a, m] * p[m, b]
+                product[a, b] = total
+            for a in range(6, STATE_SIZE):
+                total = 0.0
+                for m in range(6, STATE_SIZE):
+                    total += transition[a, m] * p[m, b]
+                product[a, b] = total
+        for a in range(STATE_SIZE):  # P = (A P) A^T, symmetric by construction; the same blocks of A
+            for b in range(a, 3):
+                total = product[a, b]
+                for m in range(3, STATE_SIZE):
+                    total += product[a, m] * transition[b, m]
+                p[a, b] = total
+                p[b, a] = total
+            for b in range(max(a, 3), 6):
+                total = 0.0
+                for m in range(3, STATE_SIZE):
+                    total += product[a, m] * transition[b, m]
+                p[a, b] = total
+                p[b, a] = total
+            for b in range(max(a, 6), STATE_SIZE):
+                total = 0.0
+                for m in range(6, STATE_SIZE):
                     total += product[a, m] * transition[b, m]
                 p[a, b] = total
                 p[b, a] = total

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -192,20 +193,42 @@ class Tdoa3Lps:
         return matches.argmax(axis=1)
 
 
+TWO_PI = 2.0 * math.pi
+# Taylor coefficients of sin up to y^13: on |y| <= pi/2 the remainder is below 1e-9.
+_SIN_TAYLOR = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(7))
+
+
 @inlined_kernel
-def _multipath(position, i, anchor, features, wavevectors, phases, amplitude):
-    """Range error of `anchor` at tag i's position (N, 3): a random smooth field per anchor.
+def _cos(phase):
+    """cos(phase) to ~1e-9 without a libm call: reduce to [-pi, pi], then 1 - 2 sin^2(r / 2) from its Taylor series."""
+    r = phase - TWO_PI * np.floor(phase / TWO_PI + 0.5)
+    y = 0.5 * r
+    y2 = y * y
+    series = _SIN_TAYLOR[6]
+    for j in range(5, -1, -1):
+        series = series * y2 + _SIN_TAYLOR[j]
+    sine = y * series
+    return 1.0 - 2.0 * sine * sine
+
+
+@inlined_kernel
+def _multipath(position, i, features, wavevectors, phases, amplitude, cosines, range_error):
+    """Range error (K,) of every anchor at tag i's position (N, 3) into range_error: a random smooth field per anchor.
 
     A sum of random cosines (random Fourier features of a Gaussian kernel with the configured
-    correlation length) whose variance is the multipath share of the error. The phases and
-    cosines are float32, the firmware's precision: the error, ~1e-6 of the amplitude, is far
-    below anything a TDoA measurement resolves.
+    correlation length) whose variance is the multipath share of the error. The phases are
+    float32, the firmware's precision (the error, ~1e-6 of the amplitude, is far below anything
+    a TDoA measurement resolves); the cosines (scratch (K * F,)) are a polynomial (_cos) that
+    the compiler vectorises over all anchors' features at once.
     """
     x, y, z = np.float32(position[i, 0]), np.float32(position[i, 1]), np.float32(position[i, 2])
-    total = np.float32(0.0)
-    for j in range(anchor * features, (anchor + 1) * features):
-        total += np.cos(x * wavevectors[0, j] + y * wavevectors[1, j] + z * wavevectors[2, j] + phases[j])
-    return np.float64(total) * amplitude
+    for j in range(cosines.shape[0]):
+        cosines[j] = _cos(np.float64(x * wavevectors[0, j] + y * wavevectors[1, j] + z * wavevectors[2, j] + phases[j]))
+    for anchor in range(range_error.shape[0]):
+        total = 0.0
+        for j in range(anchor * features, (anchor + 1) * features):
+            total += cosines[j]
+        range_error[anchor] = total * amplitude
 
 
 @inlined_kernel
@@ -260,10 +283,11 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
     if times.shape[0] * n > tags.shape[1]:
         raise ValueError("TDoA output buffers too small for this window")
     range_error = np.zeros(n_anchors)
-    known_error = np.zeros(n_anchors, dtype=np.bool_)
+    cosines = np.empty(phases.shape[0])
     count = 0
     for i in range(n):
-        known_error[:] = False
+        if noise_on and listening[i] and times.shape[0] > 0:
+            _multipath(positions, i, features, wavevectors, phases, k[K_MULTIPATH_AMPLITUDE], cosines, range_error)
         for e in range(times.shape[0]):
             sender = senders[e]
             received = listening[i]
@@ -293,12 +317,6 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
                     to_a, to_b = np.sqrt(to_a), np.sqrt(to_b)
                     difference = to_b - to_a
                     if noise_on:
-                        for anchor in (partner, sender):
-                            if not known_error[anchor]:
-                                range_error[anchor] = _multipath(
-                                    positions, i, anchor, features, wavevectors, phases, k[K_MULTIPATH_AMPLITUDE]
-                                )
-                                known_error[anchor] = True
                         difference = (
                             (to_b + range_error[sender]) - (to_a + range_error[partner])
                             + k[K_WHITE_STD] * next_normal(normal, cursor)
