@@ -22,7 +22,12 @@ continuous_time:
   w_ks: {a: 0.7, b: 10.0, c: 10000.0}
 discrete_time:
   thesis_gamma: 1.3079         # thesis 4.4, gamma_g
-  sample_time_s: 0.01          # assumed: T_s in (3.11); the ground station's 100 Hz control tick
+  # With the constants above Algorithm 1 gives 0.255. The thesis states neither T_s nor m, I_z, d for
+  # 4.4; gamma moves most with d (the rotation T_s v_t / d of (3.11)): d = 0.125 m gives 1.304, but
+  # then the CT design of 3.1.2 gives 1.04 instead of 0.8455, and no T_s in 0.005..0.3 s, mass
+  # (1..20 kg) or inertia tried reaches 1.3079 with d = 0.5 m. No one set reproduces both examples,
+  # so the CT-matched constants stay (the set-ups tried and their gammas: README, LPV agents).
+  sample_time_s: 0.01          # assumed: T_s in (3.11), not in the thesis; the SIL's 100 Hz controller step
   # W(z) = (b0 + b1 z^-1) / (1 + a1 z^-1), one filter per output channel, thesis (4.23)
   w_t: {b0: 0.001, b1: 0.001, a1: -0.999}
   w_ut: {b0: 0.13, b1: -0.13, a1: -0.71}

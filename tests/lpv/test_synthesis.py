@@ -7,9 +7,11 @@ import pytest
 
 from cfswarm.lpv.parameters import load_unicycle_design
 from cfswarm.lpv.state_space import lower_feedback
+from cfswarm.lpv.synthesis_dt import synthesize_polytopic
 from cfswarm.lpv.unicycle_design import (
     closed_loop_peak_gains,
     discrete_plant,
+    scheduling_range,
     synthesize_continuous,
     synthesize_discrete,
 )
@@ -18,10 +20,13 @@ from cfswarm.lpv.unicycle_design import (
 # firmware_params/lpv/unicycle.yaml the continuous-time design with both Lyapunov blocks
 # parameter dependent (the thesis's set-up) lands within 1 % of 0.8455, and the rate-free
 # design the SIL flies (X constant) within 3 %.
-# The discrete-time design does not reproduce gamma_g = 1.3079: with the assumed constants and
-# T_s = 0.01 s Algorithm 1 reaches about 0.25 (the thesis states neither T_s nor m, I_z, d, and
-# gamma moves with each), so the test states what this implementation guarantees instead.
+# The discrete-time design does not reproduce gamma_g = 1.3079 with those constants: Algorithm 1
+# reaches 0.255 at T_s = 0.01 s. Its gamma moves most with d (the rotation T_s v_t / d of (3.11)):
+# d = 0.125 m gives the thesis value, but then the continuous-time design gives 1.04, not 0.8455,
+# and no one set of the unstated constants gives both, so the file keeps the CT-matched ones.
 CT_TOLERANCE = 0.03
+DT_VALUE = 0.255  # Algorithm 1 with the design file's constants (README, LPV agents)
+DT_HANDLE_DISTANCE_AT_THESIS_GAMMA_M = 0.125
 
 
 @pytest.fixture(scope="module")
@@ -78,8 +83,21 @@ def test_discrete_vertex_controllers_stabilise_every_frozen_parameter(design, di
         assert loop.peak_gain(omega) <= discrete.gamma * (1 + 1e-3)
 
 
-def test_discrete_gamma_is_below_the_thesis_value_with_the_assumed_sample_time(design, discrete):
-    assert 0.0 < discrete.gamma < design.dt_thesis_gamma
+def test_discrete_gamma_is_the_documented_value_with_the_design_files_constants(design, discrete):
+    assert discrete.gamma == pytest.approx(DT_VALUE, rel=0.03)
+
+
+def test_discrete_polytopic_gamma_is_no_better_than_the_best_lti_design_at_either_vertex(design, discrete):
+    scheduling = scheduling_range(design)
+    for theta in scheduling.vertices():
+        frozen = synthesize_polytopic([discrete_plant(design, float(theta))], scheduling)
+        assert frozen.gamma <= discrete.gamma * (1 + 1e-3)
+
+
+def test_discrete_gamma_reaches_the_thesis_value_with_a_shorter_handle(design):
+    constants = dataclasses.replace(design.constants, handle_distance_m=DT_HANDLE_DISTANCE_AT_THESIS_GAMMA_M)
+    shorter = synthesize_discrete(dataclasses.replace(design, constants=constants))
+    assert shorter.gamma == pytest.approx(design.dt_thesis_gamma, rel=0.01)
 
 
 def test_the_cached_controller_matches_the_design_file(design):
