@@ -13,7 +13,8 @@ class UnicycleTrackingLoop:
     """The physical layer of one unicycle swarm: plant states (N, 5), controller states (N, n_K).
 
     Each step the handle-point error is turned into the body frame, e~ = R_psi (r - q_d) (the
-    orthonormal blocks of Figure 3.3), the controller scheduled on rho gives [f, tau_psi], and the
+    orthonormal blocks of Figure 3.3), the controller scheduled on rho gives [f, tau_psi], plus the
+    feed-forward of the reference's velocity and acceleration when they are given, and the
     nonlinear unicycle (3.1) is integrated by RK4 with the input held. The controller runs
     discretised exactly (zero-order hold) at the step `sample_time`.
 
@@ -21,8 +22,10 @@ class UnicycleTrackingLoop:
     stays in the range and under the rate bound the controller was synthesised for. Scheduled on
     v_t itself, the controller fed v_t back through its parameter-dependent matrices times its own
     states, which are not zero while it follows a moving reference: a loop no frozen design sees,
-    its gain growing with the speed, that oscillated at about 7 rad/s above 0.75 m/s. The filter's
-    time constant, the range over the rate bound, puts that loop's corner far below 7 rad/s.
+    its gain growing with the speed, that oscillated at about 7 rad/s from about 0.7 m/s on. The
+    filter's time constant, the range over the rate bound, puts that loop's corner far below it.
+    The feed-forward takes the flocking filter's corrections (2-3 rad/s) off the feedback loop,
+    which lags them by tens of degrees and then weaves with the filter.
     """
 
     def __init__(self, controller: GriddedController, constants: UnicycleConstants, states: np.ndarray, sample_time: float):

@@ -64,12 +64,12 @@ def test_mission_v_unicycles_reach_the_level_curve_psi_9_and_circle_it_at_the_re
     assert result.completed and result.landed.all()
     times, positions, velocities, psi = trace.since(30.0)  # on the curve by then
     centre = np.array([50.0, 50.0])
-    # The flock's centroid travels along the curve at the mission's speed alpha = 0.7 m/s; the
-    # damping c of (5.3) against beta of (5.21) leaves beta / (beta + c) of it, 0.677 m/s here.
+    # The flock goes round at the pace of alpha = 0.7 m/s on the curve (angular rate times 20.5 m);
+    # its centroid, about 0.6 m inside the curve, is a little slower (0.685 m/s when written).
     offset = positions.mean(axis=1) - centre
-    angle = np.unwrap(np.arctan2(offset[:, 1], offset[:, 0]))
-    centroid_speed = np.polyfit(times, angle, 1)[0] * np.linalg.norm(offset, axis=1).mean()
-    assert centroid_speed == pytest.approx(0.7, rel=0.05)
+    angular_rate = np.polyfit(times, np.unwrap(np.arctan2(offset[:, 1], offset[:, 0])), 1)[0]
+    assert angular_rate * 20.5 == pytest.approx(0.7, rel=0.03)
+    assert angular_rate * np.linalg.norm(offset, axis=1).mean() == pytest.approx(0.7, rel=0.05)
     # Every unicycle moves steadily at that speed: no oscillation of its own or through the filter.
     speed = np.linalg.norm(velocities, axis=2)  # (T, N)
     assert np.all(np.abs(speed.mean(axis=0) - 0.7) < 0.035)
