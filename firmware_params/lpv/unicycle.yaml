@@ -10,7 +10,7 @@ scheduling:
   rho: v_t                     # thesis (3.10): the one scheduling parameter is v_t (m/s)
   rho_min: -1.0                # thesis 3.1.2: "parameter range rho = [-1 1]"
   rho_max: 1.0
-  rate_bound: 2.0              # assumed: |d v_t / dt| <= 2 m/s^2
+  rate_bound: 2.0              # assumed: |d v_t / dt| <= 2 m/s^2; the SIL holds its schedule to it (1 s filter, cfswarm.lpv.scheduling)
   grid_points: 5               # default synthesis grid over [rho_min, rho_max]
   x_basis_degree: 0            # X constant: the controller needs no measurement of d v_t/dt
   y_basis_degree: 2            # Y(rho) = Y0 + rho Y1 + rho^2 Y2, the parameter-dependent Lyapunov block
