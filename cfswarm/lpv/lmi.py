@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -44,10 +45,13 @@ def solve(problem: cp.Problem, name: str, solver: str = DEFAULT_SOLVER, advice: 
     """Solve an LMI problem; raise LmiInfeasibleError on a proof of infeasibility, SolverFailedError on numerical failure.
 
     An 'optimal_inaccurate' answer is accepted (and reported as such) because the LMIs are
-    checked again by the callers on the constructed controller.
+    checked again by the callers on the constructed controller; cvxpy's own warning about it is
+    silenced, since the status in the report says the same where the caller can word it.
     """
     try:
-        problem.solve(solver=solver)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate", category=UserWarning)
+            problem.solve(solver=solver)
     except cp.error.SolverError as exc:
         raise SolverFailedError(name, f"solver error: {exc}") from None
     status = str(problem.status)

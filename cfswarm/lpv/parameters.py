@@ -47,6 +47,7 @@ class UnicycleDesign:
     w_ks: FirstOrderWeight
     controller_sample_time_s: float
     dt_thesis_gamma: float
+    dt_constants: UnicycleConstants  # section 4.4's agents: the constants above with their own handle distance
     sample_time_s: float
     w_t: FirstOrderWeight
     w_ut: FirstOrderWeight
@@ -123,6 +124,10 @@ def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
         w_ks=ct_weight("w_ks"),
         controller_sample_time_s=_number(uni, "controller_sample_time_s", path, "unicycle", positive=True),
         dt_thesis_gamma=_number(dt, "thesis_gamma", path, "discrete_time", positive=True),
+        dt_constants=UnicycleConstants(
+            constants.mass_kg, constants.yaw_inertia_kg_m2,
+            _number(dt, "handle_distance_m", path, "discrete_time", positive=True),
+        ),
         sample_time_s=_number(dt, "sample_time_s", path, "discrete_time", positive=True),
         w_t=dt_weight("w_t"),
         w_ut=dt_weight("w_ut"),

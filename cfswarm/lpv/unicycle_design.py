@@ -27,11 +27,11 @@ def continuous_plant(design: UnicycleDesign, rho: float) -> GeneralizedPlant:
 
 
 def discrete_plant(design: UnicycleDesign, theta: float) -> GeneralizedPlant:
-    """The S/KS generalized plant of (3.11) with the weights (4.23), frozen at theta = v_t."""
+    """The S/KS generalized plant of (3.11) for section 4.4's agents with the weights (4.23), frozen at theta = v_t."""
     sample_time = design.sample_time_s
     w_t = first_order_filter(design.w_t, N_OUTPUTS, sample_time)
     w_ut = first_order_filter(design.w_ut, N_INPUTS, sample_time)
-    return mixed_sensitivity_plant(handle_point_lpv_discrete(theta, design.constants, sample_time), w_t, w_ut)
+    return mixed_sensitivity_plant(handle_point_lpv_discrete(theta, design.dt_constants, sample_time), w_t, w_ut)
 
 
 def synthesize_continuous(

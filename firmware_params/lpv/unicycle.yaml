@@ -22,11 +22,14 @@ continuous_time:
   w_ks: {a: 0.7, b: 10.0, c: 10000.0}
 discrete_time:
   thesis_gamma: 1.3079         # thesis 4.4, gamma_g
-  # With the constants above Algorithm 1 gives 0.255. The thesis states neither T_s nor m, I_z, d for
-  # 4.4; gamma moves most with d (the rotation T_s v_t / d of (3.11)): d = 0.125 m gives 1.304, but
-  # then the CT design of 3.1.2 gives 1.04 instead of 0.8455, and no T_s in 0.005..0.3 s, mass
-  # (1..20 kg) or inertia tried reaches 1.3079 with d = 0.5 m. No one set reproduces both examples,
-  # so the CT-matched constants stay (the set-ups tried and their gammas: README, LPV agents).
+  # Section 4.4 is another application (15 agents in formation among obstacles) and states
+  # neither T_s nor m, I_z, d for its unicycles (3.11). gamma_g moves most with d (the rotation
+  # T_s v_t / d of (3.11)): with the mass and inertia above, d = 0.5 m gives 0.255, 0.3 m 0.39,
+  # 0.2 m 0.64, 0.15 m 0.98, 0.125 m 1.304, 0.1 m 1.99; T_s in 0.005..0.3 s, m up to 20 kg or
+  # other inertias do not reach 1.3079 at d = 0.5 m, and the formulation is not the cause
+  # (README, LPV agents). So d here is calibrated, not confirmed: the value that reproduces the
+  # thesis's gamma_g. It is not the CT example's d: at 0.125 m the design of 3.1.2 gives 1.04.
+  handle_distance_m: 0.125     # calibrated on gamma_g = 1.3079 (see above); section 4.4 does not state it
   sample_time_s: 0.01          # assumed: T_s in (3.11), not in the thesis; the SIL's 100 Hz controller step
   # W(z) = (b0 + b1 z^-1) / (1 + a1 z^-1), one filter per output channel, thesis (4.23)
   w_t: {b0: 0.001, b1: 0.001, a1: -0.999}

@@ -20,13 +20,12 @@ from cfswarm.lpv.unicycle_design import (
 # firmware_params/lpv/unicycle.yaml the continuous-time design with both Lyapunov blocks
 # parameter dependent (the thesis's set-up) lands within 1 % of 0.8455, and the rate-free
 # design the SIL flies (X constant) within 3 %.
-# The discrete-time design does not reproduce gamma_g = 1.3079 with those constants: Algorithm 1
-# reaches 0.255 at T_s = 0.01 s. Its gamma moves most with d (the rotation T_s v_t / d of (3.11)):
-# d = 0.125 m gives the thesis value, but then the continuous-time design gives 1.04, not 0.8455,
-# and no one set of the unstated constants gives both, so the file keeps the CT-matched ones.
+# Section 4.4 states no handle distance for its unicycles; the design file calibrates it on the
+# thesis's gamma_g (0.125 m), so the DT check is agreement by construction within DT_TOLERANCE.
+# With the CT example's constants (d = 0.5 m) Algorithm 1 reaches only DT_VALUE_AT_CT_CONSTANTS.
 CT_TOLERANCE = 0.03
-DT_VALUE = 0.255  # Algorithm 1 with the design file's constants (README, LPV agents)
-DT_HANDLE_DISTANCE_AT_THESIS_GAMMA_M = 0.125
+DT_TOLERANCE = 0.01
+DT_VALUE_AT_CT_CONSTANTS = 0.255  # README, LPV agents
 
 
 @pytest.fixture(scope="module")
@@ -83,8 +82,8 @@ def test_discrete_vertex_controllers_stabilise_every_frozen_parameter(design, di
         assert loop.peak_gain(omega) <= discrete.gamma * (1 + 1e-3)
 
 
-def test_discrete_gamma_is_the_documented_value_with_the_design_files_constants(design, discrete):
-    assert discrete.gamma == pytest.approx(DT_VALUE, rel=0.03)
+def test_discrete_gamma_matches_the_thesis_with_the_calibrated_handle_distance(design, discrete):
+    assert discrete.gamma == pytest.approx(design.dt_thesis_gamma, rel=DT_TOLERANCE)
 
 
 def test_discrete_polytopic_gamma_is_no_better_than_the_best_lti_design_at_either_vertex(design, discrete):
@@ -94,10 +93,9 @@ def test_discrete_polytopic_gamma_is_no_better_than_the_best_lti_design_at_eithe
         assert frozen.gamma <= discrete.gamma * (1 + 1e-3)
 
 
-def test_discrete_gamma_reaches_the_thesis_value_with_a_shorter_handle(design):
-    constants = dataclasses.replace(design.constants, handle_distance_m=DT_HANDLE_DISTANCE_AT_THESIS_GAMMA_M)
-    shorter = synthesize_discrete(dataclasses.replace(design, constants=constants))
-    assert shorter.gamma == pytest.approx(design.dt_thesis_gamma, rel=0.01)
+def test_discrete_gamma_with_the_continuous_examples_constants_is_the_documented_value(design):
+    longer = synthesize_discrete(dataclasses.replace(design, dt_constants=design.constants))
+    assert longer.gamma == pytest.approx(DT_VALUE_AT_CT_CONSTANTS, rel=0.03)
 
 
 def test_the_cached_controller_matches_the_design_file(design):
