@@ -31,10 +31,24 @@ N_CONSTANTS = 6
 
 
 @inlined_kernel
+def _interpolate(x, xp, fp):
+    """np.interp for one x: piecewise linear through (xp, fp) (xp increasing), held at the ends."""
+    if x <= xp[0]:
+        return fp[0]
+    last = xp.shape[0] - 1
+    if x >= xp[last]:
+        return fp[last]
+    j = 0
+    while xp[j + 1] <= x:
+        j += 1
+    return (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]) * (x - xp[j]) + fp[j]
+
+
+@inlined_kernel
 def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
     """vbat := OCV(soc) - current * internal resistance where powered, else 0."""
     for i in range(powered.shape[0]):
-        ocv = np.interp(cells[SOC, i], ocv_soc, ocv_v)
+        ocv = _interpolate(cells[SOC, i], ocv_soc, ocv_v)
         cells[VBAT, i] = ocv - cells[CURRENT, i] * k[K_INTERNAL_RESISTANCE] if powered[i] else 0.0
 
 

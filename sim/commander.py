@@ -54,8 +54,10 @@ def _offer(mask, modes, values, priority, t, stored_modes, stored_values, stored
     for i in range(mask.shape[0]):
         if mask[i] and priority >= stored_priority[i]:
             accepted[i] = True
-            stored_modes[i] = modes[i]
-            stored_values[i] = values[i]
+            for m in range(modes.shape[1]):
+                stored_modes[i, m] = modes[i, m]
+            for v in range(values.shape[1]):
+                stored_values[i, v] = values[i, v]
             stored_priority[i] = priority
             timestamp[i] = t
     return accepted

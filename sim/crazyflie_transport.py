@@ -10,6 +10,7 @@ for the wall clock.
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from collections.abc import Mapping
@@ -62,7 +63,7 @@ class CrazyflieTransport(Transport):
         self._connected = False
         self._closed = False
         self._wall_start: float | None = None
-        self._snapshot()
+        self._snapshot(self.swarm.t)
 
     # ----- connection and configuration ---------------------------------------------------------
 
@@ -139,25 +140,25 @@ class CrazyflieTransport(Transport):
         telemetry faults the estimate is read as it is now (age 0).
         """
         t = self.swarm.t
-        horizon = t - self.config.faults.latency_s + 1e-12
         position, velocity = self._last_state
         if self._radio_faults:
+            horizon = t - self.config.faults.latency_s + 1e-12
             while self._downlink and self._downlink[0][0] <= horizon:
                 stamp, received, sample_position, sample_velocity = self._downlink.popleft()
                 position[received] = sample_position[received]
                 velocity[received] = sample_velocity[received]
                 self._last_received[received] = stamp
         else:
-            live = self.swarm.link_up
-            estimate_position, estimate_velocity = self.swarm.estimate()
-            if live.all():
-                position, velocity = estimate_position, estimate_velocity
-                self._last_state = (position, velocity)
+            estimate_position, estimate_velocity, truth, live, everyone = self.swarm.telemetry()
+            if everyone:
+                self._last_state = (estimate_position, estimate_velocity)
                 self._last_received.fill(t)
-            else:
-                position[live] = estimate_position[live]
-                velocity[live] = estimate_velocity[live]
-                self._last_received[live] = t
+                return SwarmState(t, estimate_position.copy(), estimate_velocity.copy(), live, true_positions=truth,
+                                  age=np.zeros(self.n_agents))
+            live = self.swarm.link_up
+            position[live] = estimate_position[live]
+            velocity[live] = estimate_velocity[live]
+            self._last_received[live] = t
         age = t - self._last_received
         valid = self.swarm.link_up & np.isfinite(position).all(axis=1) & (age <= STALE_S + self.config.faults.latency_s)
         return SwarmState(
@@ -174,11 +175,11 @@ class CrazyflieTransport(Transport):
         if references.n_agents != self.n_agents:
             raise TransportError(f"references for {references.n_agents} drones sent to a swarm of {self.n_agents}")
         wire = np.empty((3, self.n_agents, 3))
-        finite = quantise_full_state(
-            *(np.ascontiguousarray(a, dtype=float) for a in (references.position, references.velocity, references.acceleration)),
-            wire,
+        finite = np.empty(self.n_agents, dtype=bool)
+        position, velocity, acceleration = (
+            np.ascontiguousarray(a, dtype=float) for a in (references.position, references.velocity, references.acceleration)
         )
-        if not finite.all():
+        if not quantise_full_state(position, velocity, acceleration, wire, finite):
             raise TransportError(f"non-finite reference for drones {np.flatnonzero(~finite).tolist()}; nothing sent")
         mask = self._mask(mask)
         self._sent += mask
@@ -228,14 +229,15 @@ class CrazyflieTransport(Transport):
     def _run_until(self, end: float) -> None:
         """Step to `end`, stopping for telemetry rounds (10 ms, when radio faults are on) and variance samples (100 ms)."""
         period = TELEMETRY_PERIOD_S if self._radio_faults else CONVERGENCE_SAMPLE_PERIOD_S
-        while self.swarm.t < end - 1e-9:
-            next_sample = (np.floor(self.swarm.t / period + 1e-9) + 1.0) * period
-            self.swarm.step(min(end, next_sample) - self.swarm.t)
-            self._snapshot()
-
-    def _snapshot(self) -> None:
-        """One telemetry round through the radio faults (queued behind the latency), and the variance samples."""
         t = self.swarm.t
+        while t < end - 1e-9:
+            next_sample = (math.floor(t / period + 1e-9) + 1.0) * period
+            self.swarm.step(min(end, next_sample) - t)
+            t = self.swarm.t
+            self._snapshot(t)
+
+    def _snapshot(self, t: float) -> None:
+        """One telemetry round at time t through the radio faults (queued behind the latency), and the variance samples."""
         if self._radio_faults:
             received = self.swarm.link_up & self.swarm.faults.telemetry_received()
             self._downlink.append((t, received, np.array(self.swarm.est_position), np.array(self.swarm.est_velocity)))

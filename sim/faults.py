@@ -34,12 +34,13 @@ class FaultInjector:
         self._loss_times = np.array([loss.t for loss in plan.drone_lost], dtype=float)
         self._loss_power = np.array([loss.kind == "power" for loss in plan.drone_lost], dtype=bool)
         self._applied = np.zeros(len(plan.drone_lost), dtype=bool)  # (L,) losses already reported by lost()
+        self._pending = bool(plan.drone_lost)
         self.lps_outage_windows = np.array(plan.lps_outages, dtype=float).reshape(-1, 2)  # (W, 2) [start, end) s, every drone
         self._none = np.zeros(n, dtype=bool)
 
     def pending(self) -> bool:
         """Whether a drone loss of the plan has not been reported by lost() yet."""
-        return not self._applied.all()
+        return self._pending
 
     def lost(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """((N,) link lost, (N,) power lost) by time t."""
@@ -47,6 +48,7 @@ class FaultInjector:
             return self._none, self._none
         due = self._loss_times <= t
         self._applied |= due
+        self._pending = not self._applied.all()
         link = np.zeros(self.n, dtype=bool)
         power = np.zeros(self.n, dtype=bool)
         link[self._loss_agents[due & ~self._loss_power]] = True

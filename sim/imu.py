@@ -90,8 +90,10 @@ def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor):
     acc_mean, gyro_mean, bias, readings = borrowed(acc_mean), borrowed(gyro_mean), borrowed(bias), borrowed(readings)
     k, normal, cursor = borrowed(k), borrowed(normal), borrowed(cursor)
     if k[K_NOISE_ON] == 0.0:
-        readings[0] = acc_mean
-        readings[1] = gyro_mean
+        for i in range(acc_mean.shape[0]):
+            for axis in range(3):
+                readings[0, i, axis] = acc_mean[i, axis]
+                readings[1, i, axis] = gyro_mean[i, axis]
         return
     root_dt = math.sqrt(dt)
     white_scale = 1.0 / math.sqrt(2.0 * dt)

@@ -55,9 +55,11 @@ LOCO_MODE_AUTO = 0
 @inlined_kernel
 def _effective_setpoints(modes, values, state, eff_modes, eff_values):
     """The commander's setpoints with the supervisor's level-out override (x/y off, level, no yaw rate) into eff_*."""
-    eff_modes[:] = modes
-    eff_values[:] = values
     for i in range(state.shape[0]):
+        for m in range(sp.N_MODES):
+            eff_modes[i, m] = modes[i, m]
+        for v in range(sp.N_VALUES):
+            eff_values[i, v] = values[i, v]
         if state[i] == WARNING_LEVEL_OUT:
             eff_modes[i, sp.MODE_X] = sp.DISABLE
             eff_modes[i, sp.MODE_Y] = sp.DISABLE
@@ -68,6 +70,15 @@ def _effective_setpoints(modes, values, state, eff_modes, eff_values):
             eff_values[i, sp.ATT_ROLL] = 0.0
             eff_values[i, sp.ATT_PITCH] = 0.0
             eff_values[i, sp.RATE_YAW] = 0.0
+
+
+@inlined_kernel
+def _any(mask):
+    """Whether any entry of the bool array mask is True."""
+    for i in range(mask.shape[0]):
+        if mask[i]:
+            return True
+    return False
 
 
 @inlined_kernel
@@ -147,7 +158,8 @@ def run_lockstep(
         clock[SUMMED_TICKS] = 0
         for i in range(n):
             flying[i] = sup_state[i] == FLYING or sup_state[i] == WARNING_LEVEL_OUT
-        est_acc[:] = readings[0]
+            for axis in range(3):
+                est_acc[i, axis] = readings[0, i, axis]
         predict_all(est_x, est_q, est_rotation, est_cov, readings[0], readings[1], flying, dt, est_noise, est_k)
         t_end = clock[TICK] * dt_tick
         out = _lps_out(t_end - dt, lps_outages)
@@ -161,7 +173,7 @@ def run_lockstep(
             fuse_tdoa(est_x, est_cov, est_level, tdoa_tags, tdoa_values, count, lps_anchors[KNOWN_POSITIONS],
                       lps_k[K_FIRMWARE_STD], est_k, scratch)
             lost = finalize_all(est_x, est_q, est_rotation, est_cov, est_k)
-            if lost.any():
+            if _any(lost):
                 reset_rows(lost, est_initial, est_x, est_q, est_rotation, est_cov, est_acc, est_level, est_initial,
                            est_initial_variance, est_k)
         for i in range(n):

@@ -194,8 +194,8 @@ class Tdoa3Lps:
 
 
 TWO_PI = 2.0 * math.pi
-# Taylor coefficients of sin up to y^13: on |y| <= pi/2 the remainder is below 1e-9.
-_SIN_TAYLOR = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(7))
+# Taylor coefficients of sin, y^1 to y^13: on |y| <= pi/2 the remainder is below 1e-9.
+S1, S3, S5, S7, S9, S11, S13 = ((-1.0) ** j / math.factorial(2 * j + 1) for j in range(7))
 
 
 @inlined_kernel
@@ -204,10 +204,7 @@ def _cos(phase):
     r = phase - TWO_PI * np.floor(phase / TWO_PI + 0.5)
     y = 0.5 * r
     y2 = y * y
-    series = _SIN_TAYLOR[6]
-    for j in range(5, -1, -1):
-        series = series * y2 + _SIN_TAYLOR[j]
-    sine = y * series
+    sine = y * (S1 + y2 * (S3 + y2 * (S5 + y2 * (S7 + y2 * (S9 + y2 * (S11 + y2 * S13))))))
     return 1.0 - 2.0 * sine * sine
 
 
@@ -238,7 +235,10 @@ def _schedule(until, next_tx, k, uniform, cursor):
     Each anchor sends at next_tx and then every period plus a uniform jitter of +-tx_randomisation.
     """
     period, half_width = k[K_PERIOD], k[K_TX_HALF_WIDTH]
-    rounds = max(int((until - next_tx.min()) // (period - half_width)) + 2, 0)
+    earliest = until
+    for anchor in range(next_tx.shape[0]):
+        earliest = min(earliest, next_tx[anchor])
+    rounds = int((until - earliest) // (period - half_width)) + 2
     times = np.empty(rounds * next_tx.shape[0])
     anchors = np.empty(rounds * next_tx.shape[0], dtype=np.int64)
     count = 0

@@ -28,7 +28,7 @@ from sim.attitude import firmware_rpy_deg
 from sim.battery import Battery
 from sim.controller_mellinger import MELLINGER_PARAMS, N_MELLINGER_STATE
 from sim.controller_pid import N_AXES, PID_GAIN_PARAMS
-from sim.estimator import KalmanEstimator, world_estimate
+from sim.estimator import KalmanEstimator
 from sim.faults import FaultInjector
 from sim.high_level_commander import DISABLED, HighLevelCommander
 from sim.imu import NORMALS_PER_DRONE, Imu
@@ -38,6 +38,7 @@ from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
 from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID
 from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
+from sim.wire import read_telemetry
 
 LOCO_MODES = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
 CONTROLLER_AUTO = 0
@@ -295,9 +296,7 @@ class CrazyflieSwarm:
         mask = np.asarray(mask, dtype=bool) & self._link_up
         self._last_packet[mask] = t
         values = self._full_state_values
-        values[:, sp.POS] = pos
-        values[:, sp.VEL] = vel
-        values[:, sp.ACC] = acc
+        np.concatenate((pos, vel, acc), axis=1, out=values[:, sp.POS.start:sp.ACC.stop])
         accepted = self.commander.set(mask, self._full_state_modes, values, cmd.PRIORITY_CRTP, t)
         self.hl.disable(accepted)
         return accepted
@@ -427,11 +426,14 @@ class CrazyflieSwarm:
         """(N,3) onboard estimate (stateEstimate.x/y/z), m."""
         return self._read_only(self.estimator.position)
 
-    def estimate(self) -> tuple[np.ndarray, np.ndarray]:
-        """New (N,3) arrays of the onboard estimate: stateEstimate.x/y/z (m) and vx/vy/vz (m/s), in one kernel call."""
-        position, velocity = np.empty((self.n, 3)), np.empty((self.n, 3))
-        world_estimate(*self.estimator.arrays()[:3], position, velocity, np.empty((self.n, 4)))
-        return position, velocity
+    def telemetry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+        """New arrays in one kernel call: stateEstimate.x/y/z (N,3) m and vx/vy/vz (N,3) m/s, the true positions
+        (N,3), live (N,) (link up, powered, finite estimate), and whether every drone is live."""
+        position, velocity, truth = np.empty((self.n, 3)), np.empty((self.n, 3)), np.empty((self.n, 3))
+        live = np.empty(self.n, dtype=bool)
+        x, _, rotation = self.estimator.arrays()[:3]
+        everyone = read_telemetry(x, rotation, self._pos, self._link_up, self.battery.powered, position, velocity, truth, live)
+        return position, velocity, truth, live, everyone
 
     @property
     def est_velocity(self) -> np.ndarray:

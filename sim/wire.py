@@ -1,4 +1,5 @@
-"""Full-state setpoints as the radio carries them (crazyflie-facts D.1 type 6): mm, mm/s, mm/s^2 in int16."""
+"""What crosses the simulated radio each tick: full-state setpoints quantised as on the wire (crazyflie-facts
+D.1 type 6: mm, mm/s, mm/s^2 in int16), and the estimate the drones stream back."""
 
 from __future__ import annotations
 
@@ -11,13 +12,14 @@ INT16_MAX = 32767
 
 
 @kernel
-def quantise_full_state(position, velocity, acceleration, wire):
+def quantise_full_state(position, velocity, acceleration, wire, finite):
     """wire (3, N, 3) := position, velocity, acceleration (N, 3) truncated to the wire's int16 steps, back in SI units.
 
-    Returns the (N,) mask of drones whose nine values are all finite (the others' rows are not meaningful).
+    finite (N,) := whether each drone's nine values are finite (the others' rows are not meaningful);
+    returns whether all are.
     """
     n = position.shape[0]
-    finite = np.ones(n, dtype=np.bool_)
+    finite[:] = True
     for i in range(n):
         for axis in range(3):
             for row, source in enumerate((position, velocity, acceleration)):
@@ -26,4 +28,26 @@ def quantise_full_state(position, velocity, acceleration, wire):
                     finite[i] = False
                 steps = min(max(np.trunc(value * FULL_STATE_SCALE), -INT16_MAX - 1.0), float(INT16_MAX))
                 wire[row, i, axis] = steps / FULL_STATE_SCALE
-    return finite
+    return finite.all()
+
+
+@kernel
+def read_telemetry(state, rotation, truth, link_up, powered, position, velocity, truth_copy, live):
+    """The estimate each drone streams (position (N, 3), world velocity (N, 3)) and the truth beside it (truth_copy).
+
+    state (N, 9) and rotation (N, 3, 3) are the Kalman filter's; live (N,) := link up, powered and
+    a finite position estimate. Returns whether every drone is live.
+    """
+    everyone = True
+    for i in range(state.shape[0]):
+        finite = True
+        for axis in range(3):
+            position[i, axis] = state[i, axis]
+            velocity[i, axis] = (
+                rotation[i, axis, 0] * state[i, 3] + rotation[i, axis, 1] * state[i, 4] + rotation[i, axis, 2] * state[i, 5]
+            )
+            truth_copy[i, axis] = truth[i, axis]
+            finite = finite and np.isfinite(state[i, axis])
+        live[i] = link_up[i] and powered[i] and finite
+        everyone = everyone and live[i]
+    return everyone
