@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from sim import setpoint as sp
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel, kernel
 
 PRIORITY_DISABLE = 0
 PRIORITY_HIGHLEVEL = 1
@@ -47,19 +47,27 @@ class Commander:
         return t - self.timestamp
 
 
+@inlined_kernel
+def accept(i, priority, t, stored_priority, timestamp):
+    """Whether drone i's commander takes a setpoint of this priority (>= the stored one); if so it stores priority and time."""
+    if priority < stored_priority[i]:
+        return False
+    stored_priority[i] = priority
+    timestamp[i] = t
+    return True
+
+
 @kernel
 def _offer(mask, modes, values, priority, t, stored_modes, stored_values, stored_priority, timestamp):
     """Store the offered rows where mask and priority >= the stored priority; returns that accepted mask (N,)."""
     accepted = np.zeros(mask.shape[0], dtype=np.bool_)
     for i in range(mask.shape[0]):
-        if mask[i] and priority >= stored_priority[i]:
+        if mask[i] and accept(i, priority, t, stored_priority, timestamp):
             accepted[i] = True
             for m in range(modes.shape[1]):
                 stored_modes[i, m] = modes[i, m]
             for v in range(values.shape[1]):
                 stored_values[i, v] = values[i, v]
-            stored_priority[i] = priority
-            timestamp[i] = t
     return accepted
 
 

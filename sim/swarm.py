@@ -38,7 +38,7 @@ from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
 from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID
 from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
-from sim.wire import read_telemetry
+from sim.wire import deliver_full_state, read_telemetry
 
 LOCO_MODES = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
 CONTROLLER_AUTO = 0
@@ -120,9 +120,9 @@ class CrazyflieSwarm:
         self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
         self._last_packet = np.full(n, -np.inf)  # (N,) sim time of the last packet received
 
-        self._full_state_modes, self._full_state_values = sp.null_setpoints(n)  # level attitude, zero rates
-        self._full_state_modes[:, sp.MODE_X:sp.MODE_Z + 1] = sp.ABS
-        self._full_state_modes[:, sp.MODE_QUAT] = sp.ABS
+        self._full_state_modes, self._full_state_values = cmd.full_state_setpoint(
+            np.zeros(3), np.zeros(3), np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3)
+        )  # the row of a full-state setpoint with level attitude and zero rates; deliver_full_state fills in the motion
         period_s = self._ticks_per_hl * self._main_dt
         sends = self.lps.max_sends(period_s)
         self._uniforms_per_period = sends * (1 + UNIFORMS_PER_RECEPTION * n)
@@ -292,12 +292,13 @@ class CrazyflieSwarm:
 
         Drones whose link is down drop the packet. Returns the (N,) mask the commanders accepted.
         """
-        t = self.t
-        mask = np.asarray(mask, dtype=bool) & self._link_up
-        self._last_packet[mask] = t
-        values = self._full_state_values
-        np.concatenate((pos, vel, acc), axis=1, out=values[:, sp.POS.start:sp.ACC.stop])
-        accepted = self.commander.set(mask, self._full_state_modes, values, cmd.PRIORITY_CRTP, t)
+        accepted = np.empty(self.n, dtype=bool)
+        c = self.commander
+        deliver_full_state(
+            np.ascontiguousarray(mask, dtype=bool), self._link_up, *(np.ascontiguousarray(a, dtype=float) for a in (pos, vel, acc)),
+            self._full_state_modes, self._full_state_values, cmd.PRIORITY_CRTP, self.t, c.modes, c.values, c.priority,
+            c.timestamp, self._last_packet, accepted,
+        )
         self.hl.disable(accepted)
         return accepted
 

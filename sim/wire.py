@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sim import setpoint as sp
+from sim.commander import accept
 from sim.compiled import kernel
 
 FULL_STATE_SCALE = 1000.0  # m -> mm on the wire
@@ -51,3 +53,28 @@ def read_telemetry(state, rotation, truth, link_up, powered, position, velocity,
         live[i] = link_up[i] and powered[i] and finite
         everyone = everyone and live[i]
     return everyone
+
+
+@kernel
+def deliver_full_state(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes,
+                       stored_values, stored_priority, timestamp, last_packet, accepted):
+    """Full-state setpoint packets to the drones in mask (N,): those whose link is up receive one at time t.
+
+    A received packet is radio activity (last_packet (N,) := t) and goes to the commander at
+    `priority`; where it is accepted (accepted (N,)) the stored setpoint becomes the row
+    template modes (7,), values (21,) with position, velocity, acceleration (N, 3) filled in.
+    """
+    for i in range(mask.shape[0]):
+        accepted[i] = False
+        if mask[i] and link_up[i]:
+            last_packet[i] = t
+            if accept(i, priority, t, stored_priority, timestamp):
+                accepted[i] = True
+                for m in range(sp.N_MODES):
+                    stored_modes[i, m] = modes[m]
+                for v in range(sp.N_VALUES):
+                    stored_values[i, v] = values[v]
+                for axis in range(3):
+                    stored_values[i, sp.POS_X + axis] = position[i, axis]
+                    stored_values[i, sp.VEL_X + axis] = velocity[i, axis]
+                    stored_values[i, sp.ACC_X + axis] = acceleration[i, axis]
