@@ -23,7 +23,7 @@ class QuadraticField:
 
     def value(self, q: np.ndarray) -> np.ndarray:
         d = q[..., : self.center.size] - self.center
-        return self.offset + np.sum(self.weights * d * d, axis=-1)
+        return self.offset + (d * d) @ self.weights
 
     def gradient(self, q: np.ndarray) -> np.ndarray:
         grad = np.zeros(q.shape)
@@ -53,7 +53,7 @@ class GaussianField:
 
     def value(self, q: np.ndarray) -> np.ndarray:
         d = q[..., : self.center.size] - self.center
-        return self.amplitude * np.exp(-np.sum(self.weights * d * d, axis=-1))
+        return self.amplitude * np.exp(-((d * d) @ self.weights))
 
     def gradient(self, q: np.ndarray) -> np.ndarray:
         m = self.center.size

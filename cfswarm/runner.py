@@ -148,7 +148,7 @@ class MissionRunner:
         """The transport's state with psi measured at each drone by the ground station's field sensor."""
         state = self.transport.states()
         self._t = state.t
-        psi = self.mission.field.measure(np.nan_to_num(state.positions), self.rng)
+        psi = self.mission.field.measure(np.where(state.valid[:, None], state.positions, 0.0), self.rng)
         psi = np.where(state.valid, psi, np.nan)
         return state.with_psi(psi)
 

@@ -86,7 +86,7 @@ def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, f
         mark = time.perf_counter()
         state = transport.states()
         mark = _lap(parts, "states()", mark)
-        psi = mission.field.measure(np.nan_to_num(state.positions), field_rng)
+        psi = mission.field.measure(np.where(state.valid[:, None], state.positions, 0.0), field_rng)
         mark = _lap(parts, "field sensor", mark)
         output = flocking.step(dt, SwarmState(state.t, state.positions, state.velocities, state.valid, psi))
         mark = _lap(parts, "flocking filter", mark)
