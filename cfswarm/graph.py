@@ -10,7 +10,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from scipy.spatial import cKDTree
 
-from cfswarm.compiled import kernel
+from cfswarm.compiled import inlined_kernel, kernel
 
 DENSE_EIGEN_LIMIT = 400
 
@@ -44,18 +44,24 @@ def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
     return pairs[:count]
 
 
+@inlined_kernel
+def _squared_distance(positions, i, j):
+    """|x_j - x_i|^2 of two rows of positions (N, m)."""
+    squared = 0.0
+    for k in range(positions.shape[1]):
+        dz = positions[j, k] - positions[i, k]
+        squared += dz * dz
+    return squared
+
+
 @kernel
 def _pairs_within(positions, squared_radius, out):
     """Write the pairs i < j at most sqrt(squared_radius) apart into out (in row order); returns how many."""
-    n, m = positions.shape
+    n = positions.shape[0]
     count = 0
     for i in range(n):
         for j in range(i + 1, n):
-            squared = 0.0
-            for k in range(m):
-                dz = positions[j, k] - positions[i, k]
-                squared += dz * dz
-            if squared <= squared_radius:
+            if _squared_distance(positions, i, j) <= squared_radius:
                 out[count, 0] = i
                 out[count, 1] = j
                 count += 1
@@ -65,16 +71,13 @@ def _pairs_within(positions, squared_radius, out):
 @kernel
 def _closest_pair_kernel(positions):
     """(squared distance, i, j) of the closest pair i < j, the first in row order on a tie."""
-    n, m = positions.shape
+    n = positions.shape[0]
     best = np.inf
     best_i = 0
     best_j = 1
     for i in range(n):
         for j in range(i + 1, n):
-            squared = 0.0
-            for k in range(m):
-                dz = positions[j, k] - positions[i, k]
-                squared += dz * dz
+            squared = _squared_distance(positions, i, j)
             if squared < best:
                 best = squared
                 best_i = i
