@@ -40,17 +40,22 @@ class EstimatorInputError(ValueError):
     """Estimator input with the wrong shape or a meaningless value."""
 
 
+@inlined_kernel
+def _bounded(value, diagonal, k):
+    """A covariance entry within MAX_COVARIANCE (NaN becomes it) and, on the diagonal, at least MIN_COVARIANCE."""
+    if math.isnan(value) or value > k[K_MAX_COVARIANCE]:
+        return k[K_MAX_COVARIANCE]
+    if diagonal and value < k[K_MIN_COVARIANCE]:
+        return k[K_MIN_COVARIANCE]
+    return value
+
+
 @kernel
 def _bound_covariance(p, k):
     """Symmetrise one covariance p (9, 9) and keep it within MIN/MAX_COVARIANCE (NaN becomes the maximum)."""
-    high, low = k[K_MAX_COVARIANCE], k[K_MIN_COVARIANCE]
     for a in range(STATE_SIZE):
         for b in range(a, STATE_SIZE):
-            value = 0.5 * (p[a, b] + p[b, a])
-            if math.isnan(value) or value > high:
-                value = high
-            elif a == b and value < low:
-                value = low
+            value = _bounded(0.5 * (p[a, b] + p[b, a]), a == b, k)
             p[a, b] = value
             p[b, a] = value
 
@@ -215,11 +220,13 @@ def _scalar_update(state, covariance, i, h0, h1, h2, error, variance, gated, lev
     scale = 1.0 / innovation_variance
     for a in range(STATE_SIZE):
         state[i, a] += ph[a] * scale * error
-    for a in range(STATE_SIZE):
-        gain = ph[a] * scale
-        for b in range(STATE_SIZE):
-            p[a, b] -= gain * ph[b]
-    _bound_covariance(p, k)
+    for a in range(STATE_SIZE):  # P -= K ph^T, symmetrised and bounded in the same pass
+        for b in range(a, STATE_SIZE):
+            upper = p[a, b] - ph[a] * scale * ph[b]
+            lower = p[b, a] - ph[b] * scale * ph[a]
+            value = _bounded(0.5 * (upper + lower), a == b, k)
+            p[a, b] = value
+            p[b, a] = value
     return True
 
 

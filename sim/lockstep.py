@@ -121,6 +121,8 @@ def run_lockstep(
     flying = np.empty(n, dtype=np.bool_)
     listening = np.empty(n, dtype=np.bool_)
     scratch = np.empty(STATE_SIZE)
+    est_rpy_fw = np.empty((n, 3))
+    gyro_dps = np.empty(3)
     last_motor_on = sup_timers[LAST_MOTOR_ON]
     while clock[TICK] < target_tick:
         tick = clock[TICK]
@@ -140,7 +142,7 @@ def run_lockstep(
         run_main_loop(
             ticks, tick, eff_modes, eff_values, est_pos, est_vel, est_quat, pos, vel, quat, omega, motor_thrust,
             motor_cmd, allowed, control, integ, prev, desired, mel_memory, prev_modes, controller_type, param_values,
-            gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on, imu_bias[1],
+            gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on, imu_bias[1], est_rpy_fw, gyro_dps,
         )
         clock[TICK] += ticks
         clock[SUMMED_TICKS] += ticks

@@ -220,7 +220,9 @@ def _multipath(position, i, features, wavevectors, phases, amplitude, cosines, r
     """
     x, y, z = np.float32(position[i, 0]), np.float32(position[i, 1]), np.float32(position[i, 2])
     for j in range(cosines.shape[0]):
-        cosines[j] = _cos(np.float64(x * wavevectors[0, j] + y * wavevectors[1, j] + z * wavevectors[2, j] + phases[j]))
+        cosines[j] = x * wavevectors[0, j] + y * wavevectors[1, j] + z * wavevectors[2, j] + phases[j]
+    for j in range(cosines.shape[0]):
+        cosines[j] = _cos(cosines[j])
     for anchor in range(range_error.shape[0]):
         total = 0.0
         for j in range(anchor * features, (anchor + 1) * features):

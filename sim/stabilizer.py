@@ -41,7 +41,7 @@ def run_main_loop(
     prev: np.ndarray, desired: np.ndarray, mel_memory: np.ndarray, prev_modes: np.ndarray,
     controller_type: np.ndarray, values: np.ndarray, gidx_pid: np.ndarray, gidx_mel: np.ndarray, k: np.ndarray,
     specific_force: np.ndarray, acc_sum: np.ndarray, gyro_sum: np.ndarray, last_motor_on: np.ndarray,
-    gyro_bias: np.ndarray,
+    gyro_bias: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray,
 ) -> None:
     """Run n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
 
@@ -52,7 +52,8 @@ def run_main_loop(
     plus the IMU's current gyro bias gyro_bias (N,3) rad/s (its white noise is left to the 100 Hz
     readings). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
     estimator's IMU average; last_motor_on (N,) records the time a motor last ran (flight detection).
-    The arguments are borrowed (sim.compiled.borrowed) for the helpers every tick inlines.
+    est_rpy_fw (N,3) and gyro_dps (3,) are scratch. The arguments are borrowed (sim.compiled.borrowed)
+    for the helpers every tick inlines.
     """
     modes, values_sp, est_pos, est_vel = borrowed(modes), borrowed(values_sp), borrowed(est_pos), borrowed(est_vel)
     est_quat, pos, vel, quat, omega = borrowed(est_quat), borrowed(pos), borrowed(vel), borrowed(quat), borrowed(omega)
@@ -62,11 +63,10 @@ def run_main_loop(
     values, gidx_pid, gidx_mel, k = borrowed(values), borrowed(gidx_pid), borrowed(gidx_mel), borrowed(k)
     specific_force, acc_sum, gyro_sum = borrowed(specific_force), borrowed(acc_sum), borrowed(gyro_sum)
     last_motor_on, gyro_bias = borrowed(last_motor_on), borrowed(gyro_bias)
+    est_rpy_fw, gyro_dps = borrowed(est_rpy_fw), borrowed(gyro_dps)
     n = modes.shape[0]
     position_divider = int(k[kc.POSITION_DIVIDER])
     attitude_divider = int(k[kc.ATTITUDE_DIVIDER])
-    gyro_dps = np.empty(3)
-    est_rpy_fw = np.empty((n, 3))
     for i in range(n):
         estimate_rpy_deg(est_quat, i, est_rpy_fw)
         mellinger = controller_type[i] == CONTROLLER_MELLINGER

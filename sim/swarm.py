@@ -116,6 +116,7 @@ class CrazyflieSwarm:
         self._clock[lockstep.TICKS_PER_SUPERVISOR] = self._ticks_per_supervisor
         self._clock[lockstep.ANCHOR_LOCO_MODE] = LOCO_MODES[self.anchors.mode]
         self._target_time = 0.0
+        self._t = 0.0  # clock[TICK] * main-loop period, kept beside the clock the lockstep advances
         self._link_up = np.ones(n, dtype=bool)
         self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
         self._last_packet = np.full(n, -np.inf)  # (N,) sim time of the last packet received
@@ -146,7 +147,7 @@ class CrazyflieSwarm:
     @property
     def t(self) -> float:
         """Simulated time in seconds (main-loop ticks / 1000)."""
-        return int(self._clock[lockstep.TICK]) * self._main_dt
+        return self._t
 
     def step(self, duration_s: float) -> None:
         """Advance the whole swarm by duration_s seconds in lockstep 1 kHz ticks (fractions carry over).
@@ -160,8 +161,8 @@ class CrazyflieSwarm:
         self._target_time += duration_s
         target_tick = int(round(self._target_time / self._main_dt))
         per_period = self._ticks_per_hl
-        while self._clock[lockstep.TICK] < target_tick:
-            tick = int(self._clock[lockstep.TICK])
+        tick = int(self._clock[lockstep.TICK])
+        while tick < target_tick:
             period_start = tick - tick % per_period
             end = min(target_tick, period_start + CHUNK_PERIODS * per_period)
             if tick == period_start and (self.faults.pending() or not self.hl.all_disabled()):
@@ -170,6 +171,8 @@ class CrazyflieSwarm:
             periods = -(-(end - period_start) // per_period)
             self._pool.reserve(periods * self._uniforms_per_period, periods * self._normals_per_period)
             lockstep.run_lockstep(end, *self._lockstep_arrays, self._pool.uniform, self._pool.normal, self._pool.cursor)
+            tick = int(self._clock[lockstep.TICK])
+            self._t = tick * self._main_dt
 
     def _hundred_hz(self) -> None:
         """Faults that switch on and the high-level commander's injection (the lockstep runs the supervisor)."""

@@ -25,3 +25,20 @@ def test_same_seed_gives_identical_arrays():
 
 def test_different_seeds_give_different_estimates():
     assert not np.array_equal(_fly(5)[1], _fly(6)[1])
+
+
+def _steady(step_s: float) -> list[np.ndarray]:
+    """A swarm holding full-state setpoints (the lockstep's many-period path) for 1 s in steps of step_s."""
+    swarm = CrazyflieSwarm(2, STARTS, np.random.default_rng(3))
+    hold = STARTS + [0.0, 0.0, 0.5]
+    swarm.send_full_state_all(np.ones(2, dtype=bool), hold, np.zeros((2, 3)), np.zeros((2, 3)))
+    for _ in range(int(round(1.0 / step_s))):
+        swarm.step(step_s)
+    return [np.array(a) for a in (swarm.truth_position, swarm.est_position, swarm.kalman_variance, swarm.vbat)]
+
+
+def test_the_result_does_not_depend_on_how_the_time_is_stepped():
+    whole = _steady(1.0)
+    for step_s in (0.01, 0.004):
+        for first, second in zip(whole, _steady(step_s)):
+            assert np.array_equal(first, second)
