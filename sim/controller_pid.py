@@ -135,11 +135,22 @@ def position_controller(
 
 
 @inlined_kernel
+def setpoint_yaw(i: int, modes: np.ndarray, values_sp: np.ndarray) -> float:
+    """The yaw (deg, wrapped) drone i's setpoint holds in abs yaw or quat mode, constant while the setpoint is; else 0."""
+    if modes[i, sp.MODE_YAW] == sp.ABS:
+        return _wrap_degrees(values_sp[i, sp.ATT_YAW])
+    if modes[i, sp.MODE_QUAT] == sp.ABS:
+        qx, qy, qz, qw = values_sp[i, sp.QUAT_X], values_sp[i, sp.QUAT_Y], values_sp[i, sp.QUAT_Z], values_sp[i, sp.QUAT_W]
+        return _wrap_degrees(math.degrees(math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))))
+    return 0.0
+
+
+@inlined_kernel
 def update_desired_yaw(
-    i: int, modes: np.ndarray, values_sp: np.ndarray, est_yaw_fw: float, desired: np.ndarray, values: np.ndarray,
-    gidx: np.ndarray, k: np.ndarray,
+    i: int, modes: np.ndarray, values_sp: np.ndarray, est_yaw_fw: float, held_yaw: float, desired: np.ndarray,
+    values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
 ) -> None:
-    """Drone i's 500 Hz yaw bookkeeping: velocity mode integrates the yaw rate, abs copies the yaw, quat takes its yaw.
+    """Drone i's 500 Hz yaw bookkeeping: velocity mode integrates the yaw rate, abs and quat take held_yaw (setpoint_yaw).
 
     A nonzero pid_attitude.yawMaxDelta keeps the integrated yaw within that many degrees of the estimate.
     """
@@ -153,14 +164,11 @@ def update_desired_yaw(
                 yaw = est_yaw_fw + max_delta
             elif delta < -max_delta:
                 yaw = est_yaw_fw - max_delta
-    elif modes[i, sp.MODE_YAW] == sp.ABS:
-        yaw = values_sp[i, sp.ATT_YAW]
-    elif modes[i, sp.MODE_QUAT] == sp.ABS:
-        qx, qy, qz, qw = values_sp[i, sp.QUAT_X], values_sp[i, sp.QUAT_Y], values_sp[i, sp.QUAT_Z], values_sp[i, sp.QUAT_W]
-        yaw = math.degrees(math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
+        desired[i, DES_YAW] = _wrap_degrees(yaw)
+    elif modes[i, sp.MODE_YAW] == sp.ABS or modes[i, sp.MODE_QUAT] == sp.ABS:
+        desired[i, DES_YAW] = held_yaw
     else:
-        yaw = desired[i, DES_YAW]
-    desired[i, DES_YAW] = _wrap_degrees(yaw)
+        desired[i, DES_YAW] = _wrap_degrees(desired[i, DES_YAW])
 
 
 @inlined_kernel

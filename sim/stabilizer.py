@@ -16,7 +16,9 @@ from sim import kernel_constants as kc
 from sim import setpoint as sp
 from sim.compiled import borrowed, inlined_kernel, kernel
 from sim.controller_mellinger import N_MELLINGER_STATE, mellinger_controller
-from sim.controller_pid import DES_YAW, attitude_controller, position_controller, reset_pid_state, update_desired_yaw
+from sim.controller_pid import (
+    DES_YAW, attitude_controller, position_controller, reset_pid_state, setpoint_yaw, update_desired_yaw,
+)
 from sim.dynamics import dynamics_step
 from sim.power_distribution import legacy_mixer
 
@@ -69,6 +71,7 @@ def run_main_loop(
     attitude_divider = int(k[kc.ATTITUDE_DIVIDER])
     for i in range(n):
         estimate_rpy_deg(est_quat, i, est_rpy_fw)
+        held_yaw = setpoint_yaw(i, modes, values_sp)
         mellinger = controller_type[i] == CONTROLLER_MELLINGER
         changed = False
         for m in range(sp.N_MODES):
@@ -91,7 +94,7 @@ def run_main_loop(
                                          mel_memory, control, values, gidx_mel, k)
             else:
                 if attitude_tick:
-                    update_desired_yaw(i, modes, values_sp, est_rpy_fw[i, 2], desired, values, gidx_pid, k)
+                    update_desired_yaw(i, modes, values_sp, est_rpy_fw[i, 2], held_yaw, desired, values, gidx_pid, k)
                 if tick % position_divider == 0:
                     position_controller(i, modes, values_sp, est_pos, est_vel, est_rpy_fw[i, 2], integ, prev, desired,
                                         values, gidx_pid, k)
