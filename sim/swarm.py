@@ -165,9 +165,10 @@ class CrazyflieSwarm:
         while tick < target_tick:
             period_start = tick - tick % per_period
             end = min(target_tick, period_start + CHUNK_PERIODS * per_period)
-            if tick == period_start and (self.faults.pending() or not self.hl.all_disabled()):
-                self._hundred_hz()
-                end = min(target_tick, tick + per_period)
+            if self.faults.pending() or not self.hl.all_disabled():
+                if tick == period_start:
+                    self._hundred_hz()
+                end = min(target_tick, period_start + per_period)
             periods = -(-(end - period_start) // per_period)
             self._pool.reserve(periods * self._uniforms_per_period, periods * self._normals_per_period)
             lockstep.run_lockstep(end, *self._lockstep_arrays, self._pool.uniform, self._pool.normal, self._pool.cursor)

@@ -27,9 +27,14 @@ def test_different_seeds_give_different_estimates():
     assert not np.array_equal(_fly(5)[1], _fly(6)[1])
 
 
-def _steady(step_s: float) -> list[np.ndarray]:
-    """A swarm holding full-state setpoints (the lockstep's many-period path) for 1 s in steps of step_s."""
+def _stepped(step_s: float) -> list[np.ndarray]:
+    """A high-level takeoff (one period per lockstep call), then full-state setpoints (many periods per call),
+    each flown for 1 s in steps of step_s."""
     swarm = CrazyflieSwarm(2, STARTS, np.random.default_rng(3))
+    for i in range(2):
+        swarm.hl_takeoff(i, 0.5, 0.0, True, 1.0)
+    for _ in range(int(round(1.0 / step_s))):
+        swarm.step(step_s)
     hold = STARTS + [0.0, 0.0, 0.5]
     swarm.send_full_state_all(np.ones(2, dtype=bool), hold, np.zeros((2, 3)), np.zeros((2, 3)))
     for _ in range(int(round(1.0 / step_s))):
@@ -38,7 +43,7 @@ def _steady(step_s: float) -> list[np.ndarray]:
 
 
 def test_the_result_does_not_depend_on_how_the_time_is_stepped():
-    whole = _steady(1.0)
+    whole = _stepped(1.0)
     for step_s in (0.01, 0.004):
-        for first, second in zip(whole, _steady(step_s)):
+        for first, second in zip(whole, _stepped(step_s)):
             assert np.array_equal(first, second)
