@@ -26,7 +26,7 @@ from cfswarm.estimation import estimate_field, identity_hessians
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential
 from cfswarm.graph import neighbour_pairs
-from cfswarm.navigation import GammaAgent, MissionLaw
+from cfswarm.navigation import GammaAgent, MissionLaw, navigational_feedback
 from cfswarm.swarm_state import References, SwarmState
 
 NAVIGATION_MODES = ("per_agent", "shared")
@@ -109,7 +109,7 @@ class FlockingFilter:
             u += self.law.acceleration(signed_psi, gradient, hessian, v)
         elif index.size > 0:  # the shared gamma-agent needs at least one measurement to move on
             u_r = self._step_gamma(dt, x, signed_psi, gradient, hessian)
-            u += self.params.c1 * (self.gamma.position - x) + self.params.c2 * (self.gamma.velocity - v) + u_r
+            u += navigational_feedback(x, v, self.gamma.position, self.gamma.velocity, self.params.c1, self.params.c2, u_r)
 
         block = np.zeros((3, n, 3))  # position, velocity, acceleration references in one allocation
         _integrate(self.q, self.p, index, u, dt, self.params.max_speed, block)
