@@ -22,6 +22,12 @@ def flight_summary(result: FlightResult) -> str:
         for i in range(m.n_agents):
             lines.append(f"  agent {i}: |Psi - Psi_ref| = {abs(result.final_psi[i] - m.psi_ref):.3f}, "
                          f"speed {result.final_speed[i]:.3f} m/s (required {m.law.speed:.2f})")
+        flying = np.all(np.isfinite(result.final_positions), axis=1)
+        if flying.any():
+            centroid = result.final_positions[flying].mean(axis=0, keepdims=True)
+            centre_error = abs(float(m.field.value(centroid)[0]) - m.psi_ref)
+            lines.append(f"  flock centroid: |Psi - Psi_ref| = {centre_error:.3f} (the drones straddle the curve "
+                         f"in their lattice, about d = {m.flocking.potential.d:g} m apart)")
     lines.append(f"  minimum separation (measured) {result.min_separation_m:.3f} m, limit {m.safety.min_separation_m} m")
     if np.isfinite(result.min_true_separation_m):
         lines.append(f"  minimum separation (true, in flight) {result.min_true_separation_m:.3f} m")
