@@ -85,6 +85,19 @@ def _features(d, width, out):
             col += 1
 
 
+@inlined_kernel
+def _unit_diagonal_eigh_2x2(b):
+    """Eigen-decomposition of [[1, b], [b, 1]] (an equilibrated 2x2 normal matrix), ascending, without LAPACK.
+
+    The eigenvalues are 1 - |b| and 1 + |b|, the eigenvectors (1, -sign b) and (1, sign b) over sqrt 2.
+    """
+    s = 1.0 if b >= 0.0 else -1.0
+    h = math.sqrt(0.5)
+    values = np.array([1.0 - abs(b), 1.0 + abs(b)])
+    vectors = np.array([[h, h], [-s * h, s * h]])
+    return values, vectors
+
+
 @kernel
 def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
     """Accumulate the normal equations per agent over the pairs, equilibrate, and solve them by eigh.
@@ -137,7 +150,10 @@ def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
         for a in range(width):
             for b in range(width):
                 equilibrated[a, b] = normal[i, a, b] * scale[a] * scale[b]
-        eigenvalues, eigenvectors = np.linalg.eigh(equilibrated)
+        if width == 2:
+            eigenvalues, eigenvectors = _unit_diagonal_eigh_2x2(equilibrated[0, 1])
+        else:
+            eigenvalues, eigenvectors = np.linalg.eigh(equilibrated)
         if not eigenvalues[0] > eigenvalues[width - 1] / max_condition:
             continue
         ok[i] = True

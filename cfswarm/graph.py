@@ -15,7 +15,7 @@ from cfswarm.compiled import inlined_kernel, kernel
 DENSE_EIGEN_LIMIT = 400
 
 
-SMALL_SWARM = 64  # below this, all-pairs arithmetic beats building a k-d tree
+SMALL_SWARM = 256  # up to this, compiled all-pairs search beats building a k-d tree (crossover near 400)
 
 
 @lru_cache(maxsize=64)
