@@ -113,7 +113,7 @@ class FlockingFilter:
 
         block = np.zeros((3, n, 3))  # position, velocity, acceleration references in one allocation
         _integrate(self.q, self.p, index, u, dt, self.params.max_speed, block)
-        if m == 2:
+        if m == 2:  # planar missions fly at `height` with zero vertical motion
             block[0, :, 2] = self.height
         gradient_full = np.zeros((n, 3))
         gradient_full[index, :m] = sign * gradient

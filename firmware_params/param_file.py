@@ -16,6 +16,11 @@ ENTRY_FIELDS = {"is_stored", "default_value", "stored_value"}
 # stabilizer.estimator 2 is the extended Kalman filter, the only one that fuses LPS; 0 (auto) picks the
 # complementary filter when written, 1 is the complementary filter ([FW] stabilizer.c, locodeck.c; crazyflie-facts C).
 KALMAN_ESTIMATOR = 2
+# stabilizer.controller: 0 auto (resolves to PID), 1 PID, 2 Mellinger; 3-5 (INDI, Brescianini, Lee) exist in
+# the firmware but are not modelled ([FW] stabilizer.c, controller/controller.c; crazyflie-facts D).
+CONTROLLER_AUTO = 0
+CONTROLLER_PID = 1
+CONTROLLER_MELLINGER = 2
 
 
 def load_param_file(path: str | Path | None = None) -> dict[str, float]:

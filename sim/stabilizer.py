@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from firmware_params.param_file import CONTROLLER_MELLINGER
 from sim import kernel_constants as kc
 from sim import setpoint as sp
 from sim.compiled import borrowed, inlined_kernel, kernel
@@ -22,8 +23,6 @@ from sim.controller_pid import (
 from sim.dynamics import dynamics_step
 from sim.power_distribution import legacy_mixer
 
-CONTROLLER_PID = 1
-CONTROLLER_MELLINGER = 2
 
 
 @inlined_kernel

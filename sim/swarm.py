@@ -21,6 +21,8 @@ import numpy as np
 
 from cfswarm.sim_config import FaultPlan
 from firmware_params import AnchorLayout, load_anchors, load_crazyflie_constants
+from firmware_params.anchors import LOCO_MODE_PARAM
+from firmware_params.param_file import CONTROLLER_AUTO, CONTROLLER_MELLINGER, CONTROLLER_PID, KALMAN_ESTIMATOR
 from sim import commander as cmd
 from sim import lockstep
 from sim import setpoint as sp
@@ -36,13 +38,9 @@ from sim.kernel_constants import pack_kernel_constants
 from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
-from sim.stabilizer import CONTROLLER_MELLINGER, CONTROLLER_PID
 from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
 from sim.wire import deliver_full_state, read_telemetry
 
-LOCO_MODES = {"twr": 1, "tdoa2": 2, "tdoa3": 3}
-CONTROLLER_AUTO = 0
-ESTIMATOR_KALMAN = 2
 CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
 
 
@@ -114,7 +112,7 @@ class CrazyflieSwarm:
         self._clock = np.zeros(lockstep.CLOCK_SIZE, dtype=np.int64)
         self._clock[lockstep.TICKS_PER_PERIOD] = self._ticks_per_hl
         self._clock[lockstep.TICKS_PER_SUPERVISOR] = self._ticks_per_supervisor
-        self._clock[lockstep.ANCHOR_LOCO_MODE] = LOCO_MODES[self.anchors.mode]
+        self._clock[lockstep.ANCHOR_LOCO_MODE] = LOCO_MODE_PARAM[self.anchors.mode]
         self._target_time = 0.0
         self._t = 0.0  # clock[TICK] * main-loop period, kept beside the clock the lockstep advances
         self._link_up = np.ones(n, dtype=bool)
@@ -211,8 +209,8 @@ class CrazyflieSwarm:
 
     def _on_estimator(self, i: int, value: float) -> None:
         """With a Loco deck the firmware runs the Kalman filter; other estimators are not modelled."""
-        if value != ESTIMATOR_KALMAN:
-            self.params.set_internal(i, "stabilizer.estimator", ESTIMATOR_KALMAN)
+        if value != KALMAN_ESTIMATOR:
+            self.params.set_internal(i, "stabilizer.estimator", KALMAN_ESTIMATOR)
             raise ParamError(f"stabilizer.estimator = {int(value)} is not modelled by the simulator; use 2 (Kalman)")
 
     def _on_reset_estimation(self, i: int, value: float) -> None:
@@ -504,7 +502,7 @@ class CrazyflieSwarm:
     def loco_mode(self) -> np.ndarray:
         """(N,) log loco.mode: the mode ranging runs in (auto locks onto the anchors' mode)."""
         mode = self.params.column("loco.mode")
-        return self._read_only(np.where(mode == 0, LOCO_MODES[self.anchors.mode], mode).astype(np.uint8))
+        return self._read_only(np.where(mode == 0, LOCO_MODE_PARAM[self.anchors.mode], mode).astype(np.uint8))
 
     @property
     def radio_connected(self) -> np.ndarray:
