@@ -26,7 +26,7 @@ def flight_summary(result: FlightResult) -> str:
         if flying.any():
             centroid = result.final_positions[flying].mean(axis=0, keepdims=True)
             centre_error = abs(float(m.field.value(centroid)[0]) - m.psi_ref)
-            lines.append(f"  flock centroid: |Psi - Psi_ref| = {centre_error:.3f} (the drones straddle the curve "
+            lines.append(f"  flock centroid: |Psi - Psi_ref| = {centre_error:.3f} (the agents straddle the curve "
                          f"in their lattice, about d = {m.flocking.potential.d:g} m apart)")
     lines.append(f"  minimum separation (measured) {result.min_separation_m:.3f} m, limit {m.safety.min_separation_m} m")
     if np.isfinite(result.min_true_separation_m):
