@@ -8,7 +8,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numba
+try:
+    import numba
+except ImportError as exc:
+    raise ImportError(
+        "cfswarm compiles the flocking tick's pair kernels and the simulator's loop with numba, which is not "
+        "installed; run `pip install numba`"
+    ) from exc
 
 
 def kernel(function: Callable) -> Callable:

@@ -6,25 +6,23 @@ keeps start-up short after the first run (the first compile takes a minute or tw
 off so results stay bit-identical from run to run.
 
 numba's on-disk cache checks only the caller's own source file, not the kernels it calls from
-other modules, so the cache directory is keyed by a hash of every kernel module: editing any of
-them recompiles instead of silently running stale machine code.
+other modules nor the module constants it freezes in, so the cache directory is keyed by a hash
+of every kernel module and of the modules they take constants or compiler options from (the
+firmware codes in firmware_params.param_file, cfswarm.compiled): editing any of them recompiles
+instead of silently running stale machine code.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Callable
 from pathlib import Path
 
-try:
-    import numba
-    from numba import types
-    from numba.extending import intrinsic
-except ImportError as exc:
-    raise ImportError(
-        "the Crazyflie simulator compiles its 1 kHz loop with numba, which is not installed; run `pip install numba`"
-    ) from exc
+import cfswarm.compiled  # before numba: it says what to do when numba is missing
+import firmware_params.param_file
+import numba
+from numba import types
+from numba.extending import intrinsic
 
 KERNEL_MODULES = (
     "compiled.py", "kernel_constants.py", "setpoint.py", "pid.py", "controller_pid.py",
@@ -32,7 +30,9 @@ KERNEL_MODULES = (
     "imu.py", "lps.py", "estimator.py", "supervisor.py", "battery.py", "commander.py", "lockstep.py", "wire.py",
 )
 _HERE = Path(__file__).resolve().parent
-_SOURCE_HASH = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in KERNEL_MODULES)).hexdigest()[:16]
+_SOURCES = [_HERE / name for name in KERNEL_MODULES] + [
+    Path(cfswarm.compiled.__file__), Path(firmware_params.param_file.__file__)]
+_SOURCE_HASH = hashlib.sha256(b"".join(path.read_bytes() for path in _SOURCES)).hexdigest()[:16]
 
 
 def _cache_root() -> Path:
@@ -46,16 +46,8 @@ def _cache_root() -> Path:
 
 
 numba.config.CACHE_DIR = str(_cache_root() / f"numba-{_SOURCE_HASH}")
-
-
-def kernel(function: Callable) -> Callable:
-    """Compile `function` with numba: no Python objects, cached on disk, no fastmath."""
-    return numba.njit(cache=True, fastmath=False, nogil=True)(function)
-
-
-def inlined_kernel(function: Callable) -> Callable:
-    """A kernel that numba inlines into its callers (the small helpers of the 1 kHz loop)."""
-    return numba.njit(cache=True, fastmath=False, nogil=True, inline="always")(function)
+kernel = cfswarm.compiled.kernel  # the project's one set of compiler options; cached under the directory above
+inlined_kernel = cfswarm.compiled.inlined_kernel
 
 
 @intrinsic
