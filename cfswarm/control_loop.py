@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfswarm.fields import ScalarField
 from cfswarm.flocking_filter import FilterOutput, FlockingFilter
 from cfswarm.mission import Mission
 from cfswarm.safety import SafetySupervisor, SafetyVerdict
@@ -45,6 +46,15 @@ class ControlLoop:
         output = self.filter.step(self.dt, masked)
         verdict = self.safety.check(state.t, output.references, state, health, active)
         return ControlStep(output, verdict)
+
+
+def sense_field(field: ScalarField, state: SwarmState, rng: np.random.Generator) -> np.ndarray:
+    """psi (N,) the ground station's field sensor reads at each drone: NaN where the state is not valid.
+
+    Every drone draws its noise, valid or not, so one drone's dropout does not shift the others'.
+    """
+    psi = field.measure(np.where(state.valid[:, None], state.positions, 0.0), rng)
+    return np.where(state.valid, psi, np.nan)
 
 
 def field_sensor_rng(seed: int) -> np.random.Generator:

@@ -7,6 +7,7 @@ package version; `read(path)` returns everything that reached the disk.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -86,9 +87,8 @@ class Recorder:
 
 
 def _without_adjacency(tick: Tick) -> Tick:
-    """The tick as buffered until the next flush: the record has no use for the (N, N) adjacency."""
-    return Tick(tick.t, tick.phase, tick.state, tick.references, tick.gradient, tick.true_gradient, None,
-                tick.lambda2, tick.min_separation, tick.health, tick.events)
+    """The tick as buffered until the next flush: the record has no use for the (N, N) adjacency the live view draws."""
+    return tick if tick.adjacency is None else dataclasses.replace(tick, adjacency=None)
 
 
 def ticks_columns(ticks: list[Tick]) -> dict[str, np.ndarray]:

@@ -13,7 +13,7 @@ from typing import Protocol, TextIO
 
 import numpy as np
 
-from cfswarm.control_loop import ControlLoop, field_sensor_rng
+from cfswarm.control_loop import ControlLoop, field_sensor_rng, sense_field
 from cfswarm.graph import adjacency_matrix, algebraic_connectivity, min_separation
 from cfswarm.mission import Mission
 from cfswarm.navigation import SOURCE_SEEKING
@@ -148,9 +148,7 @@ class MissionRunner:
         """The transport's state with psi measured at each drone by the ground station's field sensor."""
         state = self.transport.states()
         self._t = state.t
-        psi = self.mission.field.measure(np.where(state.valid[:, None], state.positions, 0.0), self.rng)
-        psi = np.where(state.valid, psi, np.nan)
-        return state.with_psi(psi)
+        return state.with_psi(sense_field(self.mission.field, state, self.rng))
 
     def _connect_and_configure(self) -> None:
         self._set_phase("connect")
@@ -286,8 +284,10 @@ class MissionRunner:
         elif pairs is not None:
             self.last_lambda2 = 0.0
         adjacency = None  # only the live view draws the (N, N) graph
-        if self.viz is not None:
-            adjacency = np.zeros((n, n)) if matrix is None else matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
+        if self.viz is not None and matrix is None:
+            adjacency = np.zeros((n, n))
+        elif self.viz is not None:
+            adjacency = matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
         lifted = np.nan_to_num(state.positions)
         true_gradient = self.mission.field.gradient(lifted)
         tick = Tick(state.t, self.phase, state, refs, gradient if gradient is not None else np.zeros((n, 3)),

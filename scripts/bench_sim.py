@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from cfswarm.control_loop import sense_field
 from cfswarm.flocking_filter import FlockingFilter
 from cfswarm.mission import load_mission
 from cfswarm.sim_config import SimConfig
@@ -86,7 +87,7 @@ def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, f
         mark = time.perf_counter()
         state = transport.states()
         mark = _lap(parts, "states()", mark)
-        psi = mission.field.measure(np.where(state.valid[:, None], state.positions, 0.0), field_rng)
+        psi = sense_field(mission.field, state, field_rng)
         mark = _lap(parts, "field sensor", mark)
         output = flocking.step(dt, SwarmState(state.t, state.positions, state.velocities, state.valid, psi))
         mark = _lap(parts, "flocking filter", mark)
