@@ -67,3 +67,22 @@ def test_attractive_repulsive_potential_has_its_minimum_at_d():
     pot = potential()
     s = np.linspace(0.01, pot.r_sigma, 2000)
     assert s[np.argmin(pot.potential(s))] == pytest.approx(pot.d_sigma, abs=2e-3)
+
+
+def test_compiled_interaction_sums_the_numpy_force_and_alignment_per_agent():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 1.5, (12, 2))
+    v = rng.normal(0.0, 0.3, (12, 2))
+    pot = potential(a=5.0, b=20.0)
+    i, j = np.triu_indices(12, k=1)
+    pairs = np.stack([i, j], axis=1)
+    diff = x[j] - x[i]
+    weights = pot.adjacency(diff)
+    term = pot.force(diff) + weights[:, None] * (v[j] - v[i])
+    expected = np.zeros_like(x)
+    np.add.at(expected, i, term)
+    np.add.at(expected, j, -term)
+    u, compiled_weights = pot.interaction(x, v, pairs)
+    assert np.count_nonzero(weights) and np.count_nonzero(weights == 0.0)  # both sides of the cut-off r
+    np.testing.assert_allclose(compiled_weights, weights, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(u, expected, rtol=1e-10, atol=1e-12)
