@@ -14,13 +14,10 @@ instead of silently running stale machine code.
 
 from __future__ import annotations
 
-import hashlib
-import os
 from pathlib import Path
 
 import cfswarm.compiled  # before numba: it says what to do when numba is missing
 import firmware_params.param_file
-import numba
 from numba import types
 from numba.extending import intrinsic
 
@@ -30,24 +27,10 @@ KERNEL_MODULES = (
     "imu.py", "lps.py", "estimator.py", "supervisor.py", "battery.py", "commander.py", "lockstep.py", "wire.py",
 )
 _HERE = Path(__file__).resolve().parent
-_SOURCES = [_HERE / name for name in KERNEL_MODULES] + [
-    Path(cfswarm.compiled.__file__), Path(firmware_params.param_file.__file__)]
-_SOURCE_HASH = hashlib.sha256(b"".join(path.read_bytes() for path in _SOURCES)).hexdigest()[:16]
-
-
-def _cache_root() -> Path:
-    """sim/__pycache__ when writable (a source checkout), else the user's cache directory (a read-only install)."""
-    local = _HERE / "__pycache__"
-    try:
-        local.mkdir(exist_ok=True)
-    except OSError:
-        return Path.home() / ".cache" / "cfswarm"
-    return local if os.access(local, os.W_OK) else Path.home() / ".cache" / "cfswarm"
-
-
-numba.config.CACHE_DIR = str(_cache_root() / f"numba-{_SOURCE_HASH}")
-kernel = cfswarm.compiled.kernel  # the project's one set of compiler options; cached under the directory above
-inlined_kernel = cfswarm.compiled.inlined_kernel
+_COMPILER = cfswarm.compiled.Compiler(_HERE, [_HERE / name for name in KERNEL_MODULES] + [
+    Path(cfswarm.compiled.__file__), Path(firmware_params.param_file.__file__)])
+kernel = _COMPILER.kernel  # the project's one set of compiler options, cached under sim's own directory
+inlined_kernel = _COMPILER.inlined_kernel
 
 
 @intrinsic
