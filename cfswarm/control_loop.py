@@ -53,6 +53,8 @@ def sense_field(field: ScalarField, state: SwarmState, rng: np.random.Generator)
 
     Every drone draws its noise, valid or not, so one drone's dropout does not shift the others'.
     """
+    if np.count_nonzero(state.valid) == state.valid.size:
+        return field.measure(state.positions, rng)
     psi = field.measure(np.where(state.valid[:, None], state.positions, 0.0), rng)
     return np.where(state.valid, psi, np.nan)
 

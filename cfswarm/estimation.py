@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -33,41 +32,11 @@ class FieldEstimate:
     hessian_ok: np.ndarray
 
 
-@lru_cache(maxsize=64)
-def identity_hessians(n: int, m: int) -> np.ndarray:
-    """The identity stand-in for n Hessians (n, m, m), read-only and shared (Algorithm 3 uses no Hessian)."""
-    return np.broadcast_to(np.eye(m), (n, m, m))
-
-
 def minimum_neighbours(dimension: int, hessian: bool) -> int:
     """Neighbours an agent needs: m for the gradient (Alg. 3), 5 in 2-D / 9 in 3-D with the Hessian (Alg. 2)."""
     if hessian:
         return 5 if dimension == 2 else 9
     return dimension
-
-
-def _hessian_from_parameters(theta: np.ndarray, m: int) -> np.ndarray:
-    """Unpack the quadratic part of Theta_i (N, p) into symmetric Hessians (N, m, m)."""
-    hess = np.zeros((theta.shape[0], m, m))
-    col = m
-    for k in range(m):
-        for l in range(k, m):
-            hess[:, k, l] = theta[:, col]
-            hess[:, l, k] = theta[:, col]
-            col += 1
-    return hess
-
-
-def _fit(positions: np.ndarray, psi: np.ndarray, pairs: np.ndarray, quadratic: bool, needed: int
-         ) -> tuple[np.ndarray, np.ndarray]:
-    """Least-squares Theta_i (5.31) of every agent over both directions of pairs; theta (N, p) and ok (N,)."""
-    n, m = positions.shape
-    width = m + m * (m + 1) // 2 if quadratic else m
-    theta = np.zeros((n, width))
-    ok = np.zeros(n, dtype=bool)
-    _fit_kernel(np.ascontiguousarray(positions, dtype=float), np.ascontiguousarray(psi, dtype=float),
-                np.ascontiguousarray(pairs), width, needed, MAX_CONDITION, theta, ok)
-    return theta, ok
 
 
 @inlined_kernel
@@ -176,10 +145,42 @@ def estimate_field(positions: np.ndarray, psi: np.ndarray, pairs: np.ndarray, he
     gradient-only fit of Algorithm 3 (Hessian = identity) elsewhere.
     """
     n, m = positions.shape
-    grad_theta, grad_ok = _fit(positions, psi, pairs, False, minimum_neighbours(m, False))
-    if not hessian:
-        return FieldEstimate(grad_theta, identity_hessians(n, m), grad_ok, np.zeros(n, dtype=bool))
-    theta, hess_ok = _fit(positions, psi, pairs, True, minimum_neighbours(m, True))
-    gradient = np.where(hess_ok[:, None], theta[:, :m], grad_theta)
-    hess = np.where(hess_ok[:, None, None], _hessian_from_parameters(theta, m), identity_hessians(n, m))
-    return FieldEstimate(gradient, hess, grad_ok | hess_ok, hess_ok)
+    gradient = np.empty((n, m))
+    hess = np.empty((n, m, m))
+    gradient_ok = np.empty(n, dtype=bool)
+    hessian_ok = np.empty(n, dtype=bool)
+    estimate_into(np.ascontiguousarray(positions, dtype=float), np.ascontiguousarray(psi, dtype=float),
+                  np.ascontiguousarray(pairs), hessian, minimum_neighbours(m, False), minimum_neighbours(m, True),
+                  gradient, hess, gradient_ok, hessian_ok)
+    return FieldEstimate(gradient, hess, gradient_ok, hessian_ok)
+
+
+@kernel
+def estimate_into(positions, psi, pairs, hessian, gradient_needed, hessian_needed, gradient, hess, gradient_ok,
+                  hessian_ok):
+    """estimate_field into gradient (N, m), hess (N, m, m), gradient_ok and hessian_ok (N,); the compiled tick calls it.
+
+    gradient_needed and hessian_needed are minimum_neighbours of the two fits.
+    """
+    n, m = positions.shape
+    linear = np.zeros((n, m))
+    linear_ok = np.zeros(n, dtype=np.bool_)
+    _fit_kernel(positions, psi, pairs, m, gradient_needed, MAX_CONDITION, linear, linear_ok)
+    width = m + m * (m + 1) // 2
+    theta = np.zeros((n, width))
+    hessian_ok[:] = False
+    if hessian:
+        _fit_kernel(positions, psi, pairs, width, hessian_needed, MAX_CONDITION, theta, hessian_ok)
+    for i in range(n):
+        gradient_ok[i] = linear_ok[i] or hessian_ok[i]
+        for k in range(m):
+            gradient[i, k] = theta[i, k] if hessian_ok[i] else linear[i, k]
+            for l in range(m):
+                hess[i, k, l] = 1.0 if k == l else 0.0
+        if hessian_ok[i]:
+            col = m
+            for k in range(m):
+                for l in range(k, m):
+                    hess[i, k, l] = theta[i, col]
+                    hess[i, l, k] = theta[i, col]
+                    col += 1

@@ -8,6 +8,7 @@ SNR (dB) corrupts measured values only, drawn from the generator passed in.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -131,7 +132,7 @@ class ScalarField:
         """Std of the additive white noise: SNR = 10 log10(signal power / noise variance)."""
         if self.noise_snr_db is None:
             return 0.0
-        return float(np.sqrt(self.noise_reference / 10.0 ** (self.noise_snr_db / 10.0)))
+        return math.sqrt(self.noise_reference / 10.0 ** (self.noise_snr_db / 10.0))
 
     def measure(self, q: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Field values a sensor at each point reads (M,), with the configured spatial noise."""

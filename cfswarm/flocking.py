@@ -94,7 +94,7 @@ class PairPotential:
         """
         u = np.zeros(x.shape)
         weights = np.empty(pairs.shape[0])
-        _interaction_kernel(
+        interaction_into(
             np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(pairs),
             self.epsilon, self.h, self.a, self.b, self.c0, self.d_sigma, self.r_sigma, u, weights,
         )
@@ -121,8 +121,8 @@ def _bump_scalar(s: float, h: float) -> float:
 
 
 @kernel
-def _interaction_kernel(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights):
-    """Fill u (K, m) with the pair sums of (5.3) and weights (P,) with a_ij; one pass over the pairs."""
+def interaction_into(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights):
+    """u (K, m) += the pair sums of (5.3), weights (P,) := a_ij; one pass over the pairs (the compiled tick calls it)."""
     m = x.shape[1]
     for p in range(pairs.shape[0]):
         i = pairs[p, 0]

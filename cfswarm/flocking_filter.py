@@ -11,27 +11,30 @@ Navigation modes:
   needs no central knowledge of the field, so it also runs with estimated gradients.
 - "shared": one virtual gamma-agent (5.8) integrated by the ground station on the flock's
   mean field estimate, followed through the dynamic navigational feedback (5.10); it is kept
-  within r of the flock it takes its estimates from (see _step_gamma).
+  within r of the flock it takes its estimates from (see GammaAgent.follow).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from cfswarm.compiled import kernel
-from cfswarm.estimation import estimate_field, identity_hessians
+from cfswarm.compiled import inlined_kernel, kernel
+from cfswarm.estimation import estimate_into, minimum_neighbours
 from cfswarm.fields import ScalarField
-from cfswarm.flocking import PairPotential
+from cfswarm.flocking import PairPotential, interaction_into
 from cfswarm.graph import neighbour_pairs
-from cfswarm.navigation import GammaAgent, MissionLaw, navigational_feedback
+from cfswarm.navigation import GammaAgent, MissionLaw, add_accelerations, follow_gamma_agent
 from cfswarm.swarm_state import References, SwarmState
 
 NAVIGATION_MODES = ("per_agent", "shared")
 GRADIENT_MODES = ("estimated", "true")
 HESSIAN_MODES = ("identity", "estimated", "true")
+HESSIAN_IDENTITY, HESSIAN_ESTIMATED, HESSIAN_TRUE = range(3)
+NO_PAIRS = np.zeros((0, 2), dtype=np.intp)
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,7 @@ class FlockingFilter:
         self.q: np.ndarray | None = None  # (N, m)
         self.p: np.ndarray | None = None  # (N, m)
         self.gamma: GammaAgent | None = None
+        self._needed = (minimum_neighbours(params.dimension, False), minimum_neighbours(params.dimension, True))
 
     @property
     def dimension(self) -> int:
@@ -92,85 +96,44 @@ class FlockingFilter:
             self.reset(state)
         m = self.dimension
         n = state.n_agents
-        everyone = bool(state.valid.all())
-        index = np.arange(n) if everyone else np.flatnonzero(state.valid)
-        x = state.positions[index, :m]
-        v = state.velocities[index, :m]
-        pot = self.params.potential
-
-        pairs = neighbour_pairs(x, pot.r)
-        u, weights = pot.interaction(x, v, pairs)
-        u -= self.params.c * v
-
+        everyone = np.count_nonzero(state.valid) == n
+        rows = slice(None) if everyone else np.flatnonzero(state.valid)
+        index = agent_indices(n) if everyone else rows
+        x = np.ascontiguousarray(state.positions[rows, :m], dtype=float)
+        v = np.ascontiguousarray(state.velocities[rows, :m], dtype=float)
+        params = self.params
+        pot = params.potential
         sign = self.field.sign
-        signed_psi = sign * state.psi[index]
-        gradient, hessian, gradient_ok = self._field_knowledge(x, signed_psi)
-        if self.params.navigation == "per_agent":
-            u += self.law.acceleration(signed_psi, gradient, hessian, v)
-        elif index.size > 0:  # the shared gamma-agent needs at least one measurement to move on
-            u_r = self._step_gamma(dt, x, signed_psi, gradient, hessian)
-            u += navigational_feedback(x, v, self.gamma.position, self.gamma.velocity, self.params.c1, self.params.c2, u_r)
-
-        block = np.zeros((3, n, 3))  # position, velocity, acceleration references in one allocation
-        _integrate(self.q, self.p, index, u, dt, self.params.max_speed, block)
-        if m == 2:  # planar missions fly at `height` with zero vertical motion
-            block[0, :, 2] = self.height
-        gradient_full = np.zeros((n, 3))
-        gradient_full[index, :m] = sign * gradient
+        signed_psi = np.ascontiguousarray(sign * state.psi[rows], dtype=float)
+        pairs = neighbour_pairs(x, pot.r)
+        estimate = params.gradient == "estimated"
+        comm_pairs = neighbour_pairs(x, params.comm_range) if estimate else NO_PAIRS
+        gradient, hessian = self._known_field(x)
+        weights = np.empty(pairs.shape[0])
+        block = np.zeros((4, n, 3))  # position, velocity, acceleration references and gradient in one allocation
         ok_full = np.zeros(n, dtype=bool)
-        ok_full[index] = gradient_ok
+        _tick(x, v, signed_psi, np.ascontiguousarray(pairs), np.ascontiguousarray(comm_pairs), estimate,
+              HESSIAN_MODES.index(params.hessian), self._needed[0], self._needed[1], gradient, hessian,
+              pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma, pot.r_sigma, weights,
+              params.navigation == "per_agent", *self.law.gains, self.gamma.position, self.gamma.velocity,
+              pot.r, params.c1, params.c2, params.c, params.max_speed, self.q, self.p, index, dt, self.height, sign,
+              block, ok_full)
         references = References(block[0], block[1], block[2])
-        return FilterOutput(references, gradient_full, index[pairs], weights, ok_full)
+        return FilterOutput(references, block[3], pairs if everyone else index[pairs], weights, ok_full)
 
-    def _step_gamma(self, dt: float, x: np.ndarray, signed_psi: np.ndarray, gradient: np.ndarray,
-                    hessian: np.ndarray) -> np.ndarray:
-        """Advance the shared gamma-agent on what the flock knows of the field; returns u_r (m,).
-
-        With a known Hessian (true or estimated) the flock's mean gradient is carried from its
-        centroid to q_r by a first-order Taylor step; with the identity stand-in that step would
-        have the wrong scale, so the mean is used as it is. Either way q_r is kept within r of
-        the centroid: nobody measures the field farther out, and a gamma-agent that ran ahead of
-        a lagging flock would otherwise coast past the source on the flock's gradient.
-        """
-        k = x.shape[0]
-        centroid = np.add.reduce(x) / k
-        mean_gradient = np.add.reduce(gradient) / k
-        offset = self.gamma.position - centroid
-        psi = float(np.add.reduce(signed_psi)) / k
-        if self.params.hessian == "identity":
-            mean_hessian = hessian[0]
-        else:
-            mean_hessian = np.add.reduce(hessian) / k
-            psi += float(mean_gradient @ offset)
-            mean_gradient = mean_gradient + mean_hessian @ offset
-        u_r = self.gamma.step(dt, self.law, psi, mean_gradient, mean_hessian, self.params.max_speed)
-        lead = self.gamma.position - centroid
-        distance = math.sqrt(float(lead @ lead))
-        limit = self.params.potential.r
-        if distance > limit:
-            self.gamma.position = centroid + lead * (limit / distance)
-        return u_r
-
-    def _field_knowledge(self, x: np.ndarray, signed_psi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Gradient (K, m), Hessian (K, m, m) of the signed field at the agents, and where they are genuine."""
-        m = self.dimension
-        k = x.shape[0]
+    def _known_field(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The signed field's true gradient (K, m) and Hessian (K, m, m) where the mission grants them, else buffers for the tick."""
+        k, m = x.shape
         sign = self.field.sign
         if self.params.gradient == "true":
-            gradient = sign * self.field.gradient(self._points3(x))[:, :m]
-            gradient_ok = np.ones(k, dtype=bool)
-            estimate = None
+            gradient = np.ascontiguousarray(sign * self.field.gradient(self._points3(x))[:, :m])
         else:
-            comm_pairs = neighbour_pairs(x, self.params.comm_range)
-            estimate = estimate_field(x, signed_psi, comm_pairs, hessian=self.params.hessian == "estimated")
-            gradient, gradient_ok = estimate.gradient, estimate.gradient_ok
+            gradient = np.empty((k, m))
         if self.params.hessian == "true":
-            hessian = sign * self.field.hessian(self._points3(x))[:, :m, :m]
-        elif self.params.hessian == "estimated" and estimate is not None:
-            hessian = estimate.hessian
+            hessian = np.ascontiguousarray(sign * self.field.hessian(self._points3(x))[:, :m, :m])
         else:
-            hessian = identity_hessians(k, m)
-        return gradient, hessian, gradient_ok
+            hessian = np.empty((k, m, m))
+        return gradient, hessian
 
     def _points3(self, x: np.ndarray) -> np.ndarray:
         """Lift planar positions (K, 2) to 3-D at the flight height for field evaluation."""
@@ -179,19 +142,67 @@ class FlockingFilter:
         return np.column_stack([x, np.full(x.shape[0], self.height)])
 
 
+@lru_cache(maxsize=8)
+def agent_indices(n: int) -> np.ndarray:
+    """0 .. n-1, read-only and shared: the index of a tick in which every agent's state is valid."""
+    index = np.arange(n)
+    index.setflags(write=False)
+    return index
+
+
 @kernel
-def _integrate(q, p, index, u, dt, max_speed, block):
-    """Euler step of the virtual layer: p += dt u for the agents in index (speed capped), q += dt p for all.
+def _tick(x, v, signed_psi, pairs, comm_pairs, estimate, hessian_mode, gradient_needed, hessian_needed, gradient,
+          hessian, epsilon, h, a, b, c0, d_sigma, r_sigma, weights, per_agent, kind, mu, beta, psi_ref, speed,
+          gamma_position, gamma_velocity, leash, c1, c2, c, max_speed, q, p, index, dt, height, sign, block, ok_full):
+    """One filter step for the K agents with a valid state (x, v (K, m), signed_psi (K,)), see FlockingFilter.step.
+
+    The field knowledge: the gradient (and with hessian_mode "estimated" the Hessian) fitted over
+    comm_pairs when `estimate`, else the true values already in gradient and hessian; the
+    identity stands in for the Hessian with "identity" (and with "estimated" when nothing is
+    fitted). Then the alpha-lattice terms over pairs (5.3), the navigation (per agent or the
+    shared gamma-agent) and the Euler step into block and ok_full.
+    """
+    k, m = x.shape
+    gradient_ok = np.ones(k, dtype=np.bool_)
+    if estimate:
+        fitted = np.empty((k, m, m))
+        hessian_ok = np.empty(k, dtype=np.bool_)
+        estimate_into(x, signed_psi, comm_pairs, hessian_mode == HESSIAN_ESTIMATED, gradient_needed, hessian_needed,
+                      gradient, fitted, gradient_ok, hessian_ok)
+        if hessian_mode == HESSIAN_ESTIMATED:
+            hessian[:] = fitted
+    if hessian_mode == HESSIAN_IDENTITY or (hessian_mode == HESSIAN_ESTIMATED and not estimate):
+        for i in range(k):
+            for row in range(m):
+                for col in range(m):
+                    hessian[i, row, col] = 1.0 if row == col else 0.0
+    u = np.zeros((k, m))
+    interaction_into(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights)
+    if per_agent:
+        add_accelerations(kind, mu, beta, psi_ref, speed, signed_psi, gradient, hessian, v, u)
+    elif k > 0:  # the shared gamma-agent needs at least one measurement to move on
+        follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gradient, hessian,
+                           hessian_mode != HESSIAN_IDENTITY, leash, c1, c2, max_speed, gamma_position, gamma_velocity, u)
+    _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_ok, sign, block, ok_full)
+
+
+@inlined_kernel
+def _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_ok, sign, block, ok_full):
+    """Euler step of the virtual layer: p += dt (u - c v) for the agents in index (speed capped), q += dt p for all.
 
     Agents without a usable state this tick coast on their last reference velocity. Fills block
-    (3, N, 3) with the position, velocity and acceleration references in the first m columns.
+    (4, N, 3) with the position, velocity and acceleration references (planar missions at
+    `height`, at rest vertically) and sign * gradient, and ok_full with gradient_ok, by agent.
     """
     n, m = q.shape
     for row in range(index.size):
         i = index[row]
+        ok_full[i] = gradient_ok[row]
+        for k in range(m):
+            block[3, i, k] = sign * gradient[row, k]
         squared = 0.0
         for k in range(m):
-            new = p[i, k] + dt * u[row, k]
+            new = p[i, k] + dt * (u[row, k] - c * v[row, k])
             block[1, i, k] = new
             squared += new * new
         speed = math.sqrt(squared)
@@ -207,3 +218,5 @@ def _integrate(q, p, index, u, dt, max_speed, block):
             q[i, k] += dt * p[i, k]
             block[0, i, k] = q[i, k]
             block[1, i, k] = p[i, k]
+        if m == 2:
+            block[0, i, 2] = height

@@ -35,7 +35,7 @@ def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
     n = positions.shape[0]
     if n < 2:
         return np.zeros((0, 2), dtype=np.intp)
-    if not np.isfinite(radius):
+    if math.isinf(radius):
         return all_pairs(n)
     if n > SMALL_SWARM:
         return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)

@@ -1,7 +1,9 @@
 """Gamma-agent laws for the three scalar-field missions (5.11), (5.16), (5.21) and navigational feedback (5.9)/(5.10).
 
 All laws act on the signed field the swarm minimises (Remark 5.1) and take arrays over
-agents: gradients (N, m), Hessians (N, m, m), velocities (N, m).
+agents: gradients (N, m), Hessians (N, m, m), velocities (N, m). They are written once, as
+compiled per-agent kernels, because the shared gamma-agent of a few drones runs them every
+tick, where numpy's per-call overhead would be most of the cost.
 """
 
 from __future__ import annotations
@@ -11,19 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfswarm.compiled import inlined_kernel, kernel
+
 SOURCE_SEEKING = "source_seeking"
 LEVEL_TRACKING = "level_tracking"
 LEVEL_MONITORING = "level_monitoring"
 MISSION_KINDS = (SOURCE_SEEKING, LEVEL_TRACKING, LEVEL_MONITORING)
 GRADIENT_FLOOR = 1e-9
-
-
-def level_rotation(dimension: int) -> np.ndarray:
-    """R of (5.21): turns the gradient 90 degrees counter-clockwise in the horizontal plane."""
-    rotation = np.zeros((dimension, dimension))
-    rotation[0, 1] = -1.0
-    rotation[1, 0] = 1.0
-    return rotation
+_KIND_CODES = {kind: code for code, kind in enumerate(MISSION_KINDS)}
+_SOURCE_CODE, _TRACKING_CODE, _MONITORING_CODE = range(3)
 
 
 @dataclass(frozen=True)
@@ -36,44 +34,71 @@ class MissionLaw:
     psi_ref: float = 0.0
     speed: float = 0.0
 
-    def reference_velocity(self, gradient: np.ndarray) -> np.ndarray:
-        """p_ref = alpha R grad / |grad| (5.21), zero where the gradient vanishes; (N, m)."""
-        if self.kind != LEVEL_MONITORING:
-            return np.zeros_like(gradient)
-        norm = np.linalg.norm(gradient, axis=-1, keepdims=True)
-        direction = gradient / np.maximum(norm, GRADIENT_FLOOR)
-        return self.speed * direction @ level_rotation(gradient.shape[-1]).T * (norm > GRADIENT_FLOOR)
+    @property
+    def gains(self) -> tuple[int, float, float, float, float]:
+        """(kind code, mu, beta, psi_ref, speed): the law as the compiled kernels take it."""
+        return _KIND_CODES[self.kind], self.mu, self.beta, self.psi_ref, self.speed
 
     def acceleration(self, psi: np.ndarray, gradient: np.ndarray, hessian: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """u_r of the mission's law at states (psi (N,), grad (N, m), H (N, m, m), p (N, m)); (N, m)."""
-        damping_hp = np.einsum("nij,nj->ni", hessian, velocity)
-        if self.kind == SOURCE_SEEKING:
-            return -self.mu * gradient - self.beta * damping_hp  # (5.11)
-        error = (psi - self.psi_ref)[:, None]
-        if self.kind == LEVEL_TRACKING:
-            return -self.mu * error * gradient - self.beta * damping_hp  # (5.16)
-        p_ref = self.reference_velocity(gradient)
-        return -self.mu * error * gradient - self.beta * (velocity - p_ref) + self._reference_velocity_rate(
-            gradient, hessian, velocity
-        )  # (5.21)
-
-    def _reference_velocity_rate(self, gradient: np.ndarray, hessian: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-        """d p_ref / dt = alpha R (I - n n') H p / |grad| along the motion, the feed-forward of (5.21)."""
-        norm = np.linalg.norm(gradient, axis=-1, keepdims=True)
-        safe = np.maximum(norm, GRADIENT_FLOOR)
-        n = gradient / safe
-        grad_rate = np.einsum("nij,nj->ni", hessian, velocity)
-        normal_part = np.sum(n * grad_rate, axis=-1, keepdims=True) * n
-        rate = self.speed * (grad_rate - normal_part) / safe
-        return rate @ level_rotation(gradient.shape[-1]).T * (norm > GRADIENT_FLOOR)
+        out = np.zeros(gradient.shape)
+        add_accelerations(*self.gains, np.asarray(psi, dtype=float), gradient, hessian, velocity, out)
+        return out
 
 
-def navigational_feedback(
-    q: np.ndarray, p: np.ndarray, q_r: np.ndarray, p_r: np.ndarray, c1: float, c2: float, u_r: np.ndarray | None = None
-) -> np.ndarray:
-    """u_i^gamma = -c1 (q_i - q_r) - c2 (p_i - p_r) (5.9), plus f(q_r, p_r) for a dynamic gamma-agent (5.10)."""
-    feedback = -c1 * (q - q_r) - c2 * (p - p_r)
-    return feedback if u_r is None else feedback + u_r
+@inlined_kernel
+def _law(kind, mu, beta, psi_ref, speed, psi, gradient, hessian, velocity, out):
+    """out (m,) := u_r of one agent: (5.11) source seeking, (5.16) level tracking, (5.21) level monitoring.
+
+    (5.21) steers p towards p_ref = alpha R g / |g| (R turns the horizontal part 90 degrees
+    counter-clockwise) and feeds forward dp_ref/dt = alpha R (I - n n') H p / |g| along the
+    motion; both vanish where the gradient does.
+    """
+    m = gradient.shape[0]
+    error = psi - psi_ref
+    squared = 0.0
+    for k in range(m):
+        squared += gradient[k] * gradient[k]
+    norm = math.sqrt(squared)
+    safe = max(norm, GRADIENT_FLOOR)
+    along = 0.0  # n . H p, the rate of |g| along the motion
+    for k in range(m):
+        rate = 0.0
+        for j in range(m):
+            rate += hessian[k, j] * velocity[j]
+        out[k] = rate  # H p for now
+        along += gradient[k] / safe * rate
+    if kind == _SOURCE_CODE:
+        for k in range(m):
+            out[k] = -mu * gradient[k] - beta * out[k]
+    elif kind == _TRACKING_CODE:
+        for k in range(m):
+            out[k] = -mu * error * gradient[k] - beta * out[k]
+    else:
+        moving = norm > GRADIENT_FLOOR
+        rate_x = speed * (out[0] - along * gradient[0] / safe) / safe
+        rate_y = speed * (out[1] - along * gradient[1] / safe) / safe
+        for k in range(m):
+            reference = 0.0
+            feed_forward = 0.0
+            if moving and k == 0:
+                reference = -speed * gradient[1] / safe
+                feed_forward = -rate_y
+            elif moving and k == 1:
+                reference = speed * gradient[0] / safe
+                feed_forward = rate_x
+            out[k] = -mu * error * gradient[k] - beta * (velocity[k] - reference) + feed_forward
+
+
+@kernel
+def add_accelerations(kind, mu, beta, psi_ref, speed, psi, gradient, hessian, velocity, u):
+    """u (N, m) += the law of every agent at its own state; the gains as MissionLaw.gains gives them."""
+    m = gradient.shape[1]
+    own = np.empty(m)
+    for i in range(gradient.shape[0]):
+        _law(kind, mu, beta, psi_ref, speed, psi[i], gradient[i], hessian[i], velocity[i], own)
+        for k in range(m):
+            u[i, k] += own[k]
 
 
 @dataclass
@@ -83,15 +108,68 @@ class GammaAgent:
     position: np.ndarray  # (m,)
     velocity: np.ndarray  # (m,)
 
-    def step(self, dt: float, law: MissionLaw, psi: float, gradient: np.ndarray, hessian: np.ndarray,
-             max_speed: float = np.inf) -> np.ndarray:
-        """Advance the gamma-agent one tick (semi-implicit Euler, speed capped like the drones') and return u_r (m,)."""
-        u_r = law.acceleration(np.array([psi]), gradient[None], hessian[None], self.velocity[None])[0]
-        velocity = self.velocity + dt * u_r
-        speed = math.sqrt(float(velocity @ velocity))
-        if speed > max_speed:
-            velocity *= max_speed / speed
-        u_r = (velocity - self.velocity) / dt
-        self.velocity = velocity
-        self.position = self.position + dt * self.velocity
-        return u_r
+
+@kernel
+def follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gradient, hessian, taylor, leash, c1,
+                       c2, max_speed, position, velocity, u):
+    """Advance the shared gamma-agent (position, velocity (m,), in place) one tick and add (5.10) to u (K, m).
+
+    The flock's mean psi and gradient, taken at its centroid, are carried to q_r by a first-order
+    Taylor step when `taylor` (a known Hessian; with the identity stand-in that step would have
+    the wrong scale) and the mean Hessian is used, else the first agent's (the identity). The
+    gamma-agent moves by semi-implicit Euler with the drones' speed cap, and q_r is kept within
+    `leash` of the centroid: nobody measures the field farther out, and a gamma-agent that ran
+    ahead of a lagging flock would otherwise coast past the source on the flock's gradient.
+    """
+    k, m = x.shape
+    centroid = np.zeros(m)
+    mean_gradient = np.zeros(m)
+    mean_hessian = np.zeros((m, m))
+    psi = 0.0
+    for i in range(k):
+        psi += signed_psi[i]
+        for a in range(m):
+            centroid[a] += x[i, a]
+            mean_gradient[a] += gradient[i, a]
+            if taylor:
+                for b in range(m):
+                    mean_hessian[a, b] += hessian[i, a, b]
+    psi /= k
+    for a in range(m):
+        centroid[a] /= k
+        mean_gradient[a] /= k
+        for b in range(m):
+            mean_hessian[a, b] = mean_hessian[a, b] / k if taylor else hessian[0, a, b]
+    if taylor:
+        carried = np.empty(m)
+        for a in range(m):
+            offset = position[a] - centroid[a]
+            psi += mean_gradient[a] * offset
+            carried[a] = mean_gradient[a]
+            for b in range(m):
+                carried[a] += mean_hessian[a, b] * (position[b] - centroid[b])
+        mean_gradient[:] = carried
+    u_r = np.empty(m)
+    _law(kind, mu, beta, psi_ref, speed, psi, mean_gradient, mean_hessian, velocity, u_r)
+    new_velocity = np.empty(m)
+    squared = 0.0
+    for a in range(m):
+        new_velocity[a] = velocity[a] + dt * u_r[a]
+        squared += new_velocity[a] * new_velocity[a]
+    speed_now = math.sqrt(squared)
+    if speed_now > max_speed:
+        for a in range(m):
+            new_velocity[a] *= max_speed / speed_now
+    squared = 0.0
+    for a in range(m):
+        u_r[a] = (new_velocity[a] - velocity[a]) / dt
+        velocity[a] = new_velocity[a]
+        position[a] += dt * velocity[a]
+        squared += (position[a] - centroid[a]) ** 2
+    distance = math.sqrt(squared)
+    if distance > leash:
+        for a in range(m):
+            position[a] = centroid[a] + (position[a] - centroid[a]) * (leash / distance)
+    for i in range(k):
+        for a in range(m):
+            u[i, a] += -c1 * (x[i, a] - position[a]) - c2 * (v[i, a] - velocity[a]) + u_r[a]

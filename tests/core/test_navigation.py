@@ -64,3 +64,37 @@ def test_level_monitoring_turns_counter_clockwise_around_a_minimum():
     q, p, _ = fly_gamma(law, QUADRATIC, [3.0, 1.5], 20.0)
     radial = q - np.array([2.0, 1.5])
     assert radial[0] * p[1] - radial[1] * p[0] > 0.0
+
+
+def law_as_printed(law, psi, g, H, p):
+    """u_r of one agent written out from (5.11), (5.16) and (5.21), for m = 2 or 3."""
+    if law.kind == SOURCE_SEEKING:
+        return -law.mu * g - law.beta * H @ p
+    if law.kind == LEVEL_TRACKING:
+        return -law.mu * (psi - law.psi_ref) * g - law.beta * H @ p
+    R = np.zeros((g.size, g.size))
+    R[0, 1], R[1, 0] = -1.0, 1.0
+    n = g / np.linalg.norm(g)
+    p_ref = law.speed * R @ n
+    p_ref_rate = law.speed * R @ (np.eye(g.size) - np.outer(n, n)) @ H @ p / np.linalg.norm(g)
+    return -law.mu * (psi - law.psi_ref) * g - law.beta * (p - p_ref) + p_ref_rate
+
+
+@pytest.mark.parametrize("kind", [SOURCE_SEEKING, LEVEL_TRACKING, LEVEL_MONITORING])
+@pytest.mark.parametrize("m", [2, 3])
+def test_the_compiled_laws_are_the_printed_equations(kind, m):
+    rng = np.random.default_rng(5)
+    law = MissionLaw(kind, mu=1.3, beta=0.7, psi_ref=2.0, speed=0.4)
+    psi = rng.normal(size=6)
+    g = rng.normal(size=(6, m))
+    H = rng.normal(size=(6, m, m))
+    H = H + H.transpose(0, 2, 1)
+    p = rng.normal(size=(6, m))
+    expected = np.array([law_as_printed(law, psi[i], g[i], H[i], p[i]) for i in range(6)])
+    np.testing.assert_allclose(law.acceleration(psi, g, H, p), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_level_monitoring_has_no_reference_velocity_where_the_gradient_vanishes():
+    law = MissionLaw(LEVEL_MONITORING, mu=1.0, beta=2.0, psi_ref=0.0, speed=0.4)
+    u = law.acceleration(np.array([1.0]), np.zeros((1, 2)), np.eye(2)[None], np.array([[0.3, -0.1]]))
+    np.testing.assert_array_equal(u, [[-0.6, 0.2]])
