@@ -38,6 +38,21 @@ class ControlLoop:
         """Begin flocking from the drones' measured state."""
         self.filter.reset(state)
 
+    def warm_up(self, state: SwarmState) -> None:
+        """One tick of a throwaway copy with the drones hovering where they stand, before takeoff.
+
+        The first call of the compiled tick loads its machine code from numba's cache (or
+        compiles it); done here, that costs the preflight a moment instead of stalling the
+        first flocking tick.
+        """
+        positions = np.array(state.positions, dtype=float)
+        positions[:, 2] = self.mission.takeoff_height_m
+        hover = SwarmState(state.t, positions, np.zeros_like(positions), np.ones(state.n_agents, dtype=bool),
+                           self.mission.field.value(positions))
+        spare = ControlLoop(self.mission)
+        spare.start(hover)
+        spare.step(hover, None)
+
     def step(self, state: SwarmState, health: LinkHealth | None) -> ControlStep:
         """References for this tick from the measured state (with psi) and health."""
         active = self.safety.active_mask(state, health)

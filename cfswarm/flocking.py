@@ -1,9 +1,10 @@
 """Olfati-Saber flocking primitives: sigma-norm (5.5), bump (5.7), adjacency (5.6), pairwise action (5.3)-(5.4).
 
 The numpy functions take arrays of pair differences z: (P, m) and return per-pair values (the
-specification, plots and tests use them). The control tick uses `PairPotential.interaction`,
-which evaluates the same terms in one compiled pass over the pair list and sums them per agent:
-at a few agents numpy's per-call overhead, not arithmetic, would dominate the tick.
+specification, plots and tests use them). The control tick uses `interaction_into` (and
+`PairPotential.interaction` around it), which evaluates the same terms in one compiled pass over
+the pair list and sums them per agent: at a few agents numpy's per-call overhead, not
+arithmetic, would dominate the tick.
 """
 
 from __future__ import annotations

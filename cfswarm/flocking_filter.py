@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -26,7 +25,7 @@ from cfswarm.compiled import inlined_kernel, kernel
 from cfswarm.estimation import estimate_into, minimum_neighbours
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, interaction_into
-from cfswarm.graph import neighbour_pairs
+from cfswarm.graph import NO_PAIRS, neighbour_pairs
 from cfswarm.navigation import GammaAgent, MissionLaw, add_accelerations, follow_gamma_agent
 from cfswarm.swarm_state import References, SwarmState
 
@@ -34,7 +33,6 @@ NAVIGATION_MODES = ("per_agent", "shared")
 GRADIENT_MODES = ("estimated", "true")
 HESSIAN_MODES = ("identity", "estimated", "true")
 HESSIAN_IDENTITY, HESSIAN_ESTIMATED, HESSIAN_TRUE = range(3)
-NO_PAIRS = np.zeros((0, 2), dtype=np.intp)
 
 
 @dataclass(frozen=True)
@@ -98,13 +96,13 @@ class FlockingFilter:
         n = state.n_agents
         everyone = np.count_nonzero(state.valid) == n
         rows = slice(None) if everyone else np.flatnonzero(state.valid)
-        index = agent_indices(n) if everyone else rows
-        x = np.ascontiguousarray(state.positions[rows, :m], dtype=float)
-        v = np.ascontiguousarray(state.velocities[rows, :m], dtype=float)
+        index = np.arange(n) if everyone else rows
+        x = np.array(state.positions[rows, :m], dtype=float)  # fresh, writable copies: the tick's argument
+        v = np.array(state.velocities[rows, :m], dtype=float)  # types stay the same all flight, so it never recompiles
         params = self.params
         pot = params.potential
         sign = self.field.sign
-        signed_psi = np.ascontiguousarray(sign * state.psi[rows], dtype=float)
+        signed_psi = np.array(sign * state.psi[rows], dtype=float)
         pairs = neighbour_pairs(x, pot.r)
         estimate = params.gradient == "estimated"
         comm_pairs = neighbour_pairs(x, params.comm_range) if estimate else NO_PAIRS
@@ -112,7 +110,7 @@ class FlockingFilter:
         weights = np.empty(pairs.shape[0])
         block = np.zeros((4, n, 3))  # position, velocity, acceleration references and gradient in one allocation
         ok_full = np.zeros(n, dtype=bool)
-        _tick(x, v, signed_psi, np.ascontiguousarray(pairs), np.ascontiguousarray(comm_pairs), estimate,
+        _tick(x, v, signed_psi, pairs, comm_pairs, estimate,
               HESSIAN_MODES.index(params.hessian), self._needed[0], self._needed[1], gradient, hessian,
               pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma, pot.r_sigma, weights,
               params.navigation == "per_agent", *self.law.gains, self.gamma.position, self.gamma.velocity,
@@ -140,14 +138,6 @@ class FlockingFilter:
         if x.shape[1] == 3:
             return x
         return np.column_stack([x, np.full(x.shape[0], self.height)])
-
-
-@lru_cache(maxsize=8)
-def agent_indices(n: int) -> np.ndarray:
-    """0 .. n-1, read-only and shared: the index of a tick in which every agent's state is valid."""
-    index = np.arange(n)
-    index.setflags(write=False)
-    return index
 
 
 @kernel

@@ -16,6 +16,8 @@ DENSE_EIGEN_LIMIT = 400
 
 
 SMALL_SWARM = 256  # up to this, compiled all-pairs search beats building a k-d tree (crossover near 400)
+NO_PAIRS = np.zeros((0, 2), dtype=np.intp)
+NO_PAIRS.setflags(write=False)
 
 
 @lru_cache(maxsize=64)
@@ -30,18 +32,21 @@ def all_pairs(n: int) -> np.ndarray:
 def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
     """Index pairs (P, 2) with i < j of agents within `radius` of each other (5.2); positions (N, m).
 
-    radius = inf means everyone hears everyone (the flight experiment's broadcast).
+    radius = inf means everyone hears everyone (the flight experiment's broadcast). The result
+    is always read-only, so the compiled tick sees one array type whichever branch made it.
     """
     n = positions.shape[0]
     if n < 2:
-        return np.zeros((0, 2), dtype=np.intp)
+        return NO_PAIRS
     if math.isinf(radius):
         return all_pairs(n)
     if n > SMALL_SWARM:
-        return cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
-    pairs = np.empty((n * (n - 1) // 2, 2), dtype=np.intp)
-    count = _pairs_within(np.ascontiguousarray(positions, dtype=float), radius * radius, pairs)
-    return pairs[:count]
+        pairs = cKDTree(positions).query_pairs(radius, output_type="ndarray").astype(np.intp)
+    else:
+        pairs = np.empty((n * (n - 1) // 2, 2), dtype=np.intp)
+        pairs = pairs[:_pairs_within(np.ascontiguousarray(positions, dtype=float), radius * radius, pairs)]
+    pairs.setflags(write=False)
+    return pairs
 
 
 @inlined_kernel

@@ -173,6 +173,7 @@ class MissionRunner:
         problems = self.loop.safety.preflight(state, health, converged)
         if problems:
             raise SafetyAbort("preflight failed: " + "; ".join(problems))
+        self.loop.warm_up(state)
 
     def _takeoff(self) -> None:
         self._set_phase("takeoff")
