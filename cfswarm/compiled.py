@@ -62,7 +62,9 @@ def _cache_root(package_dir: Path) -> Path:
 
 
 _HERE = Path(__file__).resolve().parent
-KERNEL_MODULES = ("compiled.py", "flocking.py", "graph.py", "estimation.py", "navigation.py", "flocking_filter.py")
+KERNEL_MODULES = (
+    "compiled.py", "fields.py", "flocking.py", "graph.py", "estimation.py", "navigation.py", "flocking_filter.py",
+)
 _COMPILER = Compiler(_HERE, [_HERE / name for name in KERNEL_MODULES])
 kernel = _COMPILER.kernel
 inlined_kernel = _COMPILER.inlined_kernel

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfswarm.compiled import kernel
+
 
 @dataclass(frozen=True)
 class QuadraticField:
@@ -23,8 +25,7 @@ class QuadraticField:
     offset: float = 0.0
 
     def value(self, q: np.ndarray) -> np.ndarray:
-        d = q[..., : self.center.size] - self.center
-        return self.offset + (d * d) @ self.weights
+        return _evaluate(q, self.center, self.weights, self.offset, False)
 
     def gradient(self, q: np.ndarray) -> np.ndarray:
         grad = np.zeros(q.shape)
@@ -53,8 +54,7 @@ class GaussianField:
     amplitude: float = 1.0
 
     def value(self, q: np.ndarray) -> np.ndarray:
-        d = q[..., : self.center.size] - self.center
-        return self.amplitude * np.exp(-((d * d) @ self.weights))
+        return _evaluate(q, self.center, self.weights, self.amplitude, True)
 
     def gradient(self, q: np.ndarray) -> np.ndarray:
         m = self.center.size
@@ -79,6 +79,28 @@ class GaussianField:
 
     def extrema(self) -> np.ndarray:
         return self.center[None, :].copy()
+
+
+def _evaluate(q: np.ndarray, center: np.ndarray, weights: np.ndarray, scale: float, gaussian: bool) -> np.ndarray:
+    """Values at points q (..., dim) through one compiled pass over the flattened points: the field sensor
+    reads a few drones every tick, where numpy's per-call overhead would be most of the cost."""
+    q = np.asarray(q, dtype=float)
+    points = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+    out = np.empty(points.shape[0])
+    _values(points, np.ascontiguousarray(center, dtype=float), np.ascontiguousarray(weights, dtype=float),
+            float(scale), gaussian, out)
+    return out.reshape(q.shape[:-1])
+
+
+@kernel
+def _values(points, center, weights, scale, gaussian, out):
+    """out (M,) := A exp(-s) (Gaussian, A = scale) or offset + s (quadratic, offset = scale), s = sum_k w_k (q_k - c_k)^2."""
+    for i in range(points.shape[0]):
+        total = 0.0
+        for k in range(center.shape[0]):
+            d = points[i, k] - center[k]
+            total += d * d * weights[k]
+        out[i] = scale * math.exp(-total) if gaussian else scale + total
 
 
 FieldTerm = QuadraticField | GaussianField
