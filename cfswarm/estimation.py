@@ -55,16 +55,20 @@ def _features(d, width, out):
 
 
 @inlined_kernel
-def _unit_diagonal_eigh_2x2(b):
-    """Eigen-decomposition of [[1, b], [b, 1]] (an equilibrated 2x2 normal matrix), ascending, without LAPACK.
+def _unit_diagonal_eigh_2x2(b, values, vectors):
+    """Eigen-decomposition of [[1, b], [b, 1]] (an equilibrated 2x2 normal matrix) into values (2,), vectors (2, 2).
 
-    The eigenvalues are 1 - |b| and 1 + |b|, the eigenvectors (1, -sign b) and (1, sign b) over sqrt 2.
+    Ascending, without LAPACK: the eigenvalues are 1 - |b| and 1 + |b|, the eigenvectors
+    (1, -sign b) and (1, sign b) over sqrt 2.
     """
     s = 1.0 if b >= 0.0 else -1.0
     h = math.sqrt(0.5)
-    values = np.array([1.0 - abs(b), 1.0 + abs(b)])
-    vectors = np.array([[h, h], [-s * h, s * h]])
-    return values, vectors
+    values[0] = 1.0 - abs(b)
+    values[1] = 1.0 + abs(b)
+    vectors[0, 0] = h
+    vectors[0, 1] = h
+    vectors[1, 0] = -s * h
+    vectors[1, 1] = s * h
 
 
 @kernel
@@ -105,6 +109,8 @@ def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
                 normal[i, b, a] = normal[i, a, b]
     scale = np.empty(width)
     equilibrated = np.empty((width, width))
+    eigenvalues = np.empty(width)
+    eigenvectors = np.empty((width, width))
     for i in range(n):
         if counts[i] < needed:
             continue
@@ -120,7 +126,7 @@ def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
             for b in range(width):
                 equilibrated[a, b] = normal[i, a, b] * scale[a] * scale[b]
         if width == 2:
-            eigenvalues, eigenvectors = _unit_diagonal_eigh_2x2(equilibrated[0, 1])
+            _unit_diagonal_eigh_2x2(equilibrated[0, 1], eigenvalues, eigenvectors)
         else:
             eigenvalues, eigenvectors = np.linalg.eigh(equilibrated)
         if not eigenvalues[0] > eigenvalues[width - 1] / max_condition:

@@ -25,7 +25,7 @@ from cfswarm.compiled import inlined_kernel, kernel
 from cfswarm.estimation import estimate_into, minimum_neighbours
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, interaction_into
-from cfswarm.graph import NO_PAIRS, neighbour_pairs
+from cfswarm.graph import NO_PAIRS, neighbour_pairs, squared_distance
 from cfswarm.navigation import GammaAgent, MissionLaw, add_accelerations, follow_gamma_agent
 from cfswarm.swarm_state import References, SwarmState
 
@@ -103,21 +103,24 @@ class FlockingFilter:
         pot = params.potential
         sign = self.field.sign
         signed_psi = np.array(sign * state.psi[rows], dtype=float)
-        pairs = neighbour_pairs(x, pot.r)
         estimate = params.gradient == "estimated"
         comm_pairs = neighbour_pairs(x, params.comm_range) if estimate else NO_PAIRS
+        # the alpha pairs are those within r; when r is inside the communication range they are among its pairs
+        candidates = comm_pairs if estimate and params.comm_range >= pot.r else neighbour_pairs(x, pot.r)
         gradient, hessian = self._known_field(x)
-        weights = np.empty(pairs.shape[0])
+        pairs = np.empty(candidates.shape, dtype=np.intp)
+        weights = np.empty(candidates.shape[0])
         block = np.zeros((4, n, 3))  # position, velocity, acceleration references and gradient in one allocation
         ok_full = np.zeros(n, dtype=bool)
-        _tick(x, v, signed_psi, pairs, comm_pairs, estimate,
+        count = _tick(x, v, signed_psi, candidates, pot.r * pot.r, pairs, comm_pairs, estimate,
               HESSIAN_MODES.index(params.hessian), self._needed[0], self._needed[1], gradient, hessian,
               pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma, pot.r_sigma, weights,
               params.navigation == "per_agent", *self.law.gains, self.gamma.position, self.gamma.velocity,
               pot.r, params.c1, params.c2, params.c, params.max_speed, self.q, self.p, index, dt, self.height, sign,
               block, ok_full)
+        pairs = pairs[:count]
         references = References(block[0], block[1], block[2])
-        return FilterOutput(references, block[3], pairs if everyone else index[pairs], weights, ok_full)
+        return FilterOutput(references, block[3], pairs if everyone else index[pairs], weights[:count], ok_full)
 
     def _known_field(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The signed field's true gradient (K, m) and Hessian (K, m, m) where the mission grants them, else buffers for the tick."""
@@ -141,7 +144,8 @@ class FlockingFilter:
 
 
 @kernel
-def _tick(x, v, signed_psi, pairs, comm_pairs, estimate, hessian_mode, gradient_needed, hessian_needed, gradient,
+def _tick(x, v, signed_psi, candidates, squared_r, pairs, comm_pairs, estimate, hessian_mode, gradient_needed,
+          hessian_needed, gradient,
           hessian, epsilon, h, a, b, c0, d_sigma, r_sigma, weights, per_agent, kind, mu, beta, psi_ref, speed,
           gamma_position, gamma_velocity, leash, c1, c2, c, max_speed, q, p, index, dt, height, sign, block, ok_full):
     """One filter step for the K agents with a valid state (x, v (K, m), signed_psi (K,)), see FlockingFilter.step.
@@ -149,10 +153,19 @@ def _tick(x, v, signed_psi, pairs, comm_pairs, estimate, hessian_mode, gradient_
     The field knowledge: the gradient (and with hessian_mode "estimated" the Hessian) fitted over
     comm_pairs when `estimate`, else the true values already in gradient and hessian; the
     identity stands in for the Hessian with "identity" (and with "estimated" when nothing is
-    fitted). Then the alpha-lattice terms over pairs (5.3), the navigation (per agent or the
-    shared gamma-agent) and the Euler step into block and ok_full.
+    fitted). Then the alpha pairs: the candidate pairs within sqrt(squared_r), written into pairs,
+    with their a_ij into weights; returns how many. Then the alpha-lattice terms over them (5.3),
+    the navigation (per agent or the shared gamma-agent) and the Euler step into block and ok_full.
     """
     k, m = x.shape
+    count = 0
+    for candidate in range(candidates.shape[0]):
+        i = candidates[candidate, 0]
+        j = candidates[candidate, 1]
+        if squared_distance(x, i, j) <= squared_r:
+            pairs[count, 0] = i
+            pairs[count, 1] = j
+            count += 1
     gradient_ok = np.ones(k, dtype=np.bool_)
     if estimate:
         fitted = np.empty((k, m, m))
@@ -167,13 +180,14 @@ def _tick(x, v, signed_psi, pairs, comm_pairs, estimate, hessian_mode, gradient_
                 for col in range(m):
                     hessian[i, row, col] = 1.0 if row == col else 0.0
     u = np.zeros((k, m))
-    interaction_into(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights)
+    interaction_into(x, v, pairs[:count], epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights[:count])
     if per_agent:
         add_accelerations(kind, mu, beta, psi_ref, speed, signed_psi, gradient, hessian, v, u)
     elif k > 0:  # the shared gamma-agent needs at least one measurement to move on
         follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gradient, hessian,
                            hessian_mode != HESSIAN_IDENTITY, leash, c1, c2, max_speed, gamma_position, gamma_velocity, u)
     _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_ok, sign, block, ok_full)
+    return count
 
 
 @inlined_kernel

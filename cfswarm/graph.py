@@ -50,7 +50,7 @@ def neighbour_pairs(positions: np.ndarray, radius: float) -> np.ndarray:
 
 
 @inlined_kernel
-def _squared_distance(positions, i, j):
+def squared_distance(positions, i, j):
     """|x_j - x_i|^2 of two rows of positions (N, m)."""
     squared = 0.0
     for k in range(positions.shape[1]):
@@ -66,7 +66,7 @@ def _pairs_within(positions, squared_radius, out):
     count = 0
     for i in range(n):
         for j in range(i + 1, n):
-            if _squared_distance(positions, i, j) <= squared_radius:
+            if squared_distance(positions, i, j) <= squared_radius:
                 out[count, 0] = i
                 out[count, 1] = j
                 count += 1
@@ -82,7 +82,7 @@ def _closest_pair_kernel(positions):
     best_j = 1
     for i in range(n):
         for j in range(i + 1, n):
-            squared = _squared_distance(positions, i, j)
+            squared = squared_distance(positions, i, j)
             if squared < best:
                 best = squared
                 best_i = i
