@@ -112,12 +112,13 @@ class FlockingFilter:
         weights = np.empty(candidates.shape[0])
         block = np.zeros((4, n, 3))  # position, velocity, acceleration references and gradient in one allocation
         ok_full = np.zeros(n, dtype=bool)
-        count = _tick(x, v, signed_psi, candidates, pot.r * pot.r, pairs, comm_pairs, estimate,
-              HESSIAN_MODES.index(params.hessian), self._needed[0], self._needed[1], gradient, hessian,
-              pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma, pot.r_sigma, weights,
-              params.navigation == "per_agent", *self.law.gains, self.gamma.position, self.gamma.velocity,
-              pot.r, params.c1, params.c2, params.c, params.max_speed, self.q, self.p, index, dt, self.height, sign,
-              block, ok_full)
+        count = _tick(
+            x, v, signed_psi, candidates, pot.r * pot.r, pairs, comm_pairs, estimate, HESSIAN_MODES.index(params.hessian),
+            self._needed[0], self._needed[1], gradient, hessian, pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma,
+            pot.r_sigma, weights, params.navigation == "per_agent", *self.law.gains, self.gamma.position,
+            self.gamma.velocity, pot.r, params.c1, params.c2, params.c, params.max_speed, self.q, self.p, index, dt,
+            self.height, sign, block, ok_full,
+        )
         pairs = pairs[:count]
         references = References(block[0], block[1], block[2])
         return FilterOutput(references, block[3], pairs if everyone else index[pairs], weights[:count], ok_full)

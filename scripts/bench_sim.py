@@ -5,7 +5,8 @@ flocking filter (cfswarm.flocking_filter, the thesis' source-seeking mission) at
 CrazyflieTransport, recording off, as fast as the machine allows. Printed as ratios measured in
 this run: simulated time over wall time (the real-time factor), the share of wall time each
 part of the pipeline takes, the cost relative to the point-mass model on the same scenario,
-and the start-up time of a fresh process (import, construct, first step; numba cache warm).
+and the start-up time of a fresh process (import, construct, first step; numba's and Python's
+bytecode caches warm, median of three).
 
 The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
 Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import subprocess
 import sys
 import time
@@ -107,11 +109,20 @@ def _lap(parts: dict[str, float], label: str, since: float) -> float:
     return now
 
 
-def startup_seconds(n: int) -> float:
-    """Start-up of a fresh interpreter: imports, swarm construction, connect and the first step."""
+def startup_seconds(n: int, runs: int = 3) -> float:
+    """Start-up of a fresh interpreter (median of `runs`): imports, swarm construction, connect and the first step.
+
+    The children may write Python's bytecode cache, as a user's interpreter does (with
+    PYTHONDONTWRITEBYTECODE set, every start would recompile the project's sources); one
+    unmeasured run fills it and numba's cache first.
+    """
     code = STARTUP_SNIPPET.format(n=n, spacing=SPACING_M)
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return float(result.stdout.strip().splitlines()[-1])
+    env = {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
+    seconds = []
+    for _ in range(runs + 1):
+        result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+        seconds.append(float(result.stdout.strip().splitlines()[-1]))
+    return float(np.median(seconds[1:]))
 
 
 def main() -> None:
