@@ -16,6 +16,8 @@ PM_STATE_BATTERY = 0
 PM_STATE_LOW_POWER = 3
 PM_STATE_SHUTDOWN = 4
 SECONDS_PER_HOUR = 3600.0
+THRUST_MARGIN = 1.01  # motor thrusts approach their maximum from below, within rounding
+SOC_MARGIN = 1e-6  # beyond the rounding of the OCV table's inverse
 
 # Rows of the cell array (3, N).
 SOC, CURRENT, VBAT = range(3)
@@ -45,9 +47,9 @@ def _interpolate(x, xp, fp):
 
 
 @inlined_kernel
-def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
-    """vbat := OCV(soc) - current * internal resistance where powered, else 0."""
-    for i in range(powered.shape[0]):
+def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, lo, hi):
+    """vbat of drones lo..hi-1 := OCV(soc) - current * internal resistance where powered, else 0."""
+    for i in range(lo, hi):
         ocv = _interpolate(cells[SOC, i], ocv_soc, ocv_v)
         cells[VBAT, i] = ocv - cells[CURRENT, i] * k[K_INTERNAL_RESISTANCE] if powered[i] else 0.0
 
@@ -55,20 +57,21 @@ def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
 @kernel
 def terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
     """Recompute every drone's vbat from its charge and current (cells (3, N), powered (N,))."""
-    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v)
+    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, 0, powered.shape[0])
 
 
 @kernel
-def battery_update(dt, thrust_sum, samples, cells, powered, k, ocv_soc, ocv_v):
-    """Draw current for dt s at the mean total thrust thrust_sum / samples (N,) N; shut down below the critical voltage."""
+def battery_update(dt, thrust_sum, samples, cells, powered, k, ocv_soc, ocv_v, lo, hi):
+    """Drones lo..hi-1 draw current for dt s at the mean total thrust thrust_sum / samples (N,) N; shut down below
+    the critical voltage."""
     cells, powered, k, ocv_soc, ocv_v = borrowed(cells), borrowed(powered), borrowed(k), borrowed(ocv_soc), borrowed(ocv_v)
-    for i in range(powered.shape[0]):
+    for i in range(lo, hi):
         load = max(thrust_sum[i] / samples, 0.0) / k[K_HOVER_THRUST]
         motor_current = (k[K_HOVER_CURRENT] - k[K_ELECTRONICS_CURRENT]) * load**1.5
         cells[CURRENT, i] = k[K_ELECTRONICS_CURRENT] + motor_current if powered[i] else 0.0
         cells[SOC, i] = max(cells[SOC, i] - cells[CURRENT, i] * dt / (k[K_CAPACITY_AH] * SECONDS_PER_HOUR), 0.0)
-    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v)
-    for i in range(powered.shape[0]):
+    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, lo, hi)
+    for i in range(lo, hi):
         if cells[VBAT, i] < k[K_CRITICAL_V]:
             powered[i] = False
             cells[VBAT, i] = 0.0
@@ -104,8 +107,21 @@ class Battery:
 
         A drone whose loaded voltage falls below the critical level shuts down (powered False).
         """
-        battery_update(float(dt), np.ascontiguousarray(total_thrust_n, dtype=float), 1.0, *self.arrays())
+        battery_update(float(dt), np.ascontiguousarray(total_thrust_n, dtype=float), 1.0, *self.arrays(), 0, self.powered.shape[0])
         return self.vbat
+
+    def safe_soc(self, duration_s: float, thrust_max_n: float) -> float:
+        """A state of charge above which a drone cannot shut down within duration_s s, whatever its four motors
+        (at most thrust_max_n each) do: the loaded voltage of the most current it can draw stays above critical."""
+        k = self.k
+        load = 4.0 * thrust_max_n * THRUST_MARGIN / k[K_HOVER_THRUST]
+        current = k[K_ELECTRONICS_CURRENT] + (k[K_HOVER_CURRENT] - k[K_ELECTRONICS_CURRENT]) * load**1.5
+        soc = float(np.interp(k[K_CRITICAL_V] + current * k[K_INTERNAL_RESISTANCE], self.ocv_v, self.ocv_soc))
+        return soc + current * duration_s / (k[K_CAPACITY_AH] * SECONDS_PER_HOUR) + SOC_MARGIN
+
+    def lowest_powered_soc(self) -> float:
+        """The least state of charge of the drones still powered (inf if none is)."""
+        return float(np.min(self.soc, where=self.powered, initial=np.inf))
 
     def cut(self, mask: np.ndarray) -> None:
         """Power lost (battery unplugged or dead) on the drones in mask."""

@@ -19,6 +19,7 @@ from pathlib import Path
 import cfswarm.compiled  # before numba: it says what to do when numba is missing
 import firmware_params.param_file
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 KERNEL_MODULES = (
@@ -50,3 +51,28 @@ def borrowed(typingctx, array):
         return view._getvalue()
 
     return array(array), codegen
+
+
+@intrinsic
+def atomic_load(typingctx, array, index):
+    """array[index] of an int64 array, read atomically (sequentially consistent): another thread may write it."""
+
+    def codegen(context, builder, signature, args):
+        view = context.make_array(signature.args[0])(context, builder, value=args[0])
+        pointer = cgutils.get_item_pointer(context, builder, signature.args[0], view, [args[1]])
+        return builder.load_atomic(pointer, "seq_cst", 8)
+
+    return types.int64(array, index), codegen
+
+
+@intrinsic
+def atomic_store(typingctx, array, index, value):
+    """array[index] := value in an int64 array, atomically (sequentially consistent): another thread may read it."""
+
+    def codegen(context, builder, signature, args):
+        view = context.make_array(signature.args[0])(context, builder, value=args[0])
+        pointer = cgutils.get_item_pointer(context, builder, signature.args[0], view, [args[1]])
+        builder.store_atomic(context.cast(builder, args[2], signature.args[2], types.int64), pointer, "seq_cst", 8)
+        return context.get_dummy_value()
+
+    return types.void(array, index, value), codegen

@@ -220,7 +220,8 @@ class CrazyflieTransport(Transport):
             self.swarm.emergency_stop(int(i))
 
     def close(self) -> None:
-        """Nothing to release in process; safe to call twice."""
+        """End the simulation's second thread (large swarms); safe to call twice."""
+        self.swarm.close()
         self._closed = True
         self._connected = False
 

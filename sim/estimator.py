@@ -91,8 +91,8 @@ def _rotation_matrix(q, rotation, i):
 
 
 @kernel
-def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per_loop, k):
-    """kalmanCorePredict and the process noise for every drone (shapes as in KalmanEstimator).
+def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per_loop, k, lo, hi):
+    """kalmanCorePredict and the process noise for drones lo..hi-1 (shapes as in KalmanEstimator).
 
     With theta = gyro dt the linearisation is
         A = [[I, R dt, -R [v]x dt], [0, I - [theta]x, -g [R^T e_z]x dt], [0, 0, exp(-[theta]x)]]
@@ -109,7 +109,7 @@ def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per
     transition = np.zeros((STATE_SIZE, STATE_SIZE))
     product = np.zeros((STATE_SIZE, STATE_SIZE))
     half_dt2 = 0.5 * dt * dt
-    for i in range(state.shape[0]):
+    for i in range(lo, hi):
         r = rotation[i]
         p = covariance[i]
         vx, vy, vz = state[i, 3], state[i, 4], state[i, 5]
@@ -308,9 +308,9 @@ def reset_rows(mask, positions, state, q, rotation, covariance, acc, level, init
 
 
 @kernel
-def world_estimate(state, q, rotation, position, velocity, quaternion_xyzw):
-    """stateEstimate of every drone: position (N, 3), world velocity R v (N, 3) and attitude (N, 4 xyzw) into the outputs."""
-    for i in range(state.shape[0]):
+def world_estimate(state, q, rotation, position, velocity, quaternion_xyzw, lo, hi):
+    """stateEstimate of drones lo..hi-1: position (N, 3), world velocity R v (N, 3) and attitude (N, 4 xyzw) into the outputs."""
+    for i in range(lo, hi):
         for axis in range(3):
             position[i, axis] = state[i, axis]
             velocity[i, axis] = (
@@ -321,8 +321,8 @@ def world_estimate(state, q, rotation, position, velocity, quaternion_xyzw):
 
 
 @kernel
-def finalize_all(state, q, rotation, covariance, k):
-    """kalmanCoreFinalize for every drone with a nonzero attitude error; returns the drones out of bounds (N,).
+def finalize_all(state, q, rotation, covariance, k, lo, hi):
+    """kalmanCoreFinalize for drones lo..hi-1 with a nonzero attitude error; returns the drones out of bounds (N,).
 
     The error delta is folded into the quaternion (q := q ⊗ exp(delta / 2)) and reset to zero;
     the covariance follows through the reset Jacobian G = I - [delta / 2]x on the attitude
@@ -330,11 +330,10 @@ def finalize_all(state, q, rotation, covariance, k):
     flagged for re-initialisation.
     """
     state, q, rotation, covariance, k = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance), borrowed(k)
-    n = state.shape[0]
-    lost = np.zeros(n, dtype=np.bool_)
+    lost = np.zeros(state.shape[0], dtype=np.bool_)
     reset_jacobian = np.zeros((3, 3))
     rows = np.zeros((3, STATE_SIZE))
-    for i in range(n):
+    for i in range(lo, hi):
         d0, d1, d2 = 0.5 * state[i, 6], 0.5 * state[i, 7], 0.5 * state[i, 8]
         if d0 != 0.0 or d1 != 0.0 or d2 != 0.0:
             p = covariance[i]
@@ -478,7 +477,7 @@ class KalmanEstimator:
         gyro = np.ascontiguousarray(gyro, dtype=float).reshape(self.n, 3)
         flying = self._not_flying if flying is None else np.ascontiguousarray(flying, dtype=bool)
         self._acc[:] = acc
-        predict_all(self._x, self._q, self._rotation, self._P, acc, gyro, flying, float(dt), self._noise_per_loop, self._k)
+        predict_all(self._x, self._q, self._rotation, self._P, acc, gyro, flying, float(dt), self._noise_per_loop, self._k, 0, self.n)
 
     def update_tdoa(self, batch: TdoaBatch) -> None:
         """Fuse TDoA measurements (kalman_core's TDoA model) in batch order, then fold the attitude errors in.
@@ -518,7 +517,7 @@ class KalmanEstimator:
 
     def _finalize(self) -> None:
         """Fold the attitude errors into the quaternions; re-initialise drones that left the supervisor's bounds."""
-        lost = finalize_all(self._x, self._q, self._rotation, self._P, self._k)
+        lost = finalize_all(self._x, self._q, self._rotation, self._P, self._k, 0, self.n)
         if lost.any():
             self.reset(lost, self._initial_positions)
 

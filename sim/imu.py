@@ -8,7 +8,7 @@ import numpy as np
 
 from firmware_params.lps_params import ImuParams, load_estimator_params
 from sim.compiled import borrowed, kernel
-from sim.random_pool import RandomPool, next_normal
+from sim.random_pool import NORMAL, RandomPool, next_normal
 
 # Slots of the IMU constants vector imu_k the kernel reads.
 K_ACC_RANDOM_WALK = 0
@@ -76,21 +76,23 @@ class Imu:
         gyro = np.ascontiguousarray(omega_body, dtype=float).reshape(self.n, 3)
         readings = np.empty((2, self.n, 3))
         self.pool.reserve(0, NORMALS_PER_DRONE * self.n)
-        imu_sample(acc, gyro, float(dt), self.bias, readings, self.k, self.pool.normal, self.pool.cursor)
+        imu_sample(acc, gyro, float(dt), self.bias, readings, self.k, self.pool.normal, self.pool.cursor, 0, self.n)
         return readings[0], readings[1]
 
 
 @kernel
-def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor):
+def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor, lo, hi):
     """Readings (2, N, 3) (accelerometer, gyro) of the ideal means acc_mean, gyro_mean (N, 3) over dt; walks bias (2, N, 3).
 
     Per drone and axis, from the pool's normals: both biases walk, then each reading is the
-    mean plus its bias plus white noise (see Imu.sample).
+    mean plus its bias plus white noise (see Imu.sample). Only drones lo..hi-1 are sampled, but
+    the cursor passes every drone's NORMALS_PER_DRONE, so each drone gets the same numbers however
+    the swarm is split.
     """
     acc_mean, gyro_mean, bias, readings = borrowed(acc_mean), borrowed(gyro_mean), borrowed(bias), borrowed(readings)
     k, normal, cursor = borrowed(k), borrowed(normal), borrowed(cursor)
     if k[K_NOISE_ON] == 0.0:
-        for i in range(acc_mean.shape[0]):
+        for i in range(lo, hi):
             for axis in range(3):
                 readings[0, i, axis] = acc_mean[i, axis]
                 readings[1, i, axis] = gyro_mean[i, axis]
@@ -99,9 +101,11 @@ def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor):
     white_scale = 1.0 / math.sqrt(2.0 * dt)
     acc_walk, gyro_walk = k[K_ACC_RANDOM_WALK] * root_dt, k[K_GYRO_RANDOM_WALK] * root_dt
     acc_white, gyro_white = k[K_ACC_NOISE_DENSITY] * white_scale, k[K_GYRO_NOISE_DENSITY] * white_scale
-    for i in range(acc_mean.shape[0]):
+    cursor[NORMAL] += NORMALS_PER_DRONE * lo
+    for i in range(lo, hi):
         for axis in range(3):
             bias[0, i, axis] += next_normal(normal, cursor) * acc_walk
             bias[1, i, axis] += next_normal(normal, cursor) * gyro_walk
             readings[0, i, axis] = acc_mean[i, axis] + (bias[0, i, axis] + next_normal(normal, cursor) * acc_white)
             readings[1, i, axis] = gyro_mean[i, axis] + (bias[1, i, axis] + next_normal(normal, cursor) * gyro_white)
+    cursor[NORMAL] += NORMALS_PER_DRONE * (acc_mean.shape[0] - hi)

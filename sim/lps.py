@@ -164,9 +164,9 @@ class Tdoa3Lps:
         self.pool.reserve(sends * (1 + UNIFORMS_PER_RECEPTION * n), sends * n)
         tags = np.empty((3, sends * n), dtype=np.int64)
         values = np.empty((2, sends * n))
-        count = measure_tags(
+        count, _ = measure_tags(
             until, true_positions, ~np.ascontiguousarray(outage, dtype=bool), self.next_tx, heard, self.anchor_positions,
-            self.wavevectors, self.phases, self.k, self.pool.uniform, self.pool.normal, self.pool.cursor, tags, values,
+            self.wavevectors, self.phases, self.k, self.pool.uniform, self.pool.normal, self.pool.cursor, tags, values, 0, n,
         )
         order = np.argsort(values[1, :count], kind="stable")
         drone, a, b = tags[:, :count][:, order]
@@ -262,14 +262,19 @@ def _schedule(until, next_tx, k, uniform, cursor):
 
 @kernel
 def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, wavevectors, phases, k, uniform, normal,
-                 cursor, tags, values):
-    """The TDoA measurements of all packets sent before `until` (Tdoa3Lps.measure); returns their number M.
+                 cursor, tags, values, lo, hi):
+    """The TDoA measurements drones lo..hi-1 take of all packets sent before `until` (Tdoa3Lps.measure).
+
+    Returns their number M and the number all drones take.
 
     Writes tags (3, >= M) = (drone, partner anchor a, sender anchor b) and values (2, >= M) =
     (distance difference, arrival time), drone by drone and each drone's in time order. A tag
     listening (N,) receives a packet unless lost; it pairs it with one of the other anchors
     whose latest packet it holds (heard (2, N, K), updated), picked uniformly (the firmware's
     default random matching). Random numbers come from the pool (uniform, normal, cursor).
+    Which packets a tag receives and pairs, and so how many numbers it draws, does not depend on
+    its position: every drone's draws and tag state are run, the geometry only for lo..hi-1,
+    so each drone gets the same numbers however the swarm is split.
     """
     positions, listening, next_tx, heard, anchor_positions = (
         borrowed(positions), borrowed(listening), borrowed(next_tx), borrowed(heard), borrowed(anchor_positions)
@@ -287,8 +292,10 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
     range_error = np.zeros(n_anchors)
     cosines = np.empty(phases.shape[0])
     count = 0
+    total = 0
     for i in range(n):
-        if noise_on and listening[i] and times.shape[0] > 0:
+        own = lo <= i < hi
+        if own and noise_on and listening[i] and times.shape[0] > 0:
             _multipath(positions, i, features, wavevectors, phases, k[K_MULTIPATH_AMPLITUDE], cosines, range_error)
         for e in range(times.shape[0]):
             sender = senders[e]
@@ -309,26 +316,31 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
                                 partner = a
                                 break
                             pick -= 1
-                    to_a = 0.0
-                    to_b = 0.0
-                    for axis in range(3):
-                        da = positions[i, axis] - truth[partner, axis]
-                        db = positions[i, axis] - truth[sender, axis]
-                        to_a += da * da
-                        to_b += db * db
-                    to_a, to_b = np.sqrt(to_a), np.sqrt(to_b)
-                    difference = to_b - to_a
+                    white, outlier, is_outlier = 0.0, 0.0, False
                     if noise_on:
-                        difference = (
-                            (to_b + range_error[sender]) - (to_a + range_error[partner])
-                            + k[K_WHITE_STD] * next_normal(normal, cursor)
-                        )
+                        white = next_normal(normal, cursor)
                         if outlier_rate > 0.0 and next_uniform(uniform, cursor) < outlier_rate:
                             size = k[K_OUTLIER_MIN] + (k[K_OUTLIER_MAX] - k[K_OUTLIER_MIN]) * next_uniform(uniform, cursor)
-                            difference += size if next_uniform(uniform, cursor) >= 0.5 else -size
-                    tags[0, count], tags[1, count], tags[2, count] = i, partner, sender
-                    values[0, count], values[1, count] = difference, times[e]
+                            outlier = size if next_uniform(uniform, cursor) >= 0.5 else -size
+                            is_outlier = True
+                    if own:
+                        to_a = 0.0
+                        to_b = 0.0
+                        for axis in range(3):
+                            da = positions[i, axis] - truth[partner, axis]
+                            db = positions[i, axis] - truth[sender, axis]
+                            to_a += da * da
+                            to_b += db * db
+                        to_a, to_b = np.sqrt(to_a), np.sqrt(to_b)
+                        difference = to_b - to_a
+                        if noise_on:
+                            difference = (to_b + range_error[sender]) - (to_a + range_error[partner]) + k[K_WHITE_STD] * white
+                            if is_outlier:
+                                difference += outlier
+                        tags[0, count], tags[1, count], tags[2, count] = i, partner, sender
+                        values[0, count], values[1, count] = difference, times[e]
+                        count += 1
+                    total += 1
                     heard[HEARD_EVER, i, sender] = True
-                    count += 1
             heard[HEARD_LATEST, i, sender] = received
-    return count
+    return count, total

@@ -37,9 +37,15 @@ class RandomPool:
 
     @staticmethod
     def _refill(block: np.ndarray, used: int, needed: int, draw) -> np.ndarray:
-        """A new block: the unused tail of `block`, then fresh draws up to at least `needed` (and twice that ahead)."""
+        """The unused tail of `block`, then fresh draws up to at least `needed` (and twice that ahead).
+
+        The block is refilled in place when it is large enough, so a kernel running in another
+        thread keeps the pool's arrays. The numbers handed out stay the generator's stream in
+        order whatever the block sizes.
+        """
         unused = block[used:]
-        fresh = np.empty(max(MIN_BLOCK, 2 * needed, unused.size))
+        size = max(MIN_BLOCK, 2 * needed, unused.size)
+        fresh = block if block.size >= size else np.empty(size)
         fresh[:unused.size] = unused
         draw(out=fresh[unused.size:])
         return fresh

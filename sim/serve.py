@@ -123,11 +123,12 @@ class Server:
         return self
 
     def stop(self) -> None:
-        """Stop serving and release the ports; safe to call twice."""
+        """Stop serving and release the ports and the swarm's second thread; safe to call twice."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(STOP_WAIT_S)
             self._thread = None
+        self.swarm.close()
         if self._selector is not None:
             self._selector.close()
             self._selector = None

@@ -42,9 +42,9 @@ def run_main_loop(
     prev: np.ndarray, desired: np.ndarray, mel_memory: np.ndarray, prev_modes: np.ndarray,
     controller_type: np.ndarray, values: np.ndarray, gidx_pid: np.ndarray, gidx_mel: np.ndarray, k: np.ndarray,
     specific_force: np.ndarray, acc_sum: np.ndarray, gyro_sum: np.ndarray, last_motor_on: np.ndarray,
-    gyro_bias: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray,
+    gyro_bias: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray, lo: int, hi: int,
 ) -> None:
-    """Run n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
+    """Run drones lo..hi-1 n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
 
     The estimate's attitude (est_quat (N,4 xyzw)) is converted once per call to the firmware's
     roll/pitch/yaw. Per drone and tick: reset the controller when the setpoint's modes changed,
@@ -65,10 +65,9 @@ def run_main_loop(
     specific_force, acc_sum, gyro_sum = borrowed(specific_force), borrowed(acc_sum), borrowed(gyro_sum)
     last_motor_on, gyro_bias = borrowed(last_motor_on), borrowed(gyro_bias)
     est_rpy_fw, gyro_dps = borrowed(est_rpy_fw), borrowed(gyro_dps)
-    n = modes.shape[0]
     position_divider = int(k[kc.POSITION_DIVIDER])
     attitude_divider = int(k[kc.ATTITUDE_DIVIDER])
-    for i in range(n):
+    for i in range(lo, hi):
         estimate_rpy_deg(est_quat, i, est_rpy_fw)
         held_yaw = setpoint_yaw(i, modes, values_sp)
         mellinger = controller_type[i] == CONTROLLER_MELLINGER

@@ -75,9 +75,9 @@ N_CONSTANTS = 9
 
 
 @kernel
-def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_values, param_index, k):
-    """One 25 Hz supervisor step of every drone (Supervisor.update); acc (N, 3) is the last accelerometer reading, m/s^2."""
-    for i in range(state.shape[0]):
+def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_values, param_index, k, lo, hi):
+    """One 25 Hz supervisor step of drones lo..hi-1 (Supervisor.update); acc (N, 3) is the last accelerometer reading, m/s^2."""
+    for i in range(lo, hi):
         if param_values[i, param_index[P_STOP]] != 0.0:
             flags[EMERGENCY, i] = True
         acc_z_g = acc[i, 2] / k[K_GRAVITY]
@@ -169,7 +169,8 @@ class Supervisor:
                param_index: np.ndarray) -> None:
         """One 25 Hz supervisor step: a nonzero stabilizer.stop latches an emergency stop, then tumble detection,
         watchdogs, emergency stops, state transitions (acc (N, 3) m/s^2; params through SUPERVISOR_PARAMS' index)."""
-        supervisor_update(t, self.state, self.flags, self.timers, setpoint_timestamp, acc, param_values, param_index, self.k)
+        supervisor_update(t, self.state, self.flags, self.timers, setpoint_timestamp, acc, param_values, param_index, self.k,
+                          0, self.state.shape[0])
 
     def emergency_stop(self, i: int) -> None:
         """Latch an emergency stop on drone i; applied at the next supervisor step (and motors stop then)."""

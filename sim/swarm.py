@@ -17,6 +17,8 @@ predicts with the averaged IMU and fuses the LPS measurements of that interval.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from cfswarm.sim_config import FaultPlan
@@ -38,17 +40,27 @@ from sim.kernel_constants import pack_kernel_constants
 from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
+from sim.split import SecondHalf
 from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
 from sim.wire import deliver_full_state, read_telemetry
 
 CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
+SPLIT_MIN_DRONES = 32  # from this swarm size on, the lockstep's two halves run in two threads (below, the hand-off costs more)
+
+
+def _cores() -> int:
+    """The CPUs this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 class CrazyflieSwarm:
     """N simulated Crazyflies resting at starts (N,3) (floor at z = 0), anchors the LPS installation (None: the arena).
 
     The start positions are also written to kalman.initialX/Y/Z, as a swarm pilot does, so a
-    kalman.resetEstimation restarts each filter where its drone stands.
+    kalman.resetEstimation restarts each filter where its drone stands. A swarm of at least
+    split_min_drones (on two or more cores) runs each lockstep call as two threads, one per half of
+    the drones, with the same numbers as one thread (sim.lockstep.run_lockstep says why); close()
+    ends the second thread.
     """
 
     def __init__(
@@ -60,6 +72,7 @@ class CrazyflieSwarm:
         faults: FaultPlan | None = None,
         lps_noise: bool = True,
         imu_noise: bool = True,
+        split_min_drones: int = SPLIT_MIN_DRONES,
     ):
         starts = np.asarray(starts, dtype=float).reshape(n, 3)
         faults = faults if faults is not None else FaultPlan()
@@ -126,19 +139,36 @@ class CrazyflieSwarm:
         sends = self.lps.max_sends(period_s)
         self._uniforms_per_period = sends * (1 + UNIFORMS_PER_RECEPTION * n)
         self._normals_per_period = sends * n + NORMALS_PER_DRONE * n
-        self._lockstep_arrays = (
-            self._clock, self.commander.modes, self.commander.values, self.commander.timestamp, self.params.values,
+        self._handoff = np.zeros(lockstep.HANDOFF_SIZE, dtype=np.int64)  # a one-off call's target tick
+        self._lockstep_arrays = self._lockstep_arguments(self._clock, self.lps.next_tx, self.lps.serve(n), sends * n)
+        self._second_half: SecondHalf | None = None
+        if n >= max(split_min_drones, 2) and _cores() >= 2:
+            copies = [(shared.copy(), shared) for shared in (self._clock, self.lps.next_tx, self.lps.heard)]
+            arguments = self._lockstep_arguments(*(private for private, _ in copies), sends * n)
+            self._second_half = SecondHalf(arguments, copies, n // 2, n)
+            chunk_s = (CHUNK_PERIODS + self._ticks_per_supervisor // self._ticks_per_hl) * period_s
+            self._split_soc = self.battery.safe_soc(chunk_s, self.constants.thrust_max_n)
+        self._supervisor_step(0.0)
+
+    def _lockstep_arguments(self, clock: np.ndarray, next_tx: np.ndarray, heard: np.ndarray, tdoa_size: int) -> tuple:
+        """run_lockstep's arrays up to the random pool, with these counters and LPS tag state and new TDoA buffers."""
+        return (
+            clock, self.commander.modes, self.commander.values, self.commander.timestamp, self.params.values,
             self._param_index, self._gidx_pid, self._gidx_mel, self._k,
             self._pos, self._vel, self._quat, self._omega, self._motor_thrust, self._motor_cmd, self._control,
             self._integ, self._prev, self._desired, self._mel_memory, self._prev_modes, self._controller_type,
             self._specific_force, self._acc_sum, self._gyro_sum, self._thrust_sum, self._readings,
             self.supervisor.state, self.supervisor.flags, self.supervisor.timers, self.supervisor.k,
             *self.battery.arrays(), self.imu.bias, self.imu.k, *self.estimator.arrays(),
-            self.lps.next_tx, self.lps.serve(n), self.lps.anchor_positions, self.lps.wavevectors, self.lps.phases,
+            next_tx, heard, self.lps.anchor_positions, self.lps.wavevectors, self.lps.phases,
             self.lps.k, self.faults.lps_outage_windows,
-            np.empty((3, sends * n), dtype=np.int64), np.empty((2, sends * n)),
+            np.empty((3, tdoa_size), dtype=np.int64), np.empty((2, tdoa_size)),
         )
-        self._supervisor_step(0.0)
+
+    def close(self) -> None:
+        """End the lockstep's second thread, if it runs one; safe to call twice (a later step starts it again)."""
+        if self._second_half is not None:
+            self._second_half.close()
 
     # ----- time -------------------------------------------------------------------------------
 
@@ -169,9 +199,23 @@ class CrazyflieSwarm:
                 end = min(target_tick, period_start + per_period)
             periods = -(-(end - period_start) // per_period)
             self._pool.reserve(periods * self._uniforms_per_period, periods * self._normals_per_period)
-            lockstep.run_lockstep(end, *self._lockstep_arrays, self._pool.uniform, self._pool.normal, self._pool.cursor)
+            self._run_lockstep(end)
             tick = int(self._clock[lockstep.TICK])
             self._t = tick * self._main_dt
+
+    def _run_lockstep(self, target_tick: int) -> None:
+        """One compiled lockstep call to target_tick: in two threads when the swarm is split and no battery can die meanwhile."""
+        pool = self._pool
+        self._handoff[lockstep.TARGET] = target_tick
+        second = self._second_half
+        if second is None or self.battery.lowest_powered_soc() <= self._split_soc:
+            lockstep.run_lockstep(self._handoff, *self._lockstep_arrays, pool.uniform, pool.normal, pool.cursor, 0, self.n)
+            return
+        second.start(target_tick, pool.uniform, pool.normal, pool.cursor)
+        try:
+            lockstep.run_lockstep(self._handoff, *self._lockstep_arrays, pool.uniform, pool.normal, pool.cursor, 0, second.lo)
+        finally:
+            second.join()
 
     def _hundred_hz(self) -> None:
         """Faults that switch on and the high-level commander's injection (the lockstep runs the supervisor)."""

@@ -1,0 +1,103 @@
+"""The second half of a large swarm's lockstep, run in a thread of its own while the caller runs the first half.
+
+Waking a sleeping thread costs tens of microseconds on a virtual machine, as much as a 50-drone
+half's work in a 20 ms control tick; so between calls the thread polls for the next one inside
+the compiled kernel, without the GIL, for a few milliseconds (longer than the rest of a control
+tick), and parks on an Event only after that. sim.lockstep.run_lockstep says why the halves give
+the whole swarm's numbers.
+"""
+
+from __future__ import annotations
+
+import threading
+import weakref
+from collections.abc import Sequence
+
+import numpy as np
+
+from sim.lockstep import DONE, HANDOFF_SIZE, JOB, PARKED, POLLS, STOP, TARGET, finish, park, publish, run_lockstep, wait_done
+
+SERVE_POLLS = 3_000_000  # the thread's polls for the next call before it parks (a few ms)
+WAIT_POLLS = 1_000_000  # the caller's polls for the end of a call between checks that the thread lives
+
+
+class SecondHalf:
+    """Drones lo..hi-1 of each lockstep call, in a worker thread.
+
+    arguments are run_lockstep's arrays after the hand-off and before the random pool, with the
+    worker's own copies of the arrays every call advances alike; copies pairs each of those
+    with the swarm's array it is refreshed from before every call.
+    """
+
+    def __init__(self, arguments: Sequence[np.ndarray], copies: Sequence[tuple[np.ndarray, np.ndarray]], lo: int, hi: int):
+        self.lo, self.hi = lo, hi
+        self._arguments = tuple(arguments)
+        self._copies = list(copies)
+        self._cursor = np.zeros(2, dtype=np.int64)
+        self._handoff = np.zeros(HANDOFF_SIZE, dtype=np.int64)
+        self._handoff[POLLS] = SERVE_POLLS
+        self._job = 0
+        self._pool: tuple[np.ndarray, np.ndarray] | None = None
+        self._wake = threading.Event()
+        self._threads: list[threading.Thread] = []  # the running worker, if any
+        self._failures: list[BaseException] = []
+        weakref.finalize(self, _stop, self._handoff, self._wake, self._threads)
+
+    def start(self, target_tick: int, uniform: np.ndarray, normal: np.ndarray, cursor: np.ndarray) -> None:
+        """Begin the call to target_tick with the random pool's arrays and cursor (a new pool array restarts the thread)."""
+        if not self._threads or not self._threads[0].is_alive() or self._pool[0] is not uniform or self._pool[1] is not normal:
+            _stop(self._handoff, self._wake, self._threads)
+            self._pool = (uniform, normal)
+            self._handoff[JOB] = self._handoff[DONE] = self._job
+            self._handoff[PARKED] = 0
+            thread = threading.Thread(
+                target=_serve, name="cfswarm-lockstep", daemon=True,
+                args=(self._handoff, (*self._arguments, uniform, normal, self._cursor, self.lo, self.hi), self._wake,
+                      self._failures),
+            )
+            self._threads.append(thread)
+            thread.start()
+        for private, shared in self._copies:
+            np.copyto(private, shared)
+        np.copyto(self._cursor, cursor)
+        self._handoff[TARGET] = target_tick
+        self._job += 1
+        if publish(self._handoff, self._job):
+            self._wake.set()
+
+    def join(self) -> None:
+        """Wait for the call begun last; re-raises the worker's error."""
+        while not wait_done(self._handoff, self._job, WAIT_POLLS):
+            if not self._threads[0].is_alive():
+                raise RuntimeError("the simulator's second lockstep thread ended in the middle of a call")
+        if self._failures:
+            raise self._failures.pop()
+
+    def close(self) -> None:
+        """End the worker thread; safe to call twice (start runs a new one)."""
+        _stop(self._handoff, self._wake, self._threads)
+
+
+def _serve(handoff: np.ndarray, arguments: tuple, wake: threading.Event, failures: list[BaseException]) -> None:
+    """The worker: run calls until STOP, parking on wake whenever none comes for SERVE_POLLS polls."""
+    while True:
+        try:
+            run_lockstep(handoff, *arguments)
+        except Exception as exc:  # the caller re-raises it
+            failures.append(exc)
+            finish(handoff)
+            return
+        if handoff[JOB] == STOP:
+            return
+        if not park(handoff):
+            wake.wait()
+            wake.clear()
+
+
+def _stop(handoff: np.ndarray, wake: threading.Event, threads: list[threading.Thread]) -> None:
+    """Tell the worker in threads (if any) to return, and wait for it."""
+    if not threads:
+        return
+    if publish(handoff, STOP):
+        wake.set()
+    threads.pop().join()
