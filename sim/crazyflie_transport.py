@@ -25,7 +25,7 @@ from sim.faults import DelayLine
 from sim.params import ParamError
 from sim.supervisor import BIT_FLYING
 from sim.swarm import CrazyflieSwarm
-from sim.wire import quantise_full_state
+from sim.wire import KEPT_POSITION, KEPT_VELOCITY, POSITION, TRUTH, VELOCITY, quantise_full_state
 
 CONVERGED_VARIANCE_SPREAD = 0.001  # cflib reset_estimator: max - min of 10 samples below this
 CONVERGENCE_SAMPLES = 10
@@ -52,6 +52,8 @@ class CrazyflieTransport(Transport):
         )
         self._uplink = DelayLine(config.faults.latency_s)
         self._radio_faults = config.faults.latency_s > 0 or config.faults.telemetry_loss > 0
+        self._uplink_faults = config.faults.latency_s > 0 or config.faults.setpoint_loss > 0
+        self._finite = np.empty(self.n_agents, dtype=bool)
         self._downlink: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
         self._last_state = (np.full((self.n_agents, 3), np.nan), np.full((self.n_agents, 3), np.nan))
         self._last_received = np.full(self.n_agents, -np.inf)
@@ -149,15 +151,15 @@ class CrazyflieTransport(Transport):
                 velocity[received] = sample_velocity[received]
                 self._last_received[received] = stamp
         else:
-            estimate_position, estimate_velocity, truth, live, everyone = self.swarm.telemetry()
+            block, live, everyone = self.swarm.telemetry()
             if everyone:
-                self._last_state = (estimate_position, estimate_velocity)
+                self._last_state = (block[KEPT_POSITION], block[KEPT_VELOCITY])
                 self._last_received.fill(t)
-                return SwarmState(t, estimate_position.copy(), estimate_velocity.copy(), live, true_positions=truth,
+                return SwarmState(t, block[POSITION], block[VELOCITY], live, true_positions=block[TRUTH],
                                   age=np.zeros(self.n_agents))
             live = self.swarm.link_up
-            position[live] = estimate_position[live]
-            velocity[live] = estimate_velocity[live]
+            position[live] = block[POSITION][live]
+            velocity[live] = block[VELOCITY][live]
             self._last_received[live] = t
         age = t - self._last_received
         valid = self.swarm.link_up & np.isfinite(position).all(axis=1) & (age <= STALE_S + self.config.faults.latency_s)
@@ -174,14 +176,19 @@ class CrazyflieTransport(Transport):
         """Full-state setpoints (quantised as on the wire) to the drones in mask, through the radio's loss and latency."""
         if references.n_agents != self.n_agents:
             raise TransportError(f"references for {references.n_agents} drones sent to a swarm of {self.n_agents}")
+        position = np.ascontiguousarray(references.position, dtype=float)
+        velocity = np.ascontiguousarray(references.velocity, dtype=float)
+        acceleration = np.ascontiguousarray(references.acceleration, dtype=float)
+        mask = self._mask(mask)
+        if not self._uplink_faults:  # straight to the commanders, quantised in the same call
+            if not self.swarm.send_full_state_quantised(mask, position, velocity, acceleration, self._finite):
+                raise self._non_finite(self._finite)
+            self._sent += mask
+            return
         wire = np.empty((3, self.n_agents, 3))
         finite = np.empty(self.n_agents, dtype=bool)
-        position, velocity, acceleration = (
-            np.ascontiguousarray(a, dtype=float) for a in (references.position, references.velocity, references.acceleration)
-        )
         if not quantise_full_state(position, velocity, acceleration, wire, finite):
-            raise TransportError(f"non-finite reference for drones {np.flatnonzero(~finite).tolist()}; nothing sent")
-        mask = self._mask(mask)
+            raise self._non_finite(finite)
         self._sent += mask
         delivered = self.swarm.faults.setpoints_delivered(mask)
         if delivered is not mask:
@@ -247,10 +254,14 @@ class CrazyflieTransport(Transport):
             del self._variance_history[:-CONVERGENCE_SAMPLES]
             self._next_variance_sample = t + CONVERGENCE_SAMPLE_PERIOD_S
 
+    @staticmethod
+    def _non_finite(finite: np.ndarray) -> TransportError:
+        return TransportError(f"non-finite reference for drones {np.flatnonzero(~finite).tolist()}; nothing sent")
+
     def _mask(self, mask: np.ndarray | None) -> np.ndarray:
         if mask is None:
             return self._all
-        mask = np.asarray(mask, dtype=bool)
+        mask = np.ascontiguousarray(mask, dtype=bool)
         if mask.shape != (self.n_agents,):
             raise TransportError(f"mask of shape {mask.shape} for a swarm of {self.n_agents} drones")
         return mask

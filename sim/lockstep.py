@@ -7,7 +7,8 @@ supervisor's level-out override and motor permission and runs the stabilizer loo
 Kalman prediction, the LPS measurements of the period are generated and fused, and the motor
 thrust is summed for the battery. Whatever needs Python between periods (the high-level
 commander's injection, faults switching on) is done by the caller before a one-period call.
-One call costs one dispatch, so the caller runs many periods per call in steady flight.
+One call costs one dispatch, so the caller runs many periods per call in steady flight. A large
+swarm runs its two halves in two threads at once (sim.split).
 """
 
 from __future__ import annotations
@@ -236,8 +237,8 @@ def run_lockstep(
                 mode = param_values[i, param_index[P_LOCO_MODE]]
                 mode_ok = mode == LOCO_MODE_AUTO or mode == clock[ANCHOR_LOCO_MODE]
                 listening[i] = not out and powered[i] and mode_ok
-            count, total = measure_tags(t_end, pos, listening, lps_next_tx, lps_heard, lps_anchors, lps_wavevectors, lps_phases,
-                                 lps_k, uniform, normal, cursor, tdoa_tags, tdoa_values, lo, hi)
+            count, total = measure_tags(t_end, pos, listening, lps_next_tx, lps_heard, lps_anchors, lps_wavevectors,
+                                        lps_phases, lps_k, uniform, normal, cursor, tdoa_tags, tdoa_values, lo, hi)
             if total > 0:
                 fuse_tdoa(est_x, est_cov, est_level, tdoa_tags, tdoa_values, count, lps_anchors[KNOWN_POSITIONS],
                           lps_k[K_FIRMWARE_STD], est_k, scratch)

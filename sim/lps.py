@@ -263,9 +263,8 @@ def _schedule(until, next_tx, k, uniform, cursor):
 @kernel
 def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, wavevectors, phases, k, uniform, normal,
                  cursor, tags, values, lo, hi):
-    """The TDoA measurements drones lo..hi-1 take of all packets sent before `until` (Tdoa3Lps.measure).
-
-    Returns their number M and the number all drones take.
+    """The TDoA measurements drones lo..hi-1 take of all packets sent before `until` (Tdoa3Lps.measure): returns
+    their number M and the number all N drones take.
 
     Writes tags (3, >= M) = (drone, partner anchor a, sender anchor b) and values (2, >= M) =
     (distance difference, arrival time), drone by drone and each drone's in time order. A tag

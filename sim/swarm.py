@@ -42,10 +42,10 @@ from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
 from sim.split import SecondHalf
 from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
-from sim.wire import deliver_full_state, read_telemetry
+from sim.wire import deliver_full_state, read_telemetry, send_full_state
 
 CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
-SPLIT_MIN_DRONES = 32  # from this swarm size on, the lockstep's two halves run in two threads (below, the hand-off costs more)
+SPLIT_MIN_DRONES = 20  # from this swarm size on the lockstep's halves run in two threads (measured break-even: about 14)
 
 
 def _cores() -> int:
@@ -135,6 +135,10 @@ class CrazyflieSwarm:
         self._full_state_modes, self._full_state_values = cmd.full_state_setpoint(
             np.zeros(3), np.zeros(3), np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3)
         )  # the row of a full-state setpoint with level attitude and zero rates; deliver_full_state fills in the motion
+        self._wire = np.empty((3, n, 3))  # the last setpoints as quantised on the wire
+        self._accepted = np.empty(n, dtype=bool)
+        state, _, rotation = self.estimator.arrays()[:3]
+        self._telemetry_arrays = (state, rotation, self._pos, self._link_up, self.battery.powered)
         period_s = self._ticks_per_hl * self._main_dt
         sends = self.lps.max_sends(period_s)
         self._uniforms_per_period = sends * (1 + UNIFORMS_PER_RECEPTION * n)
@@ -348,6 +352,21 @@ class CrazyflieSwarm:
         self.hl.disable(accepted)
         return accepted
 
+    def send_full_state_quantised(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray,
+                                  finite: np.ndarray) -> bool:
+        """send_full_state_all of the setpoints quantised as on the wire (sim.wire.quantise_full_state), in one call.
+
+        mask (N,) bool and pos, vel, acc (N,3) float must be C-contiguous. If a setpoint is not
+        finite nothing is sent: returns False, and finite (N,) says whose are.
+        """
+        c = self.commander
+        if not send_full_state(pos, vel, acc, self._wire, finite, mask, self._link_up, self._full_state_modes,
+                               self._full_state_values, cmd.PRIORITY_CRTP, self._t, c.modes, c.values, c.priority,
+                               c.timestamp, self._last_packet, self._accepted):
+            return False
+        self.hl.disable(self._accepted)
+        return True
+
     # ----- high-level commander ---------------------------------------------------------------
 
     def _hl_blocked(self, i: int) -> bool:
@@ -473,14 +492,14 @@ class CrazyflieSwarm:
         """(N,3) onboard estimate (stateEstimate.x/y/z), m."""
         return self._read_only(self.estimator.position)
 
-    def telemetry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
-        """New arrays in one kernel call: stateEstimate.x/y/z (N,3) m and vx/vy/vz (N,3) m/s, the true positions
-        (N,3), live (N,) (link up, powered, finite estimate), and whether every drone is live."""
-        position, velocity, truth = np.empty((self.n, 3)), np.empty((self.n, 3)), np.empty((self.n, 3))
+    def telemetry(self) -> tuple[np.ndarray, np.ndarray, bool]:
+        """New arrays in one kernel call: the block (5, N, 3) of sim.wire.read_telemetry (stateEstimate.x/y/z m and
+        vx/vy/vz m/s, the true positions, a second copy of the estimate), live (N,) (link up, powered, finite
+        estimate), and whether every drone is live."""
+        block = np.empty((5, self.n, 3))
         live = np.empty(self.n, dtype=bool)
-        x, _, rotation = self.estimator.arrays()[:3]
-        everyone = read_telemetry(x, rotation, self._pos, self._link_up, self.battery.powered, position, velocity, truth, live)
-        return position, velocity, truth, live, everyone
+        everyone = read_telemetry(*self._telemetry_arrays, block, live)
+        return block, live, everyone
 
     @property
     def est_velocity(self) -> np.ndarray:

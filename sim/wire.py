@@ -7,10 +7,31 @@ import numpy as np
 
 from sim import setpoint as sp
 from sim.commander import accept
-from sim.compiled import kernel
+from sim.compiled import inlined_kernel, kernel
 
 FULL_STATE_SCALE = 1000.0  # m -> mm on the wire
 INT16_MAX = 32767
+# Rows of the telemetry block (5, N, 3): what states() hands out, the truth, and the transport's own copy of the estimate.
+POSITION, VELOCITY, TRUTH, KEPT_POSITION, KEPT_VELOCITY = range(5)
+
+
+@inlined_kernel
+def _quantise(position, velocity, acceleration, wire, finite):
+    """wire (3, N, 3) := position, velocity, acceleration (N, 3) truncated to the wire's int16 steps, back in SI units;
+    finite (N,) := whether each drone's nine values are finite. Returns whether all are."""
+    n = position.shape[0]
+    everyone = True
+    for i in range(n):
+        finite[i] = True
+        for axis in range(3):
+            for row, source in enumerate((position, velocity, acceleration)):
+                value = source[i, axis]
+                if not np.isfinite(value):
+                    finite[i] = False
+                steps = min(max(np.trunc(value * FULL_STATE_SCALE), -INT16_MAX - 1.0), float(INT16_MAX))
+                wire[row, i, axis] = steps / FULL_STATE_SCALE
+        everyone = everyone and finite[i]
+    return everyone
 
 
 @kernel
@@ -20,23 +41,14 @@ def quantise_full_state(position, velocity, acceleration, wire, finite):
     finite (N,) := whether each drone's nine values are finite (the others' rows are not meaningful);
     returns whether all are.
     """
-    n = position.shape[0]
-    finite[:] = True
-    for i in range(n):
-        for axis in range(3):
-            for row, source in enumerate((position, velocity, acceleration)):
-                value = source[i, axis]
-                if not np.isfinite(value):
-                    finite[i] = False
-                steps = min(max(np.trunc(value * FULL_STATE_SCALE), -INT16_MAX - 1.0), float(INT16_MAX))
-                wire[row, i, axis] = steps / FULL_STATE_SCALE
-    return finite.all()
+    return _quantise(position, velocity, acceleration, wire, finite)
 
 
 @kernel
-def read_telemetry(state, rotation, truth, link_up, powered, position, velocity, truth_copy, live):
-    """The estimate each drone streams (position (N, 3), world velocity (N, 3)) and the truth beside it (truth_copy).
+def read_telemetry(state, rotation, truth, link_up, powered, block, live):
+    """The estimate each drone streams (position, world velocity) and the truth beside it into block (5, N, 3).
 
+    The estimate goes to rows POSITION, VELOCITY and again to KEPT_POSITION, KEPT_VELOCITY.
     state (N, 9) and rotation (N, 3, 3) are the Kalman filter's; live (N,) := link up, powered and
     a finite position estimate. Returns whether every drone is live.
     """
@@ -44,26 +56,23 @@ def read_telemetry(state, rotation, truth, link_up, powered, position, velocity,
     for i in range(state.shape[0]):
         finite = True
         for axis in range(3):
-            position[i, axis] = state[i, axis]
-            velocity[i, axis] = (
+            position = state[i, axis]
+            velocity = (
                 rotation[i, axis, 0] * state[i, 3] + rotation[i, axis, 1] * state[i, 4] + rotation[i, axis, 2] * state[i, 5]
             )
-            truth_copy[i, axis] = truth[i, axis]
-            finite = finite and np.isfinite(state[i, axis])
+            block[POSITION, i, axis] = block[KEPT_POSITION, i, axis] = position
+            block[VELOCITY, i, axis] = block[KEPT_VELOCITY, i, axis] = velocity
+            block[TRUTH, i, axis] = truth[i, axis]
+            finite = finite and np.isfinite(position)
         live[i] = link_up[i] and powered[i] and finite
         everyone = everyone and live[i]
     return everyone
 
 
-@kernel
-def deliver_full_state(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes,
-                       stored_values, stored_priority, timestamp, last_packet, accepted):
-    """Full-state setpoint packets to the drones in mask (N,): those whose link is up receive one at time t.
-
-    A received packet is radio activity (last_packet (N,) := t) and goes to the commander at
-    `priority`; where it is accepted (accepted (N,)) the stored setpoint becomes the row
-    template modes (7,), values (21,) with position, velocity, acceleration (N, 3) filled in.
-    """
+@inlined_kernel
+def _deliver(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes,
+             stored_values, stored_priority, timestamp, last_packet, accepted):
+    """deliver_full_state's work (its docstring)."""
     for i in range(mask.shape[0]):
         accepted[i] = False
         if mask[i] and link_up[i]:
@@ -78,3 +87,28 @@ def deliver_full_state(mask, link_up, position, velocity, acceleration, modes, v
                     stored_values[i, sp.POS_X + axis] = position[i, axis]
                     stored_values[i, sp.VEL_X + axis] = velocity[i, axis]
                     stored_values[i, sp.ACC_X + axis] = acceleration[i, axis]
+
+
+@kernel
+def deliver_full_state(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes,
+                       stored_values, stored_priority, timestamp, last_packet, accepted):
+    """Full-state setpoint packets to the drones in mask (N,): those whose link is up receive one at time t.
+
+    A received packet is radio activity (last_packet (N,) := t) and goes to the commander at
+    `priority`; where it is accepted (accepted (N,)) the stored setpoint becomes the row
+    template modes (7,), values (21,) with position, velocity, acceleration (N, 3) filled in.
+    """
+    _deliver(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes, stored_values,
+             stored_priority, timestamp, last_packet, accepted)
+
+
+@kernel
+def send_full_state(position, velocity, acceleration, wire, finite, mask, link_up, modes, values, priority, t,
+                    stored_modes, stored_values, stored_priority, timestamp, last_packet, accepted):
+    """quantise_full_state, then deliver_full_state of the quantised setpoints, in one call; nothing is delivered
+    unless every reference is finite (returns whether they are)."""
+    if not _quantise(position, velocity, acceleration, wire, finite):
+        return False
+    _deliver(mask, link_up, wire[0], wire[1], wire[2], modes, values, priority, t, stored_modes, stored_values,
+             stored_priority, timestamp, last_packet, accepted)
+    return True
