@@ -17,7 +17,7 @@ import numpy as np
 
 from sim.lockstep import DONE, HANDOFF_SIZE, JOB, PARKED, POLLS, STOP, TARGET, finish, park, publish, run_lockstep, wait_done
 
-SERVE_POLLS = 3_000_000  # the thread's polls for the next call before it parks (a few ms)
+SERVE_POLLS = 10_000_000  # the thread's polls for the next call before it parks (about 3 ms)
 WAIT_POLLS = 1_000_000  # the caller's polls for the end of a call between checks that the thread lives
 
 
@@ -37,6 +37,7 @@ class SecondHalf:
         self._handoff = np.zeros(HANDOFF_SIZE, dtype=np.int64)
         self._handoff[POLLS] = SERVE_POLLS
         self._job = 0
+        self._joined = True
         self._pool: tuple[np.ndarray, np.ndarray] | None = None
         self._wake = threading.Event()
         self._threads: list[threading.Thread] = []  # the running worker, if any
@@ -44,7 +45,12 @@ class SecondHalf:
         weakref.finalize(self, _stop, self._handoff, self._wake, self._threads)
 
     def start(self, target_tick: int, uniform: np.ndarray, normal: np.ndarray, cursor: np.ndarray) -> None:
-        """Begin the call to target_tick with the random pool's arrays and cursor (a new pool array restarts the thread)."""
+        """Begin the call to target_tick with the random pool's arrays and cursor (a new pool array restarts the thread).
+
+        A call whose join was interrupted (Ctrl-C) is waited for first.
+        """
+        if not self._joined:
+            self.join()
         if not self._threads or not self._threads[0].is_alive() or self._pool[0] is not uniform or self._pool[1] is not normal:
             _stop(self._handoff, self._wake, self._threads)
             self._pool = (uniform, normal)
@@ -62,16 +68,20 @@ class SecondHalf:
         np.copyto(self._cursor, cursor)
         self._handoff[TARGET] = target_tick
         self._job += 1
+        self._joined = False
         if publish(self._handoff, self._job):
             self._wake.set()
 
     def join(self) -> None:
         """Wait for the call begun last; re-raises the worker's error."""
-        while not wait_done(self._handoff, self._job, WAIT_POLLS):
-            if not self._threads[0].is_alive():
-                raise RuntimeError("the simulator's second lockstep thread ended in the middle of a call")
+        done = wait_done(self._handoff, self._job, WAIT_POLLS)
+        while not done and self._threads[0].is_alive():
+            done = wait_done(self._handoff, self._job, WAIT_POLLS)
+        self._joined = True
         if self._failures:
             raise self._failures.pop()
+        if not done:
+            raise RuntimeError("the simulator's second lockstep thread ended in the middle of a call")
 
     def close(self) -> None:
         """End the worker thread; safe to call twice (start runs a new one)."""
