@@ -15,7 +15,20 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sim.lockstep import DONE, HANDOFF_SIZE, JOB, PARKED, POLLS, STOP, TARGET, finish, park, publish, run_lockstep, wait_done
+from sim.lockstep import (
+    DONE,
+    HANDOFF_SIZE,
+    JOB,
+    PARKED,
+    POLLS,
+    STOP,
+    TARGET,
+    finish,
+    park,
+    publish,
+    run_lockstep,
+    wait_done,
+)
 
 SERVE_POLLS = 10_000_000  # the thread's polls for the next call before it parks (about 3 ms)
 WAIT_POLLS = 1_000_000  # the caller's polls for the end of a call between checks that the thread lives
