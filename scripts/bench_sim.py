@@ -6,7 +6,10 @@ CrazyflieTransport, recording off, as fast as the machine allows. Printed as rat
 this run: simulated time over wall time (the real-time factor), the share of wall time each
 part of the pipeline takes, the cost relative to the point-mass model on the same scenario,
 and the start-up time of a fresh process (import, construct, first step; numba's and Python's
-bytecode caches warm, median of three).
+bytecode caches warm, median of three), split into what any numba program pays on this machine
+(numpy, numba, and numba's first cached call, which also imports scipy.linalg) and the rest.
+From 20 drones the simulator runs its lockstep in two threads (sim.split): the 100- and
+1000-drone figures need a second idle core.
 
 The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
 Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
@@ -23,7 +26,9 @@ import dataclasses
 import os
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -54,6 +59,26 @@ grid = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2
 transport = CrazyflieTransport(SimConfig(seed=1), np.column_stack([grid, np.zeros(n)]), None, realtime=False)
 transport.connect()
 transport.advance(0.01)
+print(time.perf_counter() - t0)
+"""
+
+
+FLOOR_PROBE = """
+import numba
+
+
+@numba.njit(cache=True)
+def one(x):
+    return x + 1.0
+"""
+FLOOR_SNIPPET = """
+import sys
+import time
+t0 = time.perf_counter()
+import numpy
+sys.path.insert(0, {probe!r})
+import numba_floor_probe
+numba_floor_probe.one(1.0)
 print(time.perf_counter() - t0)
 """
 
@@ -109,14 +134,25 @@ def _lap(parts: dict[str, float], label: str, since: float) -> float:
     return now
 
 
-def startup_seconds(n: int, runs: int = 3) -> float:
-    """Start-up of a fresh interpreter (median of `runs`): imports, swarm construction, connect and the first step.
+def startup_seconds(n: int) -> float:
+    """Start-up of a fresh interpreter: imports, swarm construction, connect and the first step."""
+    return _median_fresh_process(STARTUP_SNIPPET.format(n=n, spacing=SPACING_M))
+
+
+def numba_floor_seconds() -> float:
+    """What any numba program pays at start: import numpy and numba, and the first call of a cached kernel."""
+    with tempfile.TemporaryDirectory() as probe:
+        Path(probe, "numba_floor_probe.py").write_text(FLOOR_PROBE)
+        return _median_fresh_process(FLOOR_SNIPPET.format(probe=probe))
+
+
+def _median_fresh_process(code: str, runs: int = 3) -> float:
+    """Median of the seconds `code` prints in `runs` fresh interpreters, after one unmeasured run.
 
     The children may write Python's bytecode cache, as a user's interpreter does (with
-    PYTHONDONTWRITEBYTECODE set, every start would recompile the project's sources); one
+    PYTHONDONTWRITEBYTECODE set, every start would recompile the project's sources); the
     unmeasured run fills it and numba's cache first.
     """
-    code = STARTUP_SNIPPET.format(n=n, spacing=SPACING_M)
     env = {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
     seconds = []
     for _ in range(runs + 1):
@@ -131,6 +167,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=60.0, help="simulated seconds of flocking per swarm size")
     args = parser.parse_args()
     fly("crazyflie", 1, 0.1)  # loads the compiled loop from numba's cache before anything is timed
+    floor = numba_floor_seconds()
     for n in args.agents:
         startup = startup_seconds(n)
         wall, parts = fly("crazyflie", n, args.duration)
@@ -147,7 +184,8 @@ def main() -> None:
         print(f"    cost relative to the point-mass model: {wall / point_mass_wall:.1f}x")
         startup_target = STARTUP_TARGETS.get(n)
         startup_verdict = "" if startup_target is None else f" (target <= {startup_target:g} s: {'met' if startup <= startup_target else 'NOT met'})"
-        print(f"    start-up (fresh process): {startup:.2f} s{startup_verdict}")
+        print(f"    start-up (fresh process): {startup:.2f} s{startup_verdict}; numba's own start-up on this machine "
+              f"is {floor:.2f} s of it, the project's {startup - floor:.2f} s")
     print("crazyflow: not installable from this machine's package index, so no comparison run")
 
 
