@@ -9,7 +9,8 @@ and the start-up time of a fresh process (import, construct, first step; numba's
 bytecode caches warm, median of three), split into what any numba program pays on this machine
 (numpy, numba, and numba's first cached call, which also imports scipy.linalg) and the rest.
 From 20 drones the simulator runs its lockstep in two threads (sim.split): the 100- and
-1000-drone figures need a second idle core.
+1000-drone figures need a second idle core. When crazyflow is installed, the same 3-drone
+flocking also runs on its simulator and the ratio of the two is printed.
 
 The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
 Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib.util
 import os
 import subprocess
 import sys
@@ -83,6 +85,14 @@ print(time.perf_counter() - t0)
 """
 
 
+CRAZYFLOW_SNIPPET = """
+import sys
+sys.path.insert(0, {scripts!r})
+import bench_sim
+print(bench_sim.fly_crazyflow({n}, {duration}))
+"""
+
+
 def grid_starts(n: int) -> np.ndarray:
     """(N, 3) resting positions on a square grid SPACING_M apart, on the floor."""
     side = int(np.ceil(np.sqrt(n)))
@@ -127,6 +137,56 @@ def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, f
     return wall, parts
 
 
+def crazyflow_seconds(n: int, duration_s: float) -> float | None:
+    """fly_crazyflow in a fresh interpreter, or None when crazyflow is not installed.
+
+    crazyflow needs SCIPY_ARRAY_API=1 set before scipy is first imported, so it cannot run in
+    this process.
+    """
+    if importlib.util.find_spec("crazyflow") is None:
+        return None
+    code = CRAZYFLOW_SNIPPET.format(scripts=str(Path(__file__).resolve().parent), n=n, duration=duration_s)
+    env = dict(os.environ, SCIPY_ARRAY_API="1")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    return float(result.stdout.strip().splitlines()[-1])
+
+
+def fly_crazyflow(n: int, duration_s: float) -> float:
+    """Wall seconds of the same flocking on crazyflow's simulator.
+
+    crazyflow (JAX and MuJoCo) steps its own physics at 500 Hz behind its Mellinger state
+    controller, without LPS or an estimator, driven from Python at 50 Hz by the same flocking
+    filter and field sensor; its drones first fly to the same starts (not timed).
+    """
+    from crazyflow.sim import Sim
+
+    physics_hz = 500
+    mission = load_mission("source-seeking")
+    sim = Sim(n_drones=n, control="state", freq=physics_hz)
+    command = np.zeros((1, n, 16))  # position, velocity, acceleration, quaternion (x, y, z, w), body rates
+    command[0, :, 12] = 1.0
+    command[0, :, 0:3] = grid_starts(n) + [0.0, 0.0, mission.takeoff_height_m]
+    steps = int(physics_hz / RATE_HZ)
+    for _ in range(int(TAKEOFF_S * RATE_HZ)):
+        sim.state_control(command)
+        sim.step(steps)
+    flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
+    field_rng = np.random.default_rng(2)
+    dt = 1.0 / RATE_HZ
+    valid = np.ones(n, dtype=bool)
+    start = time.perf_counter()
+    for k in range(int(round(duration_s * RATE_HZ))):
+        measured = SwarmState(k * dt, np.asarray(sim.data.states.pos[0]), np.asarray(sim.data.states.vel[0]), valid)
+        psi = sense_field(mission.field, measured, field_rng)
+        references = flocking.step(dt, dataclasses.replace(measured, psi=psi)).references
+        command[0, :, 0:3] = references.position
+        command[0, :, 3:6] = references.velocity
+        command[0, :, 6:9] = references.acceleration
+        sim.state_control(command)
+        sim.step(steps)
+    return time.perf_counter() - start
+
+
 def _lap(parts: dict[str, float], label: str, since: float) -> float:
     """Add the time since `since` to parts[label]; returns now."""
     now = time.perf_counter()
@@ -168,9 +228,11 @@ def main() -> None:
     args = parser.parse_args()
     fly("crazyflie", 1, 0.1)  # loads the compiled loop from numba's cache before anything is timed
     floor = numba_floor_seconds()
+    walls = {}
     for n in args.agents:
         startup = startup_seconds(n)
         wall, parts = fly("crazyflie", n, args.duration)
+        walls[n] = wall
         point_mass_wall, _ = fly("point_mass", n, args.duration)
         factor = args.duration / wall
         target = TARGETS.get(n)
@@ -186,7 +248,14 @@ def main() -> None:
         startup_verdict = "" if startup_target is None else f" (target <= {startup_target:g} s: {'met' if startup <= startup_target else 'NOT met'})"
         print(f"    start-up (fresh process): {startup:.2f} s{startup_verdict}; numba's own start-up on this machine "
               f"is {floor:.2f} s of it, the project's {startup - floor:.2f} s")
-    print("crazyflow: not installable from this machine's package index, so no comparison run")
+    crazyflow_wall = crazyflow_seconds(3, args.duration)
+    if crazyflow_wall is None:
+        print("crazyflow: not installed (pip install crazyflow; it brings JAX and MuJoCo), so no comparison run")
+        return
+    three_drone_wall = walls[3] if 3 in walls else fly("crazyflie", 3, args.duration)[0]
+    print(f"crazyflow, 3 drones, {args.duration:g} s simulated (its 500 Hz physics without LPS or estimator, the same "
+          f"flocking filter): real-time factor {args.duration / crazyflow_wall:.2f}x; cfswarm's full 3-drone pipeline "
+          f"ran {crazyflow_wall / three_drone_wall:.1f}x as fast")
 
 
 if __name__ == "__main__":
