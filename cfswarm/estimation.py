@@ -71,17 +71,10 @@ def _unit_diagonal_eigh_2x2(b, values, vectors):
     vectors[1, 1] = s * h
 
 
-@kernel
-def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
-    """Accumulate the normal equations per agent over the pairs, equilibrate, and solve them by eigh.
-
-    An agent is ok with at least `needed` neighbours, no empty feature column and a condition
-    number of its equilibrated normal matrix below max_condition; otherwise theta stays 0.
-    """
-    n, m = positions.shape
-    normal = np.zeros((n, width, width))
-    rhs = np.zeros((n, width))
-    counts = np.zeros(n, dtype=np.int64)
+@inlined_kernel
+def _accumulate(positions, psi, pairs, width, normal, rhs, counts):
+    """Add every pair's rows of Phi_i (5.30) to the normal equations and right-hand sides of both its agents."""
+    m = positions.shape[1]
     d = np.empty(m)
     phi = np.empty(width)
     flip = np.ones(width)  # phi(-d) = flip * phi(d): the linear features change sign, the quadratic ones do not
@@ -103,6 +96,51 @@ def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
                 term = phi[a] * phi[b]
                 normal[i, a, b] += term
                 normal[j, a, b] += flip[a] * flip[b] * term
+
+
+@inlined_kernel
+def _accumulate_planar_gradient(positions, psi, pairs, normal, rhs, counts):
+    """_accumulate for the gradient-only fit in the plane, the flight experiment's, in scalars: twice as fast.
+
+    Both agents of a pair get the same terms there (d and delta both change sign), as
+    _accumulate's flips give them, bit for bit.
+    """
+    for p in range(pairs.shape[0]):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        dx = positions[j, 0] - positions[i, 0]
+        dy = positions[j, 1] - positions[i, 1]
+        delta = psi[j] - psi[i]
+        xx = dx * dx
+        xy = dx * dy
+        yy = dy * dy
+        bx = dx * delta
+        by = dy * delta
+        counts[i] += 1
+        counts[j] += 1
+        for agent in (i, j):
+            rhs[agent, 0] += bx
+            rhs[agent, 1] += by
+            normal[agent, 0, 0] += xx
+            normal[agent, 0, 1] += xy
+            normal[agent, 1, 1] += yy
+
+
+@kernel
+def _fit_kernel(positions, psi, pairs, width, needed, max_condition, theta, ok):
+    """Accumulate the normal equations per agent over the pairs, equilibrate, and solve them by eigh.
+
+    An agent is ok with at least `needed` neighbours, no empty feature column and a condition
+    number of its equilibrated normal matrix below max_condition; otherwise theta stays 0.
+    """
+    n, m = positions.shape
+    normal = np.zeros((n, width, width))
+    rhs = np.zeros((n, width))
+    counts = np.zeros(n, dtype=np.int64)
+    if m == 2 and width == 2:
+        _accumulate_planar_gradient(positions, psi, pairs, normal, rhs, counts)
+    else:
+        _accumulate(positions, psi, pairs, width, normal, rhs, counts)
     for i in range(n):
         for a in range(width):
             for b in range(a + 1, width):

@@ -40,6 +40,7 @@ from cfswarm.mission import load_mission
 from cfswarm.sim_config import SimConfig
 from cfswarm.swarm_state import SwarmState
 from firmware_params import load_anchors, load_param_file
+from sim.swarm import SPLIT_MIN_DRONES
 
 RATE_HZ = 50.0
 SPACING_M = 0.6
@@ -226,7 +227,7 @@ def main() -> None:
     parser.add_argument("--agents", type=int, nargs="+", default=[3, 100, 1000])
     parser.add_argument("--duration", type=float, default=60.0, help="simulated seconds of flocking per swarm size")
     args = parser.parse_args()
-    fly("crazyflie", 1, 0.1)  # loads the compiled loop from numba's cache before anything is timed
+    fly("crazyflie", SPLIT_MIN_DRONES, 0.1)  # loads the compiled loop, split in two threads, before anything is timed
     floor = numba_floor_seconds()
     walls = {}
     for n in args.agents:
