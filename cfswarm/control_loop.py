@@ -45,7 +45,7 @@ class ControlLoop:
         compiles it); done here, that costs the preflight a moment instead of stalling the
         first flocking tick.
         """
-        positions = np.array(state.positions, dtype=float)
+        positions = np.nan_to_num(np.array(state.positions, dtype=float))  # a drone without a state stands in at 0
         positions[:, 2] = self.mission.takeoff_height_m
         hover = SwarmState(state.t, positions, np.zeros_like(positions), np.ones(state.n_agents, dtype=bool),
                            self.mission.field.value(positions))

@@ -20,8 +20,8 @@ LEVEL_TRACKING = "level_tracking"
 LEVEL_MONITORING = "level_monitoring"
 MISSION_KINDS = (SOURCE_SEEKING, LEVEL_TRACKING, LEVEL_MONITORING)
 GRADIENT_FLOOR = 1e-9
-_KIND_CODES = {kind: code for code, kind in enumerate(MISSION_KINDS)}
-_SOURCE_CODE, _TRACKING_CODE, _MONITORING_CODE = range(3)
+_SOURCE_CODE = MISSION_KINDS.index(SOURCE_SEEKING)  # the kind as the compiled laws take it
+_TRACKING_CODE = MISSION_KINDS.index(LEVEL_TRACKING)
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class MissionLaw:
     @property
     def gains(self) -> tuple[int, float, float, float, float]:
         """(kind code, mu, beta, psi_ref, speed): the law as the compiled kernels take it."""
-        return _KIND_CODES[self.kind], self.mu, self.beta, self.psi_ref, self.speed
+        return MISSION_KINDS.index(self.kind), self.mu, self.beta, self.psi_ref, self.speed
 
     def acceleration(self, psi: np.ndarray, gradient: np.ndarray, hessian: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """u_r of the mission's law at states (psi (N,), grad (N, m), H (N, m, m), p (N, m)); (N, m)."""
@@ -74,7 +74,7 @@ def _law(kind, mu, beta, psi_ref, speed, psi, gradient, hessian, velocity, out):
     elif kind == _TRACKING_CODE:
         for k in range(m):
             out[k] = -mu * error * gradient[k] - beta * out[k]
-    else:
+    else:  # level monitoring
         moving = norm > GRADIENT_FLOOR
         rate_x = speed * (out[0] - along * gradient[0] / safe) / safe
         rate_y = speed * (out[1] - along * gradient[1] / safe) / safe
