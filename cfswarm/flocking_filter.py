@@ -11,7 +11,7 @@ Navigation modes:
   needs no central knowledge of the field, so it also runs with estimated gradients.
 - "shared": one virtual gamma-agent (5.8) integrated by the ground station on the flock's
   mean field estimate, followed through the dynamic navigational feedback (5.10); it is kept
-  within r of the flock it takes its estimates from (see GammaAgent.follow).
+  within r of the flock it takes its estimates from (see navigation.follow_gamma_agent).
 """
 
 from __future__ import annotations
@@ -32,7 +32,8 @@ from cfswarm.swarm_state import References, SwarmState
 NAVIGATION_MODES = ("per_agent", "shared")
 GRADIENT_MODES = ("estimated", "true")
 HESSIAN_MODES = ("identity", "estimated", "true")
-HESSIAN_IDENTITY, HESSIAN_ESTIMATED, HESSIAN_TRUE = range(3)
+HESSIAN_IDENTITY = HESSIAN_MODES.index("identity")  # the mode as the compiled tick takes it
+HESSIAN_ESTIMATED = HESSIAN_MODES.index("estimated")
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,7 @@ class FlockingFilter:
         self.q: np.ndarray | None = None  # (N, m)
         self.p: np.ndarray | None = None  # (N, m)
         self.gamma: GammaAgent | None = None
+        self._hessian_mode = HESSIAN_MODES.index(params.hessian)
         self._needed = (minimum_neighbours(params.dimension, False), minimum_neighbours(params.dimension, True))
 
     @property
@@ -102,7 +104,7 @@ class FlockingFilter:
         params = self.params
         pot = params.potential
         sign = self.field.sign
-        signed_psi = np.array(sign * state.psi[rows], dtype=float)
+        signed_psi = np.ascontiguousarray(sign * state.psi[rows], dtype=float)
         estimate = params.gradient == "estimated"
         comm_pairs = neighbour_pairs(x, params.comm_range) if estimate else NO_PAIRS
         # the alpha pairs are those within r; when r is inside the communication range they are among its pairs
@@ -113,7 +115,7 @@ class FlockingFilter:
         block = np.zeros((4, n, 3))  # position, velocity, acceleration references and gradient in one allocation
         ok_full = np.zeros(n, dtype=bool)
         count = _tick(
-            x, v, signed_psi, candidates, pot.r * pot.r, pairs, comm_pairs, estimate, HESSIAN_MODES.index(params.hessian),
+            x, v, signed_psi, candidates, pot.r * pot.r, pairs, comm_pairs, estimate, self._hessian_mode,
             self._needed[0], self._needed[1], gradient, hessian, pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma,
             pot.r_sigma, weights, params.navigation == "per_agent", *self.law.gains, self.gamma.position,
             self.gamma.velocity, pot.r, params.c1, params.c2, params.c, params.max_speed, self.q, self.p, index, dt,
@@ -146,9 +148,9 @@ class FlockingFilter:
 
 @kernel
 def _tick(x, v, signed_psi, candidates, squared_r, pairs, comm_pairs, estimate, hessian_mode, gradient_needed,
-          hessian_needed, gradient,
-          hessian, epsilon, h, a, b, c0, d_sigma, r_sigma, weights, per_agent, kind, mu, beta, psi_ref, speed,
-          gamma_position, gamma_velocity, leash, c1, c2, c, max_speed, q, p, index, dt, height, sign, block, ok_full):
+          hessian_needed, gradient, hessian, epsilon, h, a, b, c0, d_sigma, r_sigma, weights, per_agent, kind, mu,
+          beta, psi_ref, speed, gamma_position, gamma_velocity, leash, c1, c2, c, max_speed, q, p, index, dt, height,
+          sign, block, ok_full):
     """One filter step for the K agents with a valid state (x, v (K, m), signed_psi (K,)), see FlockingFilter.step.
 
     The field knowledge: the gradient (and with hessian_mode "estimated" the Hessian) fitted over
@@ -169,12 +171,11 @@ def _tick(x, v, signed_psi, candidates, squared_r, pairs, comm_pairs, estimate, 
             count += 1
     gradient_ok = np.ones(k, dtype=np.bool_)
     if estimate:
-        fitted = np.empty((k, m, m))
+        fit_hessian = hessian_mode == HESSIAN_ESTIMATED
+        fitted = hessian if fit_hessian else np.empty((k, m, m))  # a true Hessian is not overwritten
         hessian_ok = np.empty(k, dtype=np.bool_)
-        estimate_into(x, signed_psi, comm_pairs, hessian_mode == HESSIAN_ESTIMATED, gradient_needed, hessian_needed,
-                      gradient, fitted, gradient_ok, hessian_ok)
-        if hessian_mode == HESSIAN_ESTIMATED:
-            hessian[:] = fitted
+        estimate_into(x, signed_psi, comm_pairs, fit_hessian, gradient_needed, hessian_needed, gradient, fitted,
+                      gradient_ok, hessian_ok)
     if hessian_mode == HESSIAN_IDENTITY or (hessian_mode == HESSIAN_ESTIMATED and not estimate):
         for i in range(k):
             for row in range(m):
@@ -212,7 +213,7 @@ def _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_o
             squared += new * new
         speed = math.sqrt(squared)
         if speed > max_speed:
-            factor = min(1.0, max_speed / max(speed, 1e-12))
+            factor = max_speed / speed
             for k in range(m):
                 block[1, i, k] *= factor
         for k in range(m):
