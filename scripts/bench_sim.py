@@ -101,27 +101,38 @@ def grid_starts(n: int) -> np.ndarray:
     return np.column_stack([grid + 0.5, np.zeros(n)])
 
 
+def scenario(n: int):
+    """The source-seeking mission for n drones: everyone hears everyone up to BROADCAST_LIMIT, else within 1.5 m."""
+    mission = load_mission("source-seeking")
+    if n <= BROADCAST_LIMIT:
+        return mission
+    return dataclasses.replace(mission, flocking=dataclasses.replace(mission.flocking, comm_range=LARGE_SWARM_COMM_RANGE_M))
+
+
 def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, float]]:
     """Wall seconds of duration_s simulated flocking with n agents of agent_model, and the per-part split."""
     from sim import open_sim_transport
 
-    mission = load_mission("source-seeking")
-    if n > BROADCAST_LIMIT:
-        mission = dataclasses.replace(
-            mission, flocking=dataclasses.replace(mission.flocking, comm_range=LARGE_SWARM_COMM_RANGE_M)
-        )
+    mission = scenario(n)
     transport = open_sim_transport(SimConfig(agent_model=agent_model, seed=1), grid_starts(n), None, realtime=False)
     transport.connect()
     transport.configure(load_param_file(), load_anchors())
     transport.takeoff(mission.takeoff_height_m, TAKEOFF_S - 1.0)
     transport.advance(TAKEOFF_S)
+    try:
+        return flock(transport, mission, duration_s)
+    finally:
+        transport.close()
+
+
+def flock(transport, mission, duration_s: float) -> tuple[float, dict[str, float]]:
+    """Time duration_s of flocking at RATE_HZ through transport's states/send/advance; wall seconds and the split."""
     flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
     field_rng = np.random.default_rng(2)
     dt = 1.0 / RATE_HZ
-    steps = int(round(duration_s * RATE_HZ))
     parts = {"states()": 0.0, "field sensor": 0.0, "flocking filter": 0.0, "send()": 0.0, "advance() (the simulator)": 0.0}
     start = time.perf_counter()
-    for _ in range(steps):
+    for _ in range(int(round(duration_s * RATE_HZ))):
         mark = time.perf_counter()
         state = transport.states()
         mark = _lap(parts, "states()", mark)
@@ -133,9 +144,7 @@ def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, f
         mark = _lap(parts, "send()", mark)
         transport.advance(dt)
         _lap(parts, "advance() (the simulator)", mark)
-    wall = time.perf_counter() - start
-    transport.close()
-    return wall, parts
+    return time.perf_counter() - start, parts
 
 
 def crazyflow_seconds(n: int, duration_s: float) -> float | None:
@@ -153,39 +162,53 @@ def crazyflow_seconds(n: int, duration_s: float) -> float | None:
 
 
 def fly_crazyflow(n: int, duration_s: float) -> float:
-    """Wall seconds of the same flocking on crazyflow's simulator.
+    """Wall seconds of the same flocking (flock) on crazyflow's simulator; its drones first fly to the starts (not timed)."""
+    swarm = CrazyflowSwarm(n)
+    mission = scenario(n)
+    swarm.hold(grid_starts(n) + [0.0, 0.0, mission.takeoff_height_m], TAKEOFF_S)
+    return flock(swarm, mission, duration_s)[0]
+
+
+class CrazyflowSwarm:
+    """crazyflow's simulator behind the states/send/advance calls flock makes.
 
     crazyflow (JAX and MuJoCo) steps its own physics at 500 Hz behind its Mellinger state
-    controller, without LPS or an estimator, driven from Python at 50 Hz by the same flocking
-    filter and field sensor; its drones first fly to the same starts (not timed).
+    controller, without LPS or an estimator; the full-state references are its state command.
     """
-    from crazyflow.sim import Sim
 
-    physics_hz = 500
-    mission = load_mission("source-seeking")
-    sim = Sim(n_drones=n, control="state", freq=physics_hz)
-    command = np.zeros((1, n, 16))  # position, velocity, acceleration, quaternion (x, y, z, w), body rates
-    command[0, :, 12] = 1.0
-    command[0, :, 0:3] = grid_starts(n) + [0.0, 0.0, mission.takeoff_height_m]
-    steps = int(physics_hz / RATE_HZ)
-    for _ in range(int(TAKEOFF_S * RATE_HZ)):
-        sim.state_control(command)
-        sim.step(steps)
-    flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
-    field_rng = np.random.default_rng(2)
-    dt = 1.0 / RATE_HZ
-    valid = np.ones(n, dtype=bool)
-    start = time.perf_counter()
-    for k in range(int(round(duration_s * RATE_HZ))):
-        measured = SwarmState(k * dt, np.asarray(sim.data.states.pos[0]), np.asarray(sim.data.states.vel[0]), valid)
-        psi = sense_field(mission.field, measured, field_rng)
-        references = flocking.step(dt, dataclasses.replace(measured, psi=psi)).references
-        command[0, :, 0:3] = references.position
-        command[0, :, 3:6] = references.velocity
-        command[0, :, 6:9] = references.acceleration
-        sim.state_control(command)
-        sim.step(steps)
-    return time.perf_counter() - start
+    PHYSICS_HZ = 500
+
+    def __init__(self, n: int):
+        from crazyflow.sim import Sim
+
+        self.sim = Sim(n_drones=n, control="state", freq=self.PHYSICS_HZ)
+        self.command = np.zeros((1, n, 16))  # position, velocity, acceleration, quaternion (x, y, z, w), body rates
+        self.command[0, :, 12] = 1.0
+        self.valid = np.ones(n, dtype=bool)
+        self.t = 0.0
+
+    def hold(self, positions: np.ndarray, duration_s: float) -> None:
+        """Fly to positions (N, 3) and hold them for duration_s, in control ticks as flock will step.
+
+        JAX compiles a step for each number of physics steps, so this also compiles flock's.
+        """
+        self.command[0, :, 0:3] = positions
+        for _ in range(int(round(duration_s * RATE_HZ))):
+            self.advance(1.0 / RATE_HZ)
+
+    def states(self) -> SwarmState:
+        data = self.sim.data.states
+        return SwarmState(self.t, np.asarray(data.pos[0]), np.asarray(data.vel[0]), self.valid)
+
+    def send(self, references) -> None:
+        self.command[0, :, 0:3] = references.position
+        self.command[0, :, 3:6] = references.velocity
+        self.command[0, :, 6:9] = references.acceleration
+
+    def advance(self, dt: float) -> None:
+        self.sim.state_control(self.command)
+        self.sim.step(int(round(dt * self.PHYSICS_HZ)))
+        self.t += dt
 
 
 def _lap(parts: dict[str, float], label: str, since: float) -> float:
