@@ -1,9 +1,11 @@
-"""Random numbers drawn ahead in blocks from one Generator, for the compiled kernels to consume in order.
+"""Random numbers drawn ahead in blocks from the simulation's Generator, for the compiled kernels to consume in order.
 
 A numpy Generator passed into a numba kernel costs tens of microseconds per call to unbox, and a
 draw per measurement from Python costs more; so uniform [0, 1) and standard-normal numbers are
-drawn in large blocks and the kernels take them one by one through a cursor. Blocks are drawn
-at points fixed by what the kernels consumed, so a seed still replays bit for bit.
+drawn in large blocks and the kernels take them one by one through a cursor. Uniforms and normals
+come from two streams spawned from the one seeded Generator, so each kind is its stream in order
+whenever and in whatever sizes its blocks are drawn: a seed replays bit for bit, and stepping the
+simulation in 1 s or 4 ms calls gives the same numbers.
 """
 
 from __future__ import annotations
@@ -18,10 +20,11 @@ MIN_BLOCK = 1 << 15
 
 
 class RandomPool:
-    """Unused uniforms (U,) and standard normals (G,) from rng, and the cursor (2,) of the next unused one of each."""
+    """Unused uniforms (U,) and standard normals (G,) from streams spawned from rng, and the cursor (2,) of the next
+    unused one of each."""
 
     def __init__(self, rng: np.random.Generator):
-        self.rng = rng
+        self._uniform_stream, self._normal_stream = rng.spawn(2)
         self.uniform = np.empty(0)
         self.normal = np.empty(0)
         self.cursor = np.zeros(2, dtype=np.int64)
@@ -29,10 +32,10 @@ class RandomPool:
     def reserve(self, uniforms: int, normals: int) -> None:
         """Make at least `uniforms` and `normals` unused numbers available (refilling keeps the unused ones first)."""
         if self.uniform.size - self.cursor[UNIFORM] < uniforms:
-            self.uniform = self._refill(self.uniform, int(self.cursor[UNIFORM]), uniforms, self.rng.random)
+            self.uniform = self._refill(self.uniform, int(self.cursor[UNIFORM]), uniforms, self._uniform_stream.random)
             self.cursor[UNIFORM] = 0
         if self.normal.size - self.cursor[NORMAL] < normals:
-            self.normal = self._refill(self.normal, int(self.cursor[NORMAL]), normals, self.rng.standard_normal)
+            self.normal = self._refill(self.normal, int(self.cursor[NORMAL]), normals, self._normal_stream.standard_normal)
             self.cursor[NORMAL] = 0
 
     @staticmethod
@@ -40,8 +43,8 @@ class RandomPool:
         """The unused tail of `block`, then fresh draws up to at least `needed` (and twice that ahead).
 
         The block is refilled in place when it is large enough, so a kernel running in another
-        thread keeps the pool's arrays. The numbers handed out stay the generator's stream in
-        order whatever the block sizes.
+        thread keeps the pool's arrays. The numbers handed out stay the stream in order whatever
+        the block sizes.
         """
         unused = block[used:]
         size = max(MIN_BLOCK, 2 * needed, unused.size)
