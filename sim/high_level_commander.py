@@ -34,7 +34,6 @@ class HighLevelCommander:
         self.finished = np.ones(n, dtype=bool)  # (N,) trajectory finished (true at boot, without one)
         self._null_modes, self._null_values = sp.null_setpoints(n)
         self._one = np.zeros(n, dtype=bool)
-        self._all_disabled = False  # every planner DISABLED; only disable() reaches that state, commands leave it
 
     def _mask(self, i: int) -> np.ndarray:
         mask = self._one.copy()
@@ -66,7 +65,6 @@ class HighLevelCommander:
             return WRONG_STATE
         self._plan_vertical(i, t, est_pos, est_yaw, height, yaw, use_current_yaw, duration)
         self.state[i] = FLYING
-        self._all_disabled = False
         return OK
 
     def land(self, i: int, t: float, blocked: bool, est_pos: np.ndarray, est_yaw: float,
@@ -78,7 +76,6 @@ class HighLevelCommander:
             return WRONG_STATE
         self._plan_vertical(i, t, est_pos, est_yaw, height, yaw, use_current_yaw, duration)
         self.state[i] = LANDING
-        self._all_disabled = False
         return OK
 
     def _plan_vertical(self, i: int, t: float, est_pos: np.ndarray, est_yaw: float, height: float, yaw: float,
@@ -102,7 +99,6 @@ class HighLevelCommander:
             target = target + start
         self._plan(i, t, start, start_vel, start_acc, target, duration, linear)
         self.state[i] = FLYING
-        self._all_disabled = False
         return OK
 
     def stop(self, i: int, blocked: bool) -> int:
@@ -110,14 +106,11 @@ class HighLevelCommander:
         if blocked:
             return EBUSY
         self.state[i] = IDLE
-        self._all_disabled = False
         return OK
 
     def disable(self, mask: np.ndarray) -> None:
         """A low-level setpoint took over these drones (crtpCommanderHighLevelStop)."""
-        if not self._all_disabled:
-            self.state[mask] = DISABLED
-            self._all_disabled = bool((self.state == DISABLED).all())
+        self.state[mask] = DISABLED
 
     def setpoints(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(inject mask (N,), modes (N,7), values (N,21)) for this 100 Hz step.
@@ -147,7 +140,7 @@ class HighLevelCommander:
 
     def all_disabled(self) -> bool:
         """Whether every drone's planner is DISABLED (nothing to inject: the lockstep may run on without it)."""
-        return self._all_disabled
+        return bool((self.state == DISABLED).all())
 
     def active(self) -> np.ndarray:
         """(N,) True while FLYING or LANDING (supervisor.info bit 8)."""
