@@ -128,7 +128,8 @@ class Server:
         if self._thread is not None:
             self._thread.join(STOP_WAIT_S)
             self._thread = None
-        self.swarm.close()
+        with self.lock:  # not while a step the serving thread began (if its join timed out) still runs
+            self.swarm.close()
         if self._selector is not None:
             self._selector.close()
             self._selector = None

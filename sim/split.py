@@ -86,11 +86,22 @@ class SecondHalf:
             self._wake.set()
 
     def join(self) -> None:
-        """Wait for the call begun last; re-raises the worker's error."""
-        done = wait_done(self._handoff, self._job, WAIT_POLLS)
-        while not done and self._threads[0].is_alive():
-            done = wait_done(self._handoff, self._job, WAIT_POLLS)
+        """Wait for the call begun last; re-raises the worker's error.
+
+        A Ctrl-C during the wait is held until the call ends (at most a few periods of work), so
+        no caller writes the swarm's arrays while the worker still reads them.
+        """
+        interrupted = False
+        done = False
+        while not done and self._threads and self._threads[0].is_alive():
+            try:
+                done = wait_done(self._handoff, self._job, WAIT_POLLS)
+            except KeyboardInterrupt:
+                interrupted = True
+        done = done or wait_done(self._handoff, self._job, 1)  # it may have finished and ended in between
         self._joined = True
+        if interrupted:
+            raise KeyboardInterrupt
         if self._failures:
             raise self._failures.pop()
         if not done:
@@ -119,7 +130,7 @@ def _serve(handoff: np.ndarray, arguments: tuple, wake: threading.Event, failure
 
 def _stop(handoff: np.ndarray, wake: threading.Event, threads: list[threading.Thread]) -> None:
     """Tell the worker in threads (if any) to return, and wait for it."""
-    if not threads:
+    if not threads or threads[0] is threading.current_thread():  # a finalizer run by the worker's own garbage collection
         return
     if publish(handoff, STOP):
         wake.set()

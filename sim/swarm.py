@@ -58,9 +58,10 @@ class CrazyflieSwarm:
 
     The start positions are also written to kalman.initialX/Y/Z, as a swarm pilot does, so a
     kalman.resetEstimation restarts each filter where its drone stands. A swarm of at least
-    split_min_drones (on two or more cores) runs each lockstep call as two threads, one per half of
-    the drones, with the same numbers as one thread (sim.lockstep.run_lockstep says why); close()
-    ends the second thread.
+    split_min_drones (on two or more cores) runs its lockstep calls as two threads, one per half of
+    the drones, with the same numbers as one thread (sim.lockstep.run_lockstep says why), while no
+    powered drone's battery can die within a call; close() ends the second thread. The swarm
+    belongs to the thread that steps it.
     """
 
     def __init__(
