@@ -42,10 +42,6 @@ class Commander:
         """notify-setpoint-stop: drop drone i's priority to LOWEST so the high-level commander can take over."""
         self.priority[i] = PRIORITY_LOWEST
 
-    def age(self, t: float) -> np.ndarray:
-        """(N,) seconds since each drone's last accepted setpoint."""
-        return t - self.timestamp
-
 
 @inlined_kernel
 def accept(i, priority, t, stored_priority, timestamp):

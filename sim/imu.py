@@ -35,7 +35,6 @@ class Imu:
     def __init__(self, n: int, rng: np.random.Generator, noise_on: bool = True, params: ImuParams | None = None,
                  pool: RandomPool | None = None):
         self.n = int(n)
-        self.rng = rng
         self.pool = pool if pool is not None else RandomPool(rng)
         self.noise_on = bool(noise_on)
         self.params = params if params is not None else load_estimator_params().imu

@@ -48,7 +48,7 @@ TICKS_PER_SUPERVISOR = 4
 ANCHOR_LOCO_MODE = 5
 CLOCK_SIZE = 6
 
-# Slots of the hand-off array (int64) between a caller and the thread that runs a half of the swarm (sim.swarm).
+# Slots of the hand-off array (int64) between a caller and the thread that runs a half of the swarm (sim.split).
 TARGET = 0  # the tick a call (a job) runs to
 POLLS = 1  # 0: run once and return; else serve jobs, returning after this many polls without one
 JOB = 2  # the newest job's number, or STOP

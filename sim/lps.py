@@ -87,7 +87,6 @@ class Tdoa3Lps:
         self.params = params if params is not None else load_lps_params()
         p = self.params
         self.anchors = anchors
-        self.rng = rng
         self.pool = pool if pool is not None else RandomPool(rng)
         self.noise_on = bool(noise_on)
         self.total_rate_hz = float(total_rate_hz if total_rate_hz is not None else p.total_rate_hz)

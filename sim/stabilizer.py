@@ -24,7 +24,6 @@ from sim.dynamics import dynamics_step
 from sim.power_distribution import legacy_mixer
 
 
-
 @inlined_kernel
 def estimate_rpy_deg(quat: np.ndarray, i: int, out: np.ndarray) -> None:
     """Drone i's roll, pitch, yaw (deg) from quat[i] (xyzw) in the firmware's signs (pitch negated) into out[i]."""

@@ -198,17 +198,9 @@ class Supervisor:
         self.state[i] = RESET
         return True, True
 
-    def motors_allowed(self) -> np.ndarray:
-        """(N,) True in the states where the firmware lets the motors run."""
-        return IS_MOTORS_ALLOWED[self.state] & ~self.emergency
-
     def can_fly(self) -> np.ndarray:
         """(N,) True where the high-level commander may inject setpoints (and is not blocked)."""
         return IS_CAN_FLY[self.state] & ~self.emergency
-
-    def level_out(self) -> np.ndarray:
-        """(N,) True while the supervisor overrides the setpoint to level the drone (Warning, level out)."""
-        return self.state == WARNING_LEVEL_OUT
 
     def info(self, hl_active: np.ndarray, hl_finished: np.ndarray, hl_disabled: np.ndarray) -> np.ndarray:
         """(N,) uint16 supervisor.info bitfield (crazyflie-facts D.6)."""
