@@ -35,6 +35,7 @@ from sim.supervisor import (
     FLYING,
     IS_MOTORS_ALLOWED,
     LAST_MOTOR_ON,
+    SUPERVISOR_PARAMS,
     WARNING_LEVEL_OUT,
     supervisor_update,
 )
@@ -57,8 +58,9 @@ PARKED = 4  # 1 while the serving thread waits outside the kernel to be woken
 HANDOFF_SIZE = 5
 STOP = -1
 
-# Slot of loco.mode in the param index array, after sim.supervisor's SUPERVISOR_PARAMS.
-P_LOCO_MODE = 3
+# The params the lockstep reads, in the order of its param index array: the supervisor's, then loco.mode.
+LOCKSTEP_PARAMS = (*SUPERVISOR_PARAMS, "loco.mode")
+P_LOCO_MODE = len(SUPERVISOR_PARAMS)
 LOCO_MODE_AUTO = 0
 
 

@@ -41,7 +41,7 @@ from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
 from sim.split import SecondHalf
-from sim.supervisor import SUPERVISOR_PARAMS, Supervisor
+from sim.supervisor import Supervisor
 from sim.wire import deliver_full_state, read_telemetry, send_full_state
 
 CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
@@ -90,7 +90,7 @@ class CrazyflieSwarm:
             self.params.values[:, self.params.index(name)] = starts[:, axis].astype(np.float32)
         self._gidx_pid = np.array([self.params.index(name) for name in PID_GAIN_PARAMS], dtype=np.int64)
         self._gidx_mel = np.array([self.params.index(name) for name in MELLINGER_PARAMS], dtype=np.int64)
-        self._param_index = np.array([self.params.index(name) for name in (*SUPERVISOR_PARAMS, "loco.mode")], dtype=np.int64)
+        self._param_index = np.array([self.params.index(name) for name in lockstep.LOCKSTEP_PARAMS], dtype=np.int64)
         self._install_param_behaviour()
 
         self.commander = cmd.Commander(n)
