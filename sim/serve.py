@@ -37,7 +37,7 @@ STEP_S = 0.01  # the sim advances in 10 ms steps: the log period unit, and the f
 MAX_STEP_S = 0.05  # beyond this the sim has fallen behind wall time; it slips instead of bursting
 DRAIN_LIMIT = 64  # datagrams read from one socket before the others get their turn
 STOP_WAIT_S = 5.0
-LINK_TIMEOUT_S = 1.0  # RADIO_ACTIVITY_TIMEOUT_MS: silent this long, the firmware drops its log blocks
+IP_RECVERR = 11  # linux/in.h; Python does not export it: ICMP errors of an unconnected socket, with their address
 DEFAULT_SPACING_M = 0.5  # default start grid when no mission gives starts
 
 
@@ -69,9 +69,7 @@ class Server:
         self.sent = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams sent
         self.link_down_drops = np.zeros(n_agents, dtype=np.int64)  # (N,) datagrams lost to a simulated dead link
         self.send_errors = np.zeros(n_agents, dtype=np.int64)
-        self.last_heard = np.full(n_agents, -np.inf)  # (N,) monotonic time of each drone's last datagram
-        self.link_active = np.zeros(n_agents, dtype=bool)  # (N,) a client spoke within LINK_TIMEOUT_S
-        self.link_timeouts = np.zeros(n_agents, dtype=np.int64)  # (N,) times a silent client cost a drone its log blocks
+        self.links_lost = np.zeros(n_agents, dtype=np.int64)  # (N,) times a client went away and took its log blocks
         self.slips = 0  # times the sim fell behind wall time and skipped ahead
         self.lock = threading.Lock()  # held while the serving thread touches the swarm
         self._sockets: list[socket.socket] = []
@@ -114,6 +112,8 @@ class Server:
                 self._sockets.append(sock)
                 sock.bind((self.host, port))
                 sock.setblocking(False)
+                if sys.platform.startswith("linux"):
+                    sock.setsockopt(socket.IPPROTO_IP, IP_RECVERR, 1)
                 selector.register(sock, selectors.EVENT_READ, i)
         except OSError as exc:
             selector.close()
@@ -183,7 +183,6 @@ class Server:
                 self._drain(key.fileobj, key.data)
             now = time.monotonic()
             self._release_delayed(now)
-            self._expire_links(now)  # only after draining: a long step must not look like a silent client
             if now < next_step:
                 continue
             with self.lock:
@@ -203,14 +202,29 @@ class Server:
             if next_step < now:
                 next_step = now + STEP_S
 
-    def _expire_links(self, now: float) -> None:
-        """Drop the log blocks of drones whose client fell silent, as the firmware does when its radio link times out."""
-        expired = np.flatnonzero(self.link_active & (now - self.last_heard > LINK_TIMEOUT_S))
-        for drone in expired.tolist():
-            with self.lock:
-                self.firmware.link_lost(drone)
-        self.link_active[expired] = False
-        self.link_timeouts[expired] += 1
+    def _refused(self, drone: int) -> None:
+        """The kernel answered datagrams of this drone's socket with port unreachable; forget a client that went away.
+
+        A Crazyradio polls the drone while cflib's link is open, so the firmware's radio-activity
+        timeout fires only when the client is gone. cflib's UDP driver sends nothing while idle, so
+        silence proves nothing here; a datagram refused at the client's address does, and then the
+        firmware resets its log subsystem (log.c logReset) as on a lost radio link. The error queue
+        names the refused address, so an old client's late error never costs a new client its blocks.
+        """
+        sock = self._sockets[drone]
+        refused = set()
+        while True:
+            try:
+                _, _, _, address = sock.recvmsg(64, 512, socket.MSG_ERRQUEUE)
+            except OSError:
+                break
+            refused.add(address)
+        if self.clients[drone] is None or self.clients[drone] not in refused:
+            return
+        with self.lock:
+            self.firmware.link_lost(drone)
+        self.clients[drone] = None
+        self.links_lost[drone] += 1
 
     def _drain(self, sock: socket.socket, drone: int) -> None:
         link_up = self.swarm.link_up
@@ -221,7 +235,8 @@ class Server:
                 return
             except OSError as exc:
                 if exc.errno in (errno.ECONNREFUSED, errno.ECONNRESET):
-                    continue  # an ICMP error left by a client that went away
+                    self._refused(drone)
+                    continue
                 raise
             self.received[drone] += 1
             if not link_up[drone]:
@@ -231,8 +246,6 @@ class Server:
                 with self.lock:
                     self.firmware.link_lost(drone)  # a new UDP peer is a new link: the old one's blocks go
             self.clients[drone] = address
-            self.last_heard[drone] = time.monotonic()
-            self.link_active[drone] = True
             if self.radio is not None and not self._radio_carries(drone, datagram, up=True):
                 continue
             if _is_setpoint(datagram) and not self._setpoint_delivered(drone):
@@ -302,8 +315,10 @@ class Server:
         try:
             self._sockets[drone].sendto(datagram, address)
             self.sent[drone] += 1
-        except OSError:
+        except OSError as exc:
             self.send_errors[drone] += 1
+            if exc.errno in (errno.ECONNREFUSED, errno.ECONNRESET):
+                self._refused(drone)
 
 
 def _is_setpoint(datagram: bytes) -> bool:

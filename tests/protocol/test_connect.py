@@ -10,7 +10,7 @@ import pytest
 from cfswarm.cflib_transport import CflibTransport
 from cfswarm.transport import TransportError
 
-from cflib_harness import linked
+from cflib_harness import linked, wait_until
 from sim.loopback import LOOPBACK, free_base_port
 
 
@@ -78,3 +78,24 @@ def test_scan_probe_of_cflibs_udp_driver_gets_an_answer(one_drone):
         assert probe.recv(64)
     finally:
         probe.close()
+
+
+def test_a_quiet_client_keeps_its_log_stream_and_a_closed_one_loses_it(one_drone, cache_dir):
+    """cflib's UDP driver sends nothing while idle (a Crazyradio would poll): silence is not a lost link."""
+    from cflib.crazyflie.log import LogConfig
+
+    samples: list[float] = []
+    with linked(one_drone.uris, cache_dir) as [link]:
+        config = LogConfig("quiet", 20)
+        config.add_variable("stateEstimate.z", "float")
+        config.data_received_cb.add_callback(lambda _t, data, _c: samples.append(data["stateEstimate.z"]))
+        link.cf.log.add_config(config)
+        config.start()
+        assert wait_until(lambda: samples, 5.0), "no log data"
+        quiet_from = float(one_drone.swarm.t)
+        assert wait_until(lambda: float(one_drone.swarm.t) > quiet_from + 3.0, 20.0)
+        received = len(samples)
+        assert wait_until(lambda: len(samples) > received + 10, 5.0), "a client silent for 3 s lost its log stream"
+    assert wait_until(lambda: one_drone.links_lost[0] == 1, 5.0), "the closed client's log blocks were kept"
+    with one_drone.lock:
+        assert (one_drone.firmware.log.block_ids[0] == -1).all()
