@@ -231,7 +231,7 @@ def _open_transport(args: argparse.Namespace, mission):
         import sim
 
         return sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=not args.fast)
-    from cfswarm.cflib_transport import CflibTransport
+    from cfswarm.cflib_backend.transport import CflibTransport
 
     uris = [uri.strip() for uri in args.uris.split(",") if uri.strip()]
     return CflibTransport(uris, connect_timeout_s=args.connect_timeout, rate_hz=mission.rate_hz)
@@ -242,8 +242,8 @@ def _open_viz(target: str | None, mission, simulated: bool):
         return None
     if target != "live" and not target.endswith(".rrd"):
         raise MissionError("--viz", None, f"expected live, a path ending in .rrd, or none; got {target!r}")
-    from cfswarm.viz import RerunViz, VizError
-    from cfswarm.viz_record import scene_arguments
+    from cfswarm.viz.flight_view import RerunViz, VizError
+    from cfswarm.viz.from_record import scene_arguments
 
     try:
         return RerunViz(target, **scene_arguments(mission, simulated))

@@ -382,9 +382,9 @@ class DroneProbe:
 
 def examine(plan: DoctorPlan, cache_dir: Path | None = None) -> list[tuple[str, list[Check] | None, str | None]]:
     """Connect to every drone at once, probe them together; per drone (uri, its checks or None, why not)."""
-    from cfswarm.cflib_link import DroneLink, close_all, run_on_links
-    from cfswarm.cflib_telemetry import Telemetry
-    from cfswarm.cflib_transport import default_cache_dir, init_cflib_drivers
+    from cfswarm.cflib_backend.link import DroneLink, close_all, run_on_links
+    from cfswarm.cflib_backend.telemetry import Telemetry
+    from cfswarm.cflib_backend.transport import default_cache_dir, init_cflib_drivers
     from cfswarm.radio_budget import radio_budgets
 
     budgets = radio_budgets(plan.uris, plan.rate_hz, emulated_radio=plan.emulated_radio)

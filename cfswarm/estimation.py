@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cfswarm.compiled import inlined_kernel, kernel
+from cfswarm.jit import inlined_kernel, kernel
 
 MAX_CONDITION = 1e4  # of the equilibrated normal matrix, i.e. 100 on the data matrix Phi_i: beyond it
 # (a nearly collinear neighbourhood) measurement noise is amplified more than a hundredfold and

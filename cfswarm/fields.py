@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cfswarm.compiled import kernel
+from cfswarm.jit import kernel
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from cfswarm.compiled import inlined_kernel, kernel
+from cfswarm.jit import inlined_kernel, kernel
 
 
 def sigma_norm(z: np.ndarray, epsilon: float) -> np.ndarray:

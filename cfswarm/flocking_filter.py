@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cfswarm.compiled import inlined_kernel, kernel
+from cfswarm.jit import inlined_kernel, kernel
 from cfswarm.estimation import estimate_into, minimum_neighbours
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, interaction_into

@@ -10,7 +10,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from scipy.spatial import cKDTree
 
-from cfswarm.compiled import inlined_kernel, kernel
+from cfswarm.jit import inlined_kernel, kernel
 
 DENSE_EIGEN_LIMIT = 400
 

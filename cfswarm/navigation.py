@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cfswarm.compiled import inlined_kernel, kernel
+from cfswarm.jit import inlined_kernel, kernel
 
 SOURCE_SEEKING = "source_seeking"
 LEVEL_TRACKING = "level_tracking"

@@ -124,8 +124,8 @@ class DroneTraffic:
 
 
 def flight_traffic(rate_hz: float, params: RadioParams) -> DroneTraffic:
-    """What cfswarm's flight sends and logs per drone at mission rate `rate_hz` (cfswarm.cflib_transport)."""
-    from cfswarm.cflib_transport import VARIANCE_PERIOD_MS, log_period_ms
+    """What cfswarm's flight sends and logs per drone at mission rate `rate_hz` (cfswarm.cflib_backend.transport)."""
+    from cfswarm.cflib_backend.transport import VARIANCE_PERIOD_MS, log_period_ms
 
     return DroneTraffic(float(rate_hz), (log_period_ms(rate_hz), VARIANCE_PERIOD_MS), params.ping_hz)
 

@@ -19,7 +19,7 @@ import pyarrow as pa
 
 from cfswarm import __version__
 from cfswarm.mission import Mission, parse_mission
-from cfswarm.tick import Tick
+from cfswarm.tick_record import Tick
 
 VECTOR_COLUMNS = {
     "": ("x", "y", "z"),

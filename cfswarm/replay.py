@@ -20,8 +20,8 @@ from cfswarm.navigation import SOURCE_SEEKING
 from cfswarm.record import RecordError, metadata, read_checked, recorded_mission
 from cfswarm.swarm_state import LinkHealth, SwarmState
 from cfswarm.verdict import Verdict, judge, trace_from_columns
-from cfswarm.viz import VizError
-from cfswarm.viz_record import RecordLayoutError
+from cfswarm.viz.flight_view import VizError
+from cfswarm.viz.from_record import RecordLayoutError
 
 REFERENCE_COLUMNS = ("ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz", "ref_ax", "ref_ay", "ref_az")
 
@@ -160,7 +160,7 @@ def replay_command(path: str, check: bool = False, viz: str | None = None) -> in
                 print(f"check FAILED at {difference}", file=sys.stderr)
                 status = 1
         if viz:
-            from cfswarm.viz import render_record
+            from cfswarm.viz.flight_view import render_record
 
             render_record(table, viz, metadata(table)["mission"])
             print(f"rendered to {viz}")

@@ -21,7 +21,7 @@ from cfswarm.record import Recorder
 from cfswarm.safety import SafetyAbort
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.takeoff import TakeoffCheck
-from cfswarm.tick import Event, Tick
+from cfswarm.tick_record import Event, Tick
 from cfswarm.transport import Transport
 from cfswarm.verdict import Verdict, flight_trace, judge
 

@@ -16,7 +16,7 @@ import numpy as np
 from cfswarm.graph import closest_pair, neighbour_pairs
 from cfswarm.mission import SafetyLimits
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
-from cfswarm.tick import Event
+from cfswarm.tick_record import Event
 from cfswarm.verdict import GEOFENCE_EVENT
 
 SEPARATION_PASSES = 4

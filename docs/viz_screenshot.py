@@ -20,8 +20,8 @@ from pathlib import Path
 
 from rerun.experimental import ViewerClient
 
-from cfswarm.viz_paths import TIMELINE
-from cfswarm.viz_viewer import rerun_executable, viewer_listening, viewer_url
+from cfswarm.viz.paths import TIMELINE
+from cfswarm.viz.viewer import rerun_executable, viewer_listening, viewer_url
 
 WINDOW = "1600x900"
 LOAD_TIMEOUT_S = 60.0

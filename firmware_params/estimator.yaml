@@ -1,6 +1,6 @@
 # The onboard state estimator of the simulated Crazyflie: the firmware's error-state extended
 # Kalman filter and the BMI088 IMU that feeds it. Read by firmware_params/lps_params.py
-# (load_estimator_params); sim/estimator.py and sim/imu.py use it.
+# (load_estimator_params); sim/control_stack/estimator.py and sim/imu.py use it.
 type: estimator_model
 version: '1'
 

@@ -24,7 +24,7 @@
 # anchor_state the bit mask of anchors present, supervisor_flag[b] bit b of supervisor.info,
 # mem_tester_write_errors the memory tester's write error count (mem.c), constant a fixed value.
 # kalman.varPX/PY/PZ are fed the position variance as before (the firmware's are the body-velocity
-# variances; cfswarm/cflib_link.py reads them as position variance). A variable with no feed logs 0.
+# variances; cfswarm/cflib_backend/link.py reads them as position variance). A variable with no feed logs 0.
 type: firmware_toc
 version: '1'
 firmware: '2026.08'

@@ -53,7 +53,7 @@ def run_server(n: int, base_port: int, control) -> None:
 
 
 def connect_time(uris: list[str], cache_dir: Path) -> tuple[float, object]:
-    from cfswarm.cflib_transport import CflibTransport
+    from cfswarm.cflib_backend.transport import CflibTransport
 
     transport = CflibTransport(uris, connect_timeout_s=60.0, cache_dir=cache_dir, rate_hz=RATE_HZ)
     start = time.perf_counter()

@@ -8,7 +8,7 @@ part of the pipeline takes, the cost relative to the point-mass model on the sam
 and the start-up time of a fresh process (import, construct, first step; numba's and Python's
 bytecode caches warm, median of three), split into what any numba program pays on this machine
 (numpy, numba, and numba's first cached call, which also imports scipy.linalg) and the rest.
-From 20 drones the simulator runs its lockstep in two threads (sim.split): the 100- and
+From 20 drones the simulator runs its lockstep in two threads (sim.lockstep_thread): the 100- and
 1000-drone figures need a second idle core. When crazyflow is installed, the same 3-drone
 flocking also runs on its simulator and the ratio of the two is printed.
 

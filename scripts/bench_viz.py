@@ -20,7 +20,7 @@ import numpy as np
 from cfswarm.mission import BUILTIN_DIR, Mission, parse_mission
 from cfswarm.record import Recorder, read
 from cfswarm.runner import MissionRunner
-from cfswarm.viz import RerunViz
+from cfswarm.viz.flight_view import RerunViz
 from firmware_params import load_anchors
 from sim import open_sim_transport
 

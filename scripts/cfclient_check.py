@@ -188,8 +188,8 @@ def stop(process: subprocess.Popen) -> None:
 def expected_screen() -> dict:
     """What the Loco and Console tabs should show for the served drone: the default arena's anchors, the banner's "is up and running" line."""
     from firmware_params import load_anchors
-    from sim.firmware.console import FLASH_KB, banner
-    from sim.firmware.platform import DEVICE_TYPE_NAME, FIRMWARE_VERSION
+    from sim.crtp_services.console import FLASH_KB, banner
+    from sim.crtp_services.platform import DEVICE_TYPE_NAME, FIRMWARE_VERSION
 
     anchors = load_anchors()
     first_line = banner(DEVICE_TYPE_NAME.decode(), FIRMWARE_VERSION.decode(), (0, 0, 0), FLASH_KB).splitlines()[1]

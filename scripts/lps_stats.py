@@ -15,7 +15,7 @@ import argparse
 import numpy as np
 
 from firmware_params import load_anchors
-from sim.estimator import KalmanEstimator
+from sim.control_stack.estimator import KalmanEstimator
 from sim.imu import Imu
 from sim.lps import Tdoa3Lps
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from firmware_params import CrazyflieConstants
-from sim.compiled import borrowed, inlined_kernel, kernel
+from sim.jit import borrowed, inlined_kernel, kernel
 
 PM_STATE_BATTERY = 0
 PM_STATE_LOW_POWER = 3

@@ -23,7 +23,7 @@ from cfswarm.transport import Transport, TransportError
 from firmware_params import AnchorLayout
 from sim.faults import DelayLine
 from sim.params import ParamError
-from sim.supervisor import BIT_FLYING
+from sim.control_stack.supervisor import BIT_FLYING
 from sim.swarm import CrazyflieSwarm
 from sim.wire import KEPT_POSITION, KEPT_VELOCITY, POSITION, TRUTH, VELOCITY, quantise_full_state
 

@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from sim import kernel_constants as kc
-from sim.compiled import inlined_kernel
+from sim.control_stack import kernel_constants as kc
+from sim.jit import inlined_kernel
 
 FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands on its feet
 

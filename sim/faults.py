@@ -96,9 +96,9 @@ def present_release(firmware: object, release: str | None) -> None:
     version answer and its boot banner."""
     if release is None:
         return
-    from sim.firmware import crtp
-    from sim.firmware.console import FLASH_KB, banner
-    from sim.firmware.platform import DEVICE_TYPE_NAME
+    from sim.crtp_services import crtp
+    from sim.crtp_services.console import FLASH_KB, banner
+    from sim.crtp_services.platform import DEVICE_TYPE_NAME
 
     firmware.router.services[crtp.PORT_PLATFORM].release = release.encode()
     params = firmware.swarm.params

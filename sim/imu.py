@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from firmware_params.lps_params import ImuParams, load_estimator_params
-from sim.compiled import borrowed, kernel
+from sim.jit import borrowed, kernel
 from sim.random_pool import NORMAL, RandomPool, next_normal
 
 # Slots of the IMU constants vector imu_k the kernel reads.

@@ -3,23 +3,23 @@
 `run_lockstep` advances every drone to a target tick. At the start of each 10 ms period (every
 4th also the supervisor and the battery) it takes the commander's setpoints with the
 supervisor's level-out override and motor permission and runs the stabilizer loop
-(sim.stabilizer) to the period's end; there the IMU reading averaged over the period drives the
+(sim.control_stack.stabilizer) to the period's end; there the IMU reading averaged over the period drives the
 Kalman prediction, the LPS measurements of the period are generated and fused, and the motor
 thrust is summed for the battery. Whatever needs Python between periods (the high-level
 commander's injection, faults switching on) is done by the caller before a one-period call.
 One call costs one dispatch, so the caller runs many periods per call in steady flight. A large
-swarm runs its two halves in two threads at once (sim.split).
+swarm runs its two halves in two threads at once (sim.lockstep_thread).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from sim import kernel_constants as kc
-from sim import setpoint as sp
+from sim.control_stack import kernel_constants as kc
+from sim.control_stack import setpoint as sp
 from sim.battery import battery_update
-from sim.compiled import atomic_load, atomic_store, borrowed, inlined_kernel, kernel
-from sim.estimator import (
+from sim.jit import atomic_load, atomic_store, borrowed, inlined_kernel, kernel
+from sim.control_stack.estimator import (
     STATE_SIZE,
     finalize_all,
     fuse_tdoa,
@@ -29,8 +29,8 @@ from sim.estimator import (
 )
 from sim.imu import imu_sample
 from sim.lps import K_FIRMWARE_STD, KNOWN_POSITIONS, measure_tags
-from sim.stabilizer import run_main_loop
-from sim.supervisor import (
+from sim.control_stack.stabilizer import run_main_loop
+from sim.control_stack.supervisor import (
     EMERGENCY,
     FLYING,
     IS_MOTORS_ALLOWED,
@@ -49,7 +49,7 @@ TICKS_PER_SUPERVISOR = 4
 ANCHOR_LOCO_MODE = 5
 CLOCK_SIZE = 6
 
-# Slots of the hand-off array (int64) between a caller and the thread that runs a half of the swarm (sim.split).
+# Slots of the hand-off array (int64) between a caller and the thread that runs a half of the swarm (sim.lockstep_thread).
 TARGET = 0  # the tick a call (a job) runs to
 POLLS = 1  # 0: run once and return; else serve jobs, returning after this many polls without one
 JOB = 2  # the newest job's number, or STOP

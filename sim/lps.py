@@ -9,7 +9,7 @@ import numpy as np
 
 from firmware_params import AnchorLayout
 from firmware_params.lps_params import LpsParams, load_lps_params
-from sim.compiled import borrowed, inlined_kernel, kernel
+from sim.jit import borrowed, inlined_kernel, kernel
 from sim.random_pool import RandomPool, next_normal, next_uniform
 
 # Slots of the LPS constants vector the kernel reads (filled from LpsParams in Tdoa3Lps).

@@ -17,7 +17,7 @@ from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.transport import Transport, TransportError
 from firmware_params import AnchorLayout
 from sim.faults import FaultInjector
-from sim.trajectory import Segments
+from sim.control_stack.trajectory import Segments
 
 PHYSICS_DT = 0.01
 KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (zeta = 1)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.compiled import inlined_kernel
+from sim.jit import inlined_kernel
 
 UNIFORM = 0  # cursor slot: next unused uniform
 NORMAL = 1  # cursor slot: next unused normal

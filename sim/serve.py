@@ -27,7 +27,7 @@ from sim.radio_capacity import RadioCapacity
 
 if TYPE_CHECKING:
     from sim.swarm import CrazyflieSwarm
-from sim.firmware import EmulatedFirmware, crtp
+from sim.crtp_services import EmulatedFirmware, crtp
 
 logger = logging.getLogger(__name__)
 

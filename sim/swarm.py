@@ -25,24 +25,24 @@ from cfswarm.sim_config import FaultPlan
 from firmware_params import AnchorLayout, load_anchors, load_crazyflie_constants
 from firmware_params.anchors import LOCO_MODE_PARAM
 from firmware_params.param_file import CONTROLLER_AUTO, CONTROLLER_MELLINGER, CONTROLLER_PID, KALMAN_ESTIMATOR
-from sim import commander as cmd
+from sim.control_stack import commander as cmd
 from sim import lockstep
-from sim import setpoint as sp
-from sim.attitude import firmware_rpy_deg
+from sim.control_stack import setpoint as sp
+from sim.control_stack.attitude import firmware_rpy_deg
 from sim.battery import Battery
-from sim.controller_mellinger import MELLINGER_PARAMS, N_MELLINGER_STATE
-from sim.controller_pid import N_AXES, PID_GAIN_PARAMS
-from sim.estimator import KalmanEstimator
+from sim.control_stack.controller_mellinger import MELLINGER_PARAMS, N_MELLINGER_STATE
+from sim.control_stack.controller_pid import N_AXES, PID_GAIN_PARAMS
+from sim.control_stack.estimator import KalmanEstimator
 from sim.faults import FaultInjector, apply_boot_faults
-from sim.high_level_commander import DISABLED, HighLevelCommander
+from sim.control_stack.high_level_commander import DISABLED, HighLevelCommander
 from sim.imu import NORMALS_PER_DRONE, Imu
-from sim.kernel_constants import pack_kernel_constants
+from sim.control_stack.kernel_constants import pack_kernel_constants
 from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.tdoa_log import TdoaEngineLog
 from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
-from sim.split import SecondHalf
-from sim.supervisor import Supervisor
+from sim.lockstep_thread import SecondHalf
+from sim.control_stack.supervisor import Supervisor
 from sim.wire import deliver_full_state, read_telemetry, send_full_state
 
 CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
@@ -403,7 +403,7 @@ class CrazyflieSwarm:
         return self.hl.go_to(i, self.t, self._hl_blocked(i), pos, yaw, np.array([x, y, z]), yaw_rad, duration, relative, linear)
 
     def hl_start_trajectory(self, i: int, trajectory, relative_position: bool, relative_yaw: bool) -> int | None:
-        """HL start of an uploaded trajectory (sim.planner.PiecewiseTrajectory, t_begin now): 0 ok, 16 blocked."""
+        """HL start of an uploaded trajectory (sim.control_stack.planner.PiecewiseTrajectory, t_begin now): 0 ok, 16 blocked."""
         if not self._receive(i):
             return None
         pos, yaw = self._estimate_of(i)

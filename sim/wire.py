@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim import setpoint as sp
-from sim.commander import accept
-from sim.compiled import inlined_kernel, kernel
+from sim.control_stack import setpoint as sp
+from sim.control_stack.commander import accept
+from sim.jit import inlined_kernel, kernel
 
 FULL_STATE_SCALE = 1000.0  # m -> mm on the wire
 INT16_MAX = 32767

@@ -7,9 +7,9 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
-from cfswarm.cflib_link import DroneLink, close_all
-from cfswarm.cflib_telemetry import Telemetry
-from cfswarm.cflib_transport import init_cflib_drivers
+from cfswarm.cflib_backend.link import DroneLink, close_all
+from cfswarm.cflib_backend.telemetry import Telemetry
+from cfswarm.cflib_backend.transport import init_cflib_drivers
 
 CONNECT_WAIT_S = 20.0
 

@@ -25,8 +25,8 @@ from cflib.utils.reset_estimator import reset_estimator as cflib_reset_estimator
 from numpy.polynomial import Polynomial
 
 from cflib_harness import read_back, wait_until
-from sim.commander import PRIORITY_CRTP, PRIORITY_LOWEST
-from sim.firmware.console import FLASH_KB
+from sim.control_stack.commander import PRIORITY_CRTP, PRIORITY_LOWEST
+from sim.crtp_services.console import FLASH_KB
 from sim.loopback import served
 from test_hl_reconnect import connect, reset_estimator
 

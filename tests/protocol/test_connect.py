@@ -7,7 +7,7 @@ import threading
 
 import pytest
 
-from cfswarm.cflib_transport import CflibTransport
+from cfswarm.cflib_backend.transport import CflibTransport
 from cfswarm.transport import TransportError
 
 from cflib_harness import linked, wait_until

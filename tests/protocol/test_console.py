@@ -8,10 +8,10 @@ import numpy as np
 
 from cflib.crazyflie import Crazyflie
 
-from cfswarm.cflib_transport import init_cflib_drivers
+from cfswarm.cflib_backend.transport import init_cflib_drivers
 from cflib_harness import linked
-from sim import supervisor as sup
-from sim.firmware.console import MAX_PENDING_PACKETS, ConsoleService, packets_of
+from sim.control_stack import supervisor as sup
+from sim.crtp_services.console import MAX_PENDING_PACKETS, ConsoleService, packets_of
 
 
 class Collected:

@@ -11,10 +11,10 @@ from cflib.crazyflie import Crazyflie
 from cflib.crazyflie.log import LogConfig
 from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
 
-from cfswarm.cflib_transport import init_cflib_drivers
+from cfswarm.cflib_backend.transport import init_cflib_drivers
 from firmware_params import ConfigError
 from firmware_params.firmware_toc import load_firmware_toc
-from sim.firmware.toc import PARAM_CORE, ParamToc
+from sim.crtp_services.toc import PARAM_CORE, ParamToc
 from sim.loopback import served
 from sim.params import ParamStore
 

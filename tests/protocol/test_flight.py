@@ -10,7 +10,7 @@ import numpy as np
 from cflib.crazyflie.log import LogConfig
 from cflib.crazyflie.mem import MemoryElement
 
-from cfswarm.cflib_transport import CflibTransport
+from cfswarm.cflib_backend.transport import CflibTransport
 from cfswarm.swarm_state import References
 from firmware_params import load_anchors, load_param_file
 

@@ -7,7 +7,7 @@ import struct
 
 import numpy as np
 
-from cfswarm.cflib_configure import verify_anchors, write_anchors
+from cfswarm.cflib_backend.configure import verify_anchors, write_anchors
 from firmware_params import load_anchors
 
 from cflib_harness import linked, read_back, wait_until

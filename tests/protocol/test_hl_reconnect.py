@@ -16,8 +16,8 @@ from cflib.crazyflie.log import LogConfig
 from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
 
 from cflib_harness import wait_until
-from sim.commander import PRIORITY_CRTP
-from sim.high_level_commander import FLYING, IDLE
+from sim.control_stack.commander import PRIORITY_CRTP
+from sim.control_stack.high_level_commander import FLYING, IDLE
 
 HEIGHT_M = 0.4
 TOLERANCE_M = 0.05

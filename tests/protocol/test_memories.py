@@ -10,7 +10,7 @@ from cflib.crazyflie.mem import MemoryElement
 from cflib.crazyflie.mem.trajectory_memory import Poly4D
 
 from cflib_harness import wait_until
-from sim.firmware.mem import MEM_TYPE_DECK_MEM
+from sim.crtp_services.mem import MEM_TYPE_DECK_MEM
 from sim.loopback import served
 from test_hl_reconnect import HeightLog, connect
 

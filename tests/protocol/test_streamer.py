@@ -7,8 +7,8 @@ import time
 import numpy as np
 
 from cflib_harness import linked, wait_until
-from cfswarm.cflib_setpoints import encode_full_state
-from cfswarm.cflib_streamer import SetpointStreamer
+from cfswarm.cflib_backend.setpoints import encode_full_state
+from cfswarm.cflib_backend.streamer import SetpointStreamer
 from cfswarm.swarm_state import References
 
 PORT_COMMANDER_GENERIC = 7

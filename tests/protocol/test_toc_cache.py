@@ -11,13 +11,13 @@ from cflib.crazyflie.log import LogTocElement
 from cflib.crazyflie.param import ParamTocElement
 from cflib.crazyflie.toccache import TocCache as CflibTocCache
 
-from cfswarm.cflib_toc_cache import MAX_FILE_BYTES, TocCache
-from cfswarm.cflib_transport import CflibTransport
+from cfswarm.cflib_backend.toc_cache import MAX_FILE_BYTES, TocCache
+from cfswarm.cflib_backend.transport import CflibTransport
 
 from cflib_harness import linked
 
 CRC = 0x1234ABCD
-CACHE_LOGGER = "cfswarm.cflib_toc_cache"
+CACHE_LOGGER = "cfswarm.cflib_backend.toc_cache"
 
 
 def cflib_toc(kind: str) -> dict:

@@ -10,7 +10,7 @@ import pytest
 
 from cflib_harness import wait_until
 from sim.loopback import served
-from cfswarm.cflib_transport import CflibTransport
+from cfswarm.cflib_backend.transport import CflibTransport
 from cfswarm.transport import TransportError
 
 

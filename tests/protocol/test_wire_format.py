@@ -12,15 +12,15 @@ from cflib.crazyflie.param import ParamTocElement
 from cflib.utils.encoding import compress_quaternion
 from cflib.utils.encoding import decompress_quaternion as cflib_decompress_quaternion
 
-from cfswarm.cflib_setpoints import FULL_STATE_DTYPE, compress_yaw_quaternions, encode_full_state
+from cfswarm.cflib_backend.setpoints import FULL_STATE_DTYPE, compress_yaw_quaternions, encode_full_state
 from cfswarm.swarm_state import References
-from sim.firmware import crtp
-from sim.firmware.link import LinkService
-from sim.firmware.log import BlockLayout, LogService
-from sim.firmware.mem import loco2_image
-from sim.firmware.param import ParamService, pack_value
-from sim.firmware.router import Router
-from sim.firmware.toc import (
+from sim.crtp_services import crtp
+from sim.crtp_services.link import LinkService
+from sim.crtp_services.log import BlockLayout, LogService
+from sim.crtp_services.mem import loco2_image
+from sim.crtp_services.param import ParamService, pack_value
+from sim.crtp_services.router import Router
+from sim.crtp_services.toc import (
     LOG_FLOAT, LOG_FP16, LOG_INT16, LOG_UINT8, LOG_UINT16, PARAM_TYPES, LogToc, ParamEntry, ParamToc,
     compress_quaternions, decompress_quaternion, toc_crc, toc_item_reply,
 )
@@ -194,7 +194,7 @@ def test_header_reserved_bits_are_ignored():
 
 
 def test_setpoint_carrying_a_nan_is_dropped_and_counted_not_flown():
-    from sim.firmware import EmulatedFirmware
+    from sim.crtp_services import EmulatedFirmware
     from sim.serve import default_starts
     from sim.swarm import CrazyflieSwarm
 

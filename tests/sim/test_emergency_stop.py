@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.supervisor import BIT_CRASHED, BIT_LOCKED, CRASHED
+from sim.control_stack.supervisor import BIT_CRASHED, BIT_LOCKED, CRASHED
 from tests.sim.conftest import hovering_swarm
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from firmware_params import ConfigError, load_anchors
 from firmware_params.lps_params import DEFAULT_ESTIMATOR_PARAMS, load_estimator_params
-from sim.estimator import EstimatorInputError, KalmanEstimator
+from sim.control_stack.estimator import EstimatorInputError, KalmanEstimator
 from sim.imu import Imu
 from sim.lps import TdoaBatch, Tdoa3Lps
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.high_level_commander import EBUSY, WRONG_STATE
+from sim.control_stack.high_level_commander import EBUSY, WRONG_STATE
 from tests.sim.conftest import hovering_swarm, quiet_swarm
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.planner import Segments
+from sim.control_stack.planner import Segments
 
 
 def _segment(start_vel=0.0, linear=False):

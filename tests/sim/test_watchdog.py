@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim.supervisor import BIT_LOCKED, LOCKED, WARNING_LEVEL_OUT
+from sim.control_stack.supervisor import BIT_LOCKED, LOCKED, WARNING_LEVEL_OUT
 from tests.sim.conftest import hovering_swarm
 
 

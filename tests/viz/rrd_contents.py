@@ -9,7 +9,7 @@ import numpy as np
 import pyarrow as pa
 from rerun.chunk import RrdReader
 
-from cfswarm.viz_paths import TIMELINE
+from cfswarm.viz.paths import TIMELINE
 
 
 @dataclass

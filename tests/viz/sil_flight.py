@@ -8,8 +8,8 @@ from pathlib import Path
 from cfswarm.mission import BUILTIN_DIR, Mission, parse_mission
 from cfswarm.record import Recorder
 from cfswarm.runner import FlightResult, MissionRunner
-from cfswarm.viz import RerunViz
-from cfswarm.viz_record import scene_arguments
+from cfswarm.viz.flight_view import RerunViz
+from cfswarm.viz.from_record import scene_arguments
 from sim import open_sim_transport
 
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from cfswarm.fields import QuadraticField
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
-from cfswarm.tick import Event, Tick
+from cfswarm.tick_record import Event, Tick
 from firmware_params import load_anchors
 
 ARENA_MIN = np.array([0.0, 0.0, 0.0])

@@ -6,7 +6,7 @@ import tomllib
 
 import pytest
 
-from cfswarm import viz_paths as paths
+from cfswarm.viz import paths
 from cfswarm.campaign import mission_file
 from cfswarm.cli import main
 from cfswarm.mission import BUILTIN_DIR

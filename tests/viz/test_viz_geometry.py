@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from cfswarm.fields import GaussianField, QuadraticField
-from cfswarm.viz_batch import body_axes, distance_to_sources
-from cfswarm.viz_scene import FloorGrid, drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
+from cfswarm.viz.batch import body_axes, distance_to_sources
+from cfswarm.viz.scene import FloorGrid, drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
 
 ARENA_MIN = np.array([0.0, 0.0, 0.0])
 ARENA_MAX = np.array([4.0, 3.0, 2.5])

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cfswarm import viz_paths as paths
+from cfswarm.viz import paths
 from cfswarm.sim_config import DroneLoss, FaultPlan
-from cfswarm.tick import Event
-from cfswarm.viz import RerunViz, VizError
-from cfswarm.viz_batch import LINK_RADIUS_M, TRAIL_EVERY_TICKS, TRAIL_SAMPLES
+from cfswarm.tick_record import Event
+from cfswarm.viz.flight_view import RerunViz, VizError
+from cfswarm.viz.batch import LINK_RADIUS_M, TRAIL_EVERY_TICKS, TRAIL_SAMPLES
 from rrd_contents import read_recording
 from synthetic_flight import log_flight, synthetic_ticks, viz_arguments
 

@@ -8,11 +8,11 @@ import numpy as np
 import pyarrow as pa
 import pytest
 
-from cfswarm import viz_paths as paths
+from cfswarm.viz import paths
 from cfswarm.mission import BUILTIN_DIR
 from cfswarm.record import Recorder, metadata, read
-from cfswarm.viz import RerunViz, render_record
-from cfswarm.viz_record import RecordLayoutError
+from cfswarm.viz.flight_view import RerunViz, render_record
+from cfswarm.viz.from_record import RecordLayoutError
 from rrd_contents import read_recording
 from synthetic_flight import log_flight, synthetic_ticks, viz_arguments
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cfswarm import viz_paths as paths
+from cfswarm.viz import paths
 from cfswarm.record import metadata, read
-from cfswarm.viz import render_record
+from cfswarm.viz.flight_view import render_record
 from rrd_contents import read_recording
 from sil_flight import fly, short_mission
 

@@ -6,7 +6,7 @@ import socket
 
 import pytest
 
-from cfswarm.viz_viewer import ensure_viewer, viewer_listening
+from cfswarm.viz.viewer import ensure_viewer, viewer_listening
 
 
 @pytest.fixture

@@ -1,0 +1,220 @@
+"""The firmware supervisor (supervisor.c, supervisor_state_machine.c) for N drones, run at 25 Hz.
+
+It arms (auto-arming, as in a default build), detects flight, watches the setpoint age (level
+out after 500 ms, free fall then Locked after 2000 ms), latches emergency stops (supervisor
+command, stabilizer.stop, an expired emergency-stop watchdog), detects tumbling (Crashed until
+recovered) and publishes the supervisor.info bitfield (crazyflie-facts D.6).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from firmware_params import CrazyflieConstants
+from sim.jit import kernel
+
+PRE_FLIGHT_CHECKS_NOT_PASSED = 0
+PRE_FLIGHT_CHECKS_PASSED = 1
+READY_TO_FLY = 2
+FLYING = 3
+LANDED = 4
+RESET = 5
+WARNING_LEVEL_OUT = 6
+EXCEPT_FREE_FALL = 7
+LOCKED = 8
+CRASHED = 9
+
+BIT_CAN_BE_ARMED = 1 << 0
+BIT_ARMED = 1 << 1
+BIT_AUTO_ARMED = 1 << 2
+BIT_CAN_FLY = 1 << 3
+BIT_FLYING = 1 << 4
+BIT_TUMBLED = 1 << 5
+BIT_LOCKED = 1 << 6
+BIT_CRASHED = 1 << 7
+BIT_HL_ACTIVE = 1 << 8
+BIT_HL_FINISHED = 1 << 9
+BIT_HL_DISABLED = 1 << 10
+
+_ARMED_STATES = (READY_TO_FLY, FLYING, WARNING_LEVEL_OUT, LANDED)
+_MOTORS_ALLOWED = (READY_TO_FLY, FLYING, WARNING_LEVEL_OUT, LANDED)
+_CAN_FLY = (READY_TO_FLY, FLYING, WARNING_LEVEL_OUT, LANDED)
+
+
+def _state_table(states: tuple[int, ...]) -> np.ndarray:
+    """Lookup table over state numbers: True for the listed states."""
+    table = np.zeros(CRASHED + 1, dtype=bool)
+    table[list(states)] = True
+    return table
+
+
+IS_ARMED = _state_table(_ARMED_STATES)
+IS_MOTORS_ALLOWED = _state_table(_MOTORS_ALLOWED)
+IS_CAN_FLY = _state_table(_CAN_FLY)
+
+# The params the supervisor reads, in the order of the index array its kernel takes.
+SUPERVISOR_PARAMS = ("stabilizer.stop", "supervisor.tmblChckEn", "supervisor.landedTimeout")
+P_STOP, P_TUMBLE_CHECK, P_LANDED_TIMEOUT = range(3)
+MS_PER_S = 1000.0
+
+# Rows of the flag array (3, N) and the timer array (5, N).
+AUTO_ARM, TUMBLED, EMERGENCY = range(3)
+LAST_MOTOR_ON, LANDED_SINCE, TILT_SINCE, UPSIDE_DOWN_SINCE, KEEPALIVE_AT = range(5)
+
+# Slots of the constants vector the kernel reads.
+K_TUMBLE_LOW_G = 0
+K_TUMBLE_UPSIDE_DOWN_G = 1
+K_TUMBLE_LOW_TIME = 2
+K_TUMBLE_UPSIDE_DOWN_TIME = 3
+K_EMERGENCY_WATCHDOG = 4
+K_FLYING_WINDOW = 5
+K_WDT_LEVEL_OUT = 6
+K_WDT_SHUTDOWN = 7
+K_GRAVITY = 8
+N_CONSTANTS = 9
+
+
+@kernel
+def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_values, param_index, k, lo, hi):
+    """One 25 Hz supervisor step of drones lo..hi-1 (Supervisor.update); acc (N, 3) is the last accelerometer reading, m/s^2."""
+    for i in range(lo, hi):
+        if param_values[i, param_index[P_STOP]] != 0.0:
+            flags[EMERGENCY, i] = True
+        acc_z_g = acc[i, 2] / k[K_GRAVITY]
+        if acc_z_g < k[K_TUMBLE_LOW_G]:
+            timers[TILT_SINCE, i] = min(timers[TILT_SINCE, i], t)
+        else:
+            timers[TILT_SINCE, i] = np.inf
+        if acc_z_g < k[K_TUMBLE_UPSIDE_DOWN_G]:
+            timers[UPSIDE_DOWN_SINCE, i] = min(timers[UPSIDE_DOWN_SINCE, i], t)
+        else:
+            timers[UPSIDE_DOWN_SINCE, i] = np.inf
+        tumbled = param_values[i, param_index[P_TUMBLE_CHECK]] != 0.0 and (
+            t - timers[TILT_SINCE, i] > k[K_TUMBLE_LOW_TIME] or t - timers[UPSIDE_DOWN_SINCE, i] > k[K_TUMBLE_UPSIDE_DOWN_TIME]
+        )
+        flags[TUMBLED, i] = tumbled
+        keepalive = timers[KEEPALIVE_AT, i]
+        if np.isfinite(keepalive) and t - keepalive > k[K_EMERGENCY_WATCHDOG]:
+            flags[EMERGENCY, i] = True
+        flying = t - timers[LAST_MOTOR_ON, i] < k[K_FLYING_WINDOW]
+        auto_arm = flags[AUTO_ARM, i]
+        age = t - setpoint_timestamp[i]
+        landed_timeout = param_values[i, param_index[P_LANDED_TIMEOUT]] / MS_PER_S
+        s = state[i]
+        new = s
+        in_flight = s == FLYING or s == WARNING_LEVEL_OUT
+        if s == PRE_FLIGHT_CHECKS_NOT_PASSED and not tumbled:
+            new = PRE_FLIGHT_CHECKS_PASSED
+        if s == PRE_FLIGHT_CHECKS_PASSED and auto_arm and not tumbled:
+            new = READY_TO_FLY
+        if s == READY_TO_FLY and not auto_arm:
+            new = PRE_FLIGHT_CHECKS_PASSED
+        if s == READY_TO_FLY and auto_arm and flying:
+            new = FLYING
+        if s == LANDED and flying:
+            new = FLYING
+        if s == LANDED and not flying and t - timers[LANDED_SINCE, i] > landed_timeout:
+            new = RESET
+        if s == RESET:
+            new = PRE_FLIGHT_CHECKS_NOT_PASSED
+        if in_flight:
+            if age > k[K_WDT_SHUTDOWN]:
+                new = EXCEPT_FREE_FALL
+            elif age > k[K_WDT_LEVEL_OUT]:
+                new = WARNING_LEVEL_OUT
+            else:
+                new = FLYING
+            if not flying and new != EXCEPT_FREE_FALL:
+                new = LANDED
+                timers[LANDED_SINCE, i] = t
+            if tumbled:
+                new = CRASHED
+        if s == EXCEPT_FREE_FALL:
+            new = LOCKED
+        if flags[EMERGENCY, i] and s != LOCKED and s != EXCEPT_FREE_FALL:
+            new = EXCEPT_FREE_FALL
+        if s == LOCKED:
+            new = LOCKED
+        state[i] = new
+
+
+class Supervisor:
+    """Supervisor state (N,) and the timers behind it; all times are sim seconds.
+
+    The simulation starts after boot: pre-flight checks passed and auto-armed (ReadyToFly).
+    Flags (auto_arm, tumbled, emergency) and timers are rows of two arrays, as the kernel takes them.
+    """
+
+    def __init__(self, n: int, constants: CrazyflieConstants):
+        c = constants
+        self.c = constants
+        self.state = np.full(n, READY_TO_FLY, dtype=np.int64)
+        self.flags = np.zeros((3, n), dtype=bool)
+        self.flags[AUTO_ARM] = True
+        self.timers = np.zeros((5, n))
+        self.timers[LAST_MOTOR_ON] = -np.inf  # when a motor last ran above idle (set by the 1 kHz loop)
+        self.timers[TILT_SINCE] = np.inf
+        self.timers[UPSIDE_DOWN_SINCE] = np.inf
+        self.timers[KEEPALIVE_AT] = np.nan
+        self.auto_arm, self.tumbled, self.emergency = self.flags
+        self.last_motor_on, self.landed_since, self.tilt_since, self.upside_down_since, self.keepalive_at = self.timers
+        self.k = np.zeros(N_CONSTANTS)
+        self.k[K_TUMBLE_LOW_G], self.k[K_TUMBLE_UPSIDE_DOWN_G] = c.tumble_low_g, c.tumble_upside_down_g
+        self.k[K_TUMBLE_LOW_TIME], self.k[K_TUMBLE_UPSIDE_DOWN_TIME] = c.tumble_low_time_s, c.tumble_upside_down_time_s
+        self.k[K_EMERGENCY_WATCHDOG], self.k[K_FLYING_WINDOW] = c.emergency_stop_watchdog_s, c.flying_detect_window_s
+        self.k[K_WDT_LEVEL_OUT], self.k[K_WDT_SHUTDOWN] = c.commander_wdt_level_out_s, c.commander_wdt_shutdown_s
+        self.k[K_GRAVITY] = c.gravity_mps2
+
+    def update(self, t: float, setpoint_timestamp: np.ndarray, acc: np.ndarray, param_values: np.ndarray,
+               param_index: np.ndarray) -> None:
+        """One 25 Hz supervisor step: a nonzero stabilizer.stop latches an emergency stop, then tumble detection,
+        watchdogs, emergency stops, state transitions (acc (N, 3) m/s^2; params through SUPERVISOR_PARAMS' index)."""
+        supervisor_update(t, self.state, self.flags, self.timers, setpoint_timestamp, acc, param_values, param_index, self.k,
+                          0, self.state.shape[0])
+
+    def emergency_stop(self, i: int) -> None:
+        """Latch an emergency stop on drone i; applied at the next supervisor step (and motors stop then)."""
+        self.emergency[i] = True
+
+    def keepalive(self, i: int, t: float) -> None:
+        """Emergency-stop watchdog keep-alive; the first one arms the 1000 ms watchdog."""
+        self.keepalive_at[i] = t
+
+    def arm(self, i: int, do_arm: bool) -> tuple[bool, bool]:
+        """Arm or disarm request: (success, is_armed). Refused in flight, when locked or crashed."""
+        if self.state[i] in (FLYING, WARNING_LEVEL_OUT, EXCEPT_FREE_FALL, LOCKED, CRASHED):
+            return False, bool(self.state[i] in _ARMED_STATES)
+        self.auto_arm[i] = bool(do_arm)
+        if do_arm and self.state[i] == PRE_FLIGHT_CHECKS_PASSED:
+            self.state[i] = READY_TO_FLY
+        if not do_arm and self.state[i] in _ARMED_STATES:
+            self.state[i] = PRE_FLIGHT_CHECKS_PASSED
+        return True, bool(self.state[i] in _ARMED_STATES)
+
+    def recover(self, i: int) -> tuple[bool, bool]:
+        """Recover request after a crash: (success, recovered). Only Crashed and no longer tumbled can recover."""
+        if self.state[i] != CRASHED or self.tumbled[i]:
+            return False, False
+        self.state[i] = RESET
+        return True, True
+
+    def can_fly(self) -> np.ndarray:
+        """(N,) True where the high-level commander may inject setpoints (and is not blocked)."""
+        return IS_CAN_FLY[self.state] & ~self.emergency
+
+    def info(self, hl_active: np.ndarray, hl_finished: np.ndarray, hl_disabled: np.ndarray) -> np.ndarray:
+        """(N,) uint16 supervisor.info bitfield (crazyflie-facts D.6)."""
+        s = self.state
+        bits = np.zeros(s.shape[0], dtype=np.uint16)
+        bits |= np.where(s == PRE_FLIGHT_CHECKS_PASSED, BIT_CAN_BE_ARMED, 0).astype(np.uint16)
+        bits |= np.where(IS_ARMED[s], BIT_ARMED, 0).astype(np.uint16)
+        bits |= np.where(self.auto_arm, BIT_AUTO_ARMED, 0).astype(np.uint16)
+        bits |= np.where(self.can_fly(), BIT_CAN_FLY, 0).astype(np.uint16)
+        bits |= np.where((s == FLYING) | (s == WARNING_LEVEL_OUT), BIT_FLYING, 0).astype(np.uint16)
+        bits |= np.where(self.tumbled, BIT_TUMBLED, 0).astype(np.uint16)
+        bits |= np.where(s == LOCKED, BIT_LOCKED, 0).astype(np.uint16)
+        bits |= np.where(s == CRASHED, BIT_CRASHED, 0).astype(np.uint16)
+        bits |= np.where(hl_active, BIT_HL_ACTIVE, 0).astype(np.uint16)
+        bits |= np.where(hl_finished, BIT_HL_FINISHED, 0).astype(np.uint16)
+        bits |= np.where(hl_disabled, BIT_HL_DISABLED, 0).astype(np.uint16)
+        return bits
