@@ -136,8 +136,8 @@ def record_verdict(cols: dict[str, np.ndarray], mission, events: list[str]) -> V
 
 
 def replay_command(path: str, check: bool = False, viz: str | None = None) -> int:
-    """`cfswarm replay PATH [--check] [--viz ...]`; exit 0, 1 on a difference or a record that is not whole
-    or not what was written (--check), 2 on an unreadable record or output."""
+    """`cfswarm replay PATH [--check] [--viz ...]`; exit 0, 1 on a difference (--check) or a record that is not
+    whole or not what was written (its summary still printed without --check), 2 on an unreadable record or output."""
     try:
         if viz and viz != "live":
             from cfswarm.output_path import check_writable
@@ -151,7 +151,7 @@ def replay_command(path: str, check: bool = False, viz: str | None = None) -> in
             return 1
         print(record_summary(table, path))
         print(f"  {integrity.line()}")
-        status = 0
+        status = 1 if integrity.failed else 0
         if check:
             ticks, difference = check_record(table, path)
             if difference is None:

@@ -81,6 +81,9 @@ def test_a_record_cut_by_a_crash_is_reported_truncated_at_its_last_whole_tick(fl
     t_end = read(cut).column("t")[-1].as_py()
     code, out = replay_check(cut, capsys)
     assert code == 1 and f"truncated at t = {t_end:.2f} s" in out
+    code = cli.main(["replay", str(cut)])
+    out = capsys.readouterr().out
+    assert code == 1 and "integrity FAILED" in out and "agents" in out  # the summary of what is there, and a failure
 
 
 def test_a_record_without_its_footer_is_truncated_not_passed(flown, tmp_path, capsys):
