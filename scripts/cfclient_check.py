@@ -1,14 +1,15 @@
-"""The real cfclient, headless, against `cfswarm sim serve`: scan, connect, every param value read, the Loco tab's anchors.
+"""The real cfclient, headless, against cfswarm's emulated Crazyflie: scan, connect, every param value read, the Loco tab's anchors.
 
 cfclient is no cfswarm dependency: install it in a throwaway venv and name its python, e.g.
     python -m venv /tmp/cfclient-venv && /tmp/cfclient-venv/bin/pip install cfclient==2026.8.1
     python scripts/cfclient_check.py --cfclient-python /tmp/cfclient-venv/bin/python
-This process serves one emulated drone on a free UDP port of 127.0.0.1 in cflib's scan range
-(19850..19859), then runs this same file under cfclient's python (`--drive`), where Qt's offscreen
-platform needs no X server. The driver picks the drone from cfclient's scanned interface list,
-clicks Connect and polls cfclient's own tabs until every check passes or --timeout runs out; it
-fetches no firmware list from the web and keeps its config and TOC cache in a temporary folder.
-Prints a pass/fail table; exit 0 when all pass, 1 when one fails, 2 when it cannot run.
+This process serves one emulated drone (the server `cfswarm sim serve` runs) on the first free UDP
+port of 127.0.0.1 in cflib's scan range (19850..19859), then runs this same file under cfclient's
+python (`--drive`), where Qt's offscreen platform needs no X server. The driver waits on cfclient's
+own signals: the scan's end, then Connect clicked on the scanned drone, then each update of the
+Parameters, Loco, Console and Flight tabs, until every check passes or --timeout runs out. It
+fetches no firmware list from the web and keeps cfclient's config and TOC cache in a temporary
+folder. Prints a pass/fail table; exit 0 when all pass, 1 when one fails, 2 when it cannot run.
 """
 
 from __future__ import annotations
@@ -20,16 +21,44 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
 SCAN_PORTS = range(19850, 19860)  # cflib's UDP driver scans these ports of 127.0.0.1
-SERVE_START_S = 30.0
-STOP_WAIT_S = 10.0
-POLL_MS = 200
+DRIVER_START_S = 60.0  # on top of --timeout: cfclient's python importing Qt, numpy, scipy and vispy on a loaded machine
+OUTPUT_TAIL = 4000  # characters of cfclient's output shown when it ends without a result
 
 
 # ---------------------------------------------------------------- the driver, inside cfclient's python
+
+
+def serialize_anchor_polling() -> None:
+    """Make cfclient's Loco-tab poll and cflib's LOCO2 replies take turns, as a radio link's round trip makes them.
+
+    cfclient 2026.8.1's AnchorStateMachine.poll sends a memory read and only then marks itself
+    waiting; the reply's callback clears the mark from cflib's receive thread. cflib's UDP driver
+    sends from the polling thread, releasing the GIL, and the emulator answers within 2 ms, so on a
+    busy machine the reply lands first: the mark stays set and the tab never polls again (its
+    anchors stay at the origin; 2 runs in 10 with the other core busy). One lock around both
+    lets the reply be handled only after the poll has returned.
+    """
+    from cflib.crazyflie.mem.loco_memory_2 import LocoMemory2
+    from cfclient.ui.tabs.locopositioning_tab import AnchorStateMachine
+
+    turn = threading.Lock()
+    poll, new_data = AnchorStateMachine.poll, LocoMemory2.new_data
+
+    def locked_poll(self: AnchorStateMachine) -> None:
+        with turn:
+            poll(self)
+
+    def locked_new_data(self: LocoMemory2, mem: object, addr: int, data: bytes) -> None:
+        with turn:
+            new_data(self, mem, addr, data)
+
+    AnchorStateMachine.poll = locked_poll
+    LocoMemory2.new_data = locked_new_data
 
 
 def drive(uri: str, expected_path: Path, result_path: Path, timeout_s: float, screenshot_dir: Path | None) -> None:
@@ -40,6 +69,8 @@ def drive(uri: str, expected_path: Path, result_path: Path, timeout_s: float, sc
     import cfclient.ui.dialogs.bootloader as bootloader
 
     bootloader.FirmwareDownloader.get_firmware_releases = lambda self: None  # no web request to the release API
+    serialize_anchor_polling()
+    from cfclient.ui.connectivity_manager import ConnectivityManager
     from cfclient.ui.main import MainUI, UIState
 
     expected = json.loads(expected_path.read_text())
@@ -52,7 +83,7 @@ def drive(uri: str, expected_path: Path, result_path: Path, timeout_s: float, sc
         window._tab_toolbox_show_as_tab(tab)
     window.tab_widget.setCurrentWidget(flight)  # the Flight tab updates its thrust and motor bars only while shown
     started = time.monotonic()
-    state = {"clicked": False, "rows": []}
+    state: dict = {"scanned": False, "rows": [], "pending": False, "done": False}
 
     def interfaces() -> list[str]:
         combo = window.interfaceCombo
@@ -76,7 +107,7 @@ def drive(uri: str, expected_path: Path, result_path: Path, timeout_s: float, sc
             return False, f"anchors {wrong} inactive or misplaced ({seen}), {labels} status labels"
         return True, f"{len(want)} anchors at their positions, {labels} status labels"
 
-    def rows() -> list[tuple[str, bool, str]]:
+    def rows() -> list[tuple[str, bool | None, str]]:
         listed = uri in interfaces()
         connected = window.uiState == UIState.CONNECTED
         read, total = param_values()
@@ -96,34 +127,53 @@ def drive(uri: str, expected_path: Path, result_path: Path, timeout_s: float, sc
             ("link quality bar (radio links only)", None, f"{quality} %"),
         ]
 
-    shots = [("parameters", params), ("loco", loco), ("console", console), ("flight", flight)] if screenshot_dir else []
-
-    def screenshot() -> None:  # one tab per timer tick, so Qt lays it out and paints it first
-        name, tab = shots[0]
-        if window.tab_widget.currentWidget() is not tab:
-            window.tab_widget.setCurrentWidget(tab)
+    def finish() -> None:
+        """Freeze the rows, save the screenshots asked for, and leave the event loop (a modal error box's too)."""
+        if state["done"]:
             return
-        window.grab().save(str(screenshot_dir / f"cfclient-{name}.png"))
-        shots.pop(0)
+        state["done"] = True
+        state["rows"] = rows()
+        if screenshot_dir is not None:
+            for name, tab in (("parameters", params), ("loco", loco), ("console", console), ("flight", flight)):
+                window.tab_widget.setCurrentWidget(tab)
+                app.processEvents()  # lay the tab out and paint it before grabbing
+                window.grab().save(str(screenshot_dir / f"cfclient-{name}.png"))
+        app.quit()
 
-    def poll() -> None:
-        if state["rows"] and (all(ok is not False for _, ok, _ in state["rows"]) or time.monotonic() - started > timeout_s):
-            if shots:
-                screenshot()
-            else:
-                app.quit()
+    def evaluate() -> None:
+        state["pending"] = False
+        if state["done"]:
             return
-        if not state["clicked"] and uri in interfaces():
+        current = rows()
+        state["rows"] = current
+        if all(ok is not False for _, ok, _ in current):
+            finish()
+
+    def changed(*_: object) -> None:
+        """Any update a check reads: evaluate once cfclient's own slots for it have run (coalesced)."""
+        if not state["pending"]:
+            state["pending"] = True
+            QTimer.singleShot(0, evaluate)
+
+    def connection_state(ui_state: int) -> None:
+        if ui_state == ConnectivityManager.UIState.DISCONNECTED and not state["scanned"]:
+            state["scanned"] = True  # cfclient's first scan has ended: its result is in the combo box
+            if uri not in interfaces():
+                finish()
+                return
             window.interfaceCombo.setCurrentText(uri)
             window.connectButton.click()
-            state["clicked"] = True
-        state["rows"] = rows()
+        elif ui_state == ConnectivityManager.UIState.DISCONNECTED:
+            finish()  # the link failed or was lost: nothing more will arrive
+        changed()
 
-    timer = QTimer()
-    timer.timeout.connect(poll)
-    timer.start(POLL_MS)
+    window._connectivity_manager.connection_state_changed.connect(connection_state)
+    for signal_ in (params._model.proxy.dataChanged, params._model.layoutChanged,
+                    loco._cb_param_to_detect_loco_deck_signal, loco._anchor_active_id_list_updated_signal,
+                    loco._anchor_data_updated_signal, console.console.textChanged, flight._log_data_signal):
+        signal_.connect(changed)
+    QTimer.singleShot(int(timeout_s * 1000), finish)
     app.exec()
-    timer.stop()
     result_path.write_text(json.dumps({"rows": state["rows"], "seconds": round(time.monotonic() - started, 1)}))
     window.cf.close_link()
     window.scanner.quit()
@@ -134,55 +184,17 @@ def drive(uri: str, expected_path: Path, result_path: Path, timeout_s: float, sc
 # ---------------------------------------------------------------- the check, in cfswarm's python
 
 
-def free_scan_port() -> int | None:
-    """A port of cflib's UDP scan range that nothing on 127.0.0.1 holds now."""
-    import socket
+def start_server():
+    """One emulated drone serving on the first port of cflib's scan range that binds; None when every one is taken."""
+    from sim.serve import ServeError, serve
 
     for port in SCAN_PORTS:
-        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        server = serve(1, port)
         try:
-            probe.bind(("127.0.0.1", port))
-            return port
-        except OSError:
-            continue
-        finally:
-            probe.close()
+            return server.start()
+        except ServeError:
+            server.stop()
     return None
-
-
-def own_session_with_ctrl_c() -> None:
-    """In the server's child process: its own session, and SIGINT at its default even when this check inherited it ignored."""
-    os.setsid()
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def start_server(port: int) -> subprocess.Popen:
-    """`cfswarm sim serve --agents 1` on 127.0.0.1:port, returned once it prints that it serves."""
-    server = subprocess.Popen(
-        [sys.executable, "-c", "import sys; from cfswarm.cli import main; sys.exit(main())",
-         "sim", "serve", "--agents", "1", "--base-port", str(port), "--host", "127.0.0.1"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=own_session_with_ctrl_c,
-    )
-    deadline = time.monotonic() + SERVE_START_S
-    while time.monotonic() < deadline:
-        line = server.stdout.readline()
-        if line.startswith("serving"):
-            return server
-        if not line and server.poll() is not None:
-            break
-    stop(server)
-    raise RuntimeError(f"cfswarm sim serve did not start on port {port}")
-
-
-def stop(process: subprocess.Popen) -> None:
-    """SIGINT (the server's Ctrl-C), then SIGKILL if it does not end in time."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(STOP_WAIT_S)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
 
 
 def expected_screen() -> dict:
@@ -197,6 +209,21 @@ def expected_screen() -> dict:
             "banner": first_line}
 
 
+def run_driver(command: list[str], env: dict[str, str], timeout_s: float) -> str:
+    """cfclient's python running the driver, in a session of its own; killed with its threads if it overruns; its output."""
+    driver = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              start_new_session=True)
+    try:
+        return driver.communicate(timeout=timeout_s)[0]
+    except subprocess.TimeoutExpired:
+        os.killpg(driver.pid, signal.SIGKILL)
+        return driver.communicate()[0]
+    finally:
+        if driver.poll() is None:  # interrupted (Ctrl-C): cfclient goes too
+            os.killpg(driver.pid, signal.SIGKILL)
+            driver.wait()
+
+
 def check(cfclient_python: str, timeout_s: float, screenshot_dir: Path | None) -> int:
     """Serve, drive cfclient, print the table; the exit code."""
     try:
@@ -208,38 +235,28 @@ def check(cfclient_python: str, timeout_s: float, screenshot_dir: Path | None) -
         print(f"error: --cfclient-python {cfclient_python} cannot import cfclient and PyQt6; "
               "install cfclient in a venv first (see this script's docstring)", file=sys.stderr)
         return 2
-    port = free_scan_port()
-    if port is None:
-        print(f"error: every port {SCAN_PORTS.start}..{SCAN_PORTS.stop - 1} is in use; cfclient scans only those",
-              file=sys.stderr)
-        return 2
-    uri = f"udp://127.0.0.1:{port}"
     started = time.monotonic()
-    with tempfile.TemporaryDirectory(prefix="cfclient-check-") as scratch:
+    server = start_server()
+    if server is None:
+        print(f"error: every UDP port {SCAN_PORTS.start}..{SCAN_PORTS.stop - 1} of 127.0.0.1 is in use; "
+              "cfclient scans only those", file=sys.stderr)
+        return 2
+    uri = server.uris[0]
+    with server, tempfile.TemporaryDirectory(prefix="cfclient-check-") as scratch:
         scratch_dir = Path(scratch)
         (scratch_dir / "expected.json").write_text(json.dumps(expected_screen()))
         env = dict(os.environ, QT_QPA_PLATFORM="offscreen", XDG_CONFIG_HOME=str(scratch_dir / "config"),
                    SCAN_ADDRESS="127.0.0.1")
-        server = start_server(port)
-        try:
-            command = [cfclient_python, str(Path(__file__).resolve()), "--drive", uri,
-                       "--expected", str(scratch_dir / "expected.json"), "--result", str(scratch_dir / "result.json"),
-                       "--timeout", str(timeout_s)]
-            if screenshot_dir is not None:
-                screenshot_dir.mkdir(parents=True, exist_ok=True)
-                command += ["--screenshots", str(screenshot_dir.resolve())]
-            driver = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                      start_new_session=True)
-            try:
-                output, _ = driver.communicate(timeout=timeout_s + 30.0)
-            except subprocess.TimeoutExpired:
-                os.killpg(driver.pid, signal.SIGKILL)
-                output, _ = driver.communicate()
-        finally:
-            stop(server)
+        command = [cfclient_python, str(Path(__file__).resolve()), "--drive", uri,
+                   "--expected", str(scratch_dir / "expected.json"), "--result", str(scratch_dir / "result.json"),
+                   "--timeout", str(timeout_s)]
+        if screenshot_dir is not None:
+            screenshot_dir.mkdir(parents=True, exist_ok=True)
+            command += ["--screenshots", str(screenshot_dir.resolve())]
+        output = run_driver(command, env, timeout_s + DRIVER_START_S)
         result_file = scratch_dir / "result.json"
         if not result_file.exists():
-            print(output[-4000:], file=sys.stderr)
+            print(output[-OUTPUT_TAIL:], file=sys.stderr)
             print("error: cfclient ended without a result (its output is above)", file=sys.stderr)
             return 1
         result = json.loads(result_file.read_text())
@@ -248,9 +265,9 @@ def check(cfclient_python: str, timeout_s: float, screenshot_dir: Path | None) -
     for name, ok, detail in result["rows"]:
         print(f"  {'INFO' if ok is None else 'PASS' if ok else 'FAIL'}  {name:<{width}}  {detail}")
     passed = sum(1 for _, ok, _ in result["rows"] if ok is True)
-    failed = sum(1 for _, ok, _ in result["rows"] if ok is False)
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
+    failed = [name for name, ok, _ in result["rows"] if ok is False]
+    print(f"{passed} passed, {len(failed)} failed" + (f": {', '.join(failed)}" if failed else ""))
+    return 0 if not failed else 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -272,9 +289,9 @@ def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
     try:
         return check(args.cfclient_python, args.timeout, args.screenshots)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
