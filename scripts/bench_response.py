@@ -8,47 +8,16 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import struct
 import tempfile
-import threading
-import time
 
 import cflib.crtp
 from cflib.crazyflie.swarm import CachedCfFactory, Swarm
-from cflib.crtp.crtpstack import CRTPPacket, CRTPPort
 
+from cfswarm.cflib_backend.echo import echo_all
 from sim.loopback import served
 
 MEAN_LIMIT_S = 0.05
 MAX_LIMIT_S = 0.1
-
-
-def echo_round(crazyflies: list, sequence: int) -> list[float]:
-    """Seconds from sending one echo to every drone until each answer arrived (drones that never answer are left out)."""
-    arrived: dict[str, float] = {}
-    done = threading.Event()
-
-    def listener(uri: str):
-        def on_packet(packet: CRTPPacket) -> None:
-            if packet.channel == 0 and packet.data[:1] == bytes((sequence,)) and uri not in arrived:
-                arrived[uri] = time.monotonic()
-                if len(arrived) == len(crazyflies):
-                    done.set()
-        return on_packet
-
-    callbacks = [(cf, listener(cf.link_uri)) for cf in crazyflies]
-    for cf, callback in callbacks:
-        cf.add_port_callback(CRTPPort.LINKCTRL, callback)
-    sent = time.monotonic()
-    for cf in crazyflies:
-        packet = CRTPPacket()
-        packet.set_header(CRTPPort.LINKCTRL, 0)
-        packet.data = struct.pack("<Bd", sequence, time.time())  # cflib's own ping layout, so its link statistics read it
-        cf.send_packet(packet)
-    done.wait(1.0)
-    for cf, callback in callbacks:
-        cf.remove_port_callback(CRTPPort.LINKCTRL, callback)
-    return [t - sent for t in arrived.values()]
 
 
 def main() -> None:
@@ -63,7 +32,8 @@ def main() -> None:
             swarm.parallel_safe(lambda scf: crazyflies.append(scf.cf))
             means, maxima, lost = [], [], 0
             for round_ in range(args.rounds):
-                times = echo_round(crazyflies, round_ % 256)
+                sent, answered = echo_all(crazyflies, round_ % 256, timeout_s=1.0)
+                times = [t - sent for t in answered.values()]
                 lost += args.drones - len(times)
                 if times:
                     means.append(statistics.fmean(times))

@@ -6,22 +6,17 @@ measured by scripts/bench_response.py, never asserted here.
 
 from __future__ import annotations
 
-import struct
-import threading
-import time
-
 import cflib.crtp
 import pytest
 from cflib.crazyflie.log import LogConfig
 from cflib.crazyflie.mem import MemoryElement
 from cflib.crazyflie.swarm import CachedCfFactory, Swarm
 from cflib.crazyflie.syncLogger import SyncLogger
-from cflib.crtp.crtpstack import CRTPPacket, CRTPPort
 
+from cfswarm.cflib_backend.echo import echo_all
 from sim.loopback import served
 
 RIG_SIZE = 10
-ECHO_CHANNEL = 0
 
 
 @pytest.fixture(scope="module")
@@ -64,37 +59,9 @@ def test_every_drone_has_one_memory_tester(rig):
     assert list(counts.values()) == [1] * RIG_SIZE
 
 
-def echo_all(crazyflies: list, sequence: int, timeout_s: float = 5.0) -> dict[str, float]:
-    """Send one echo (link port, channel 0) through each connected Crazyflie; the monotonic time each answer arrived."""
-    answered: dict[str, float] = {}
-    everyone = threading.Event()
-
-    def listener(uri: str):
-        def on_packet(packet: CRTPPacket) -> None:
-            if packet.channel == ECHO_CHANNEL and packet.data[:1] == bytes((sequence,)) and uri not in answered:
-                answered[uri] = time.monotonic()
-                if len(answered) == len(crazyflies):
-                    everyone.set()
-        return on_packet
-
-    callbacks = [(cf, listener(cf.link_uri)) for cf in crazyflies]
-    for cf, callback in callbacks:
-        cf.add_port_callback(CRTPPort.LINKCTRL, callback)
-    try:
-        for cf in crazyflies:
-            packet = CRTPPacket()
-            packet.set_header(CRTPPort.LINKCTRL, ECHO_CHANNEL)
-            packet.data = struct.pack("<Bd", sequence, time.time())  # cflib's own ping layout, so its link statistics read it
-            cf.send_packet(packet)
-        everyone.wait(timeout_s)
-    finally:
-        for cf, callback in callbacks:
-            cf.remove_port_callback(CRTPPort.LINKCTRL, callback)
-    return dict(answered)
-
-
 def test_every_drone_answers_an_echo_with_its_sequence_number(rig):
     server, swarm = rig
     crazyflies = []
     swarm.parallel_safe(lambda scf: crazyflies.append(scf.cf))
-    assert set(echo_all(crazyflies, 47)) == set(server.uris)
+    _, answered = echo_all(crazyflies, 47)
+    assert set(answered) == set(server.uris)
