@@ -2,9 +2,10 @@
 
 numba's on-disk cache checks only a kernel's own source file, not the kernels it calls in other
 modules nor the module constants it freezes in. So every package keeps its machine code in a
-directory keyed by a hash of all its kernel modules (`Compiler`): editing any of them recompiles
-the package instead of silently running stale code, and a kernel may call kernels of any module
-of its own package.
+directory keyed by a hash of every Python file of the package and of the packages it takes
+constants from (`Compiler`): editing or adding any module recompiles the package instead of
+silently running stale code, and no list of kernel modules is kept by hand. This module is
+shared infrastructure: the simulator compiles its kernels with it too.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import os
 from collections.abc import Callable, Sequence
+from functools import cached_property
 from pathlib import Path
 
 try:
@@ -24,14 +26,33 @@ except ImportError as exc:
 
 
 class Compiler:
-    """The project's njit options for one package, cached under <package>/__pycache__/numba-<hash of `sources`>.
+    """The project's njit options for one package, cached under <package>/__pycache__/<name>-numba-<source key>.
 
-    A read-only install caches under ~/.cache/cfswarm instead.
+    The key hashes every .py file under package_dir (subpackages included) and under each of
+    `depends_on` (package directories or single files whose constants the kernels read). A
+    read-only install caches under ~/.cache/cfswarm instead.
     """
 
-    def __init__(self, package_dir: Path, sources: Sequence[Path]):
-        digest = hashlib.sha256(b"".join(Path(path).read_bytes() for path in sources)).hexdigest()[:16]
-        self.cache_dir = _cache_root(package_dir) / f"{package_dir.name}-numba-{digest}"
+    def __init__(self, package_dir: Path, depends_on: Sequence[Path] = ()):
+        self.package_dir = Path(package_dir)
+        self.depends_on = tuple(Path(path) for path in depends_on)
+
+    def sources(self) -> list[Path]:
+        """Every Python file the key covers, in a fixed order."""
+        files = set()
+        for root in (self.package_dir, *self.depends_on):
+            files.update(root.rglob("*.py") if root.is_dir() else [root])
+        return sorted(path.resolve() for path in files)
+
+    @cached_property
+    def cache_dir(self) -> Path:
+        """Where this package's machine code lives: computed at the first compile, so importing compiles nothing."""
+        digest = hashlib.sha256()
+        top = self.package_dir.resolve().parent
+        for path in self.sources():
+            name = path.relative_to(top) if path.is_relative_to(top) else path
+            digest.update(str(name).encode() + b"\0" + path.read_bytes() + b"\0")
+        return _cache_root(self.package_dir) / f"{self.package_dir.name}-numba-{digest.hexdigest()[:16]}"
 
     def kernel(self, function: Callable) -> Callable:
         """Compile `function` to machine code (no Python objects inside), cached across runs."""
@@ -61,10 +82,6 @@ def _cache_root(package_dir: Path) -> Path:
     return local if os.access(local, os.W_OK) else Path.home() / ".cache" / "cfswarm"
 
 
-_HERE = Path(__file__).resolve().parent
-KERNEL_MODULES = (
-    "jit.py", "fields.py", "flocking.py", "graph.py", "estimation.py", "navigation.py", "flocking_filter.py",
-)
-_COMPILER = Compiler(_HERE, [_HERE / name for name in KERNEL_MODULES])
+_COMPILER = Compiler(Path(__file__).resolve().parent)
 kernel = _COMPILER.kernel
 inlined_kernel = _COMPILER.inlined_kernel

@@ -7,9 +7,9 @@ off so results stay bit-identical from run to run.
 
 numba's on-disk cache checks only the caller's own source file, not the kernels it calls from
 other modules nor the module constants it freezes in, so the cache directory is keyed by a hash
-of every kernel module and of the modules they take constants or compiler options from (the
-firmware codes in firmware_params.param_file, cfswarm.jit): editing any of them recompiles
-instead of silently running stale machine code.
+of every module of sim (control_stack and the other subpackages included), of firmware_params
+(the firmware codes and constants the kernels freeze in) and of cfswarm.jit (the compiler
+options): editing or adding any of them recompiles instead of silently running stale machine code.
 """
 
 from __future__ import annotations
@@ -17,20 +17,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import cfswarm.jit  # before numba: it says what to do when numba is missing
-import firmware_params.param_file
+import firmware_params
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-KERNEL_MODULES = (
-    "jit.py", "control_stack/kernel_constants.py", "control_stack/setpoint.py", "control_stack/pid.py",
-    "control_stack/controller_pid.py", "control_stack/controller_mellinger.py", "control_stack/power_distribution.py",
-    "dynamics.py", "control_stack/stabilizer.py", "random_pool.py", "imu.py", "lps.py", "control_stack/estimator.py",
-    "control_stack/supervisor.py", "battery.py", "control_stack/commander.py", "lockstep.py", "wire.py",
-)
 _HERE = Path(__file__).resolve().parent
-_COMPILER = cfswarm.jit.Compiler(_HERE, [_HERE / name for name in KERNEL_MODULES] + [
-    Path(cfswarm.jit.__file__), Path(firmware_params.param_file.__file__)])
+_COMPILER = cfswarm.jit.Compiler(_HERE, [Path(firmware_params.__file__).resolve().parent, Path(cfswarm.jit.__file__)])
 kernel = _COMPILER.kernel  # the project's one set of compiler options, cached under sim's own directory
 inlined_kernel = _COMPILER.inlined_kernel
 
