@@ -1,7 +1,7 @@
 """One Crazyradio's capacity shared by the emulated drones it serves: exchanges a second, spent per datagram.
 
 A dongle serves its links one request/ack exchange at a time and the Crazyflie answers only in acks
-(cfswarm.radio_budget, firmware_params/radio.yaml). So each datagram a client sends costs one
+(firmware_params/radio.yaml, checked by cfswarm.radio_budget). So each datagram a client sends costs one
 exchange, whose ack can carry one packet back; a log packet with no ack to ride costs a poll
 exchange of its own. When the exchanges of the moment are spent, a setpoint or a log packet is
 lost, as on an over-budget real radio. Time is the simulation's, so a loaded test machine slows

@@ -371,7 +371,7 @@ def _radio_capacity(config: SimConfig, n_agents: int) -> RadioCapacity | None:
     drones' addresses costs a setting change), from firmware_params/radio.yaml."""
     if not config.radio_budget:
         return None
-    from cfswarm.radio_budget import load_radio_params
+    from firmware_params.radio import load_radio_params
 
     radio = load_radio_params()
     exchange_s = radio.exchange_s + (radio.setting_change_s if n_agents > 1 else 0.0)

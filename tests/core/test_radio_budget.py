@@ -6,16 +6,9 @@ from pathlib import Path
 import pytest
 
 from cfswarm import cli
-from cfswarm.radio_budget import (
-    DEFAULT_RADIO_PARAMS,
-    RadioParams,
-    check_radio_budget,
-    flight_traffic,
-    load_radio_params,
-    parse_radio_uri,
-    radio_budgets,
-)
+from cfswarm.radio_budget import check_radio_budget, flight_traffic, parse_radio_uri, radio_budgets
 from firmware_params import ConfigError
+from firmware_params.radio import DEFAULT_RADIO_PARAMS, RadioParams, load_radio_params
 
 MISSIONS = Path(cli.__file__).resolve().parent / "missions"
 
