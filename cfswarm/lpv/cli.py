@@ -9,7 +9,8 @@ import sys
 
 from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
 
-EXAMPLES = ("unicycle-ct", "unicycle-dt")
+FORMATION_EXAMPLES = ("iff", "coupled")
+EXAMPLES = ("unicycle-ct", "unicycle-dt") + FORMATION_EXAMPLES
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -17,7 +18,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     lpv = subparsers.add_parser("lpv", help="LPV controller synthesis for the agents' tracking loops")
     commands = lpv.add_subparsers(dest="lpv_command", required=True)
     synth = commands.add_parser("synthesize", help="synthesise a thesis example and print its gamma")
-    synth.add_argument("--example", choices=EXAMPLES, required=True, help="unicycle-ct: (3.10)+(3.12); unicycle-dt: (3.11)+(4.23)")
+    synth.add_argument("--example", choices=EXAMPLES, required=True, help="unicycle-ct: (3.10)+(3.12); unicycle-dt: (3.11)+(4.23); "
+        "iff: the information flow filter (4.21); coupled: the coupled formation controller (4.24)")
     synth.add_argument("--grid", type=int, default=None, help="grid points over v_t (unicycle-ct; default from the design file)")
     synth.add_argument(
         "--x-degree", type=int, default=None,
@@ -59,6 +61,10 @@ def run_synthesize(args: argparse.Namespace) -> int:
     from cfswarm.lpv.parameters import load_unicycle_design
     from cfswarm.lpv.unicycle_design import synthesize_continuous, synthesize_discrete
 
+    if args.example in FORMATION_EXAMPLES:
+        from cfswarm.lpv.formation_cli import run_formation_example
+
+        return run_formation_example(args)
     solver = args.solver or DEFAULT_SOLVER
     if args.grid is not None and args.example != "unicycle-ct":
         print("--grid sets the unicycle-ct grid over v_t; the unicycle-dt design is polytopic: drop --grid", file=sys.stderr)
