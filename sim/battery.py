@@ -7,6 +7,8 @@ theory: induced power ~ T^1.5) from the hover current. Constants: firmware_param
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from firmware_params import CrazyflieConstants
@@ -22,14 +24,17 @@ SOC_MARGIN = 1e-6  # beyond the rounding of the OCV table's inverse
 # Rows of the cell array (3, N).
 SOC, CURRENT, VBAT = range(3)
 
-# Slots of the constants vector the kernels read.
-K_HOVER_THRUST = 0
-K_HOVER_CURRENT = 1
-K_ELECTRONICS_CURRENT = 2
-K_CAPACITY_AH = 3
-K_INTERNAL_RESISTANCE = 4
-K_CRITICAL_V = 5
-N_CONSTANTS = 6
+
+
+class BatteryConstants(NamedTuple):
+    """The cell model's constants (N, A, Ah, ohm, V) from firmware_params."""
+
+    hover_thrust: float
+    hover_current: float
+    electronics_current: float
+    capacity_ah: float
+    internal_resistance: float
+    critical_v: float
 
 
 @inlined_kernel
@@ -51,7 +56,7 @@ def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, lo, hi):
     """vbat of drones lo..hi-1 := OCV(soc) - current * internal resistance where powered, else 0."""
     for i in range(lo, hi):
         ocv = _interpolate(cells[SOC, i], ocv_soc, ocv_v)
-        cells[VBAT, i] = ocv - cells[CURRENT, i] * k[K_INTERNAL_RESISTANCE] if powered[i] else 0.0
+        cells[VBAT, i] = ocv - cells[CURRENT, i] * k.internal_resistance if powered[i] else 0.0
 
 
 @kernel
@@ -64,15 +69,15 @@ def terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
 def battery_update(dt, thrust_sum, samples, cells, powered, k, ocv_soc, ocv_v, lo, hi):
     """Drones lo..hi-1 draw current for dt s at the mean total thrust thrust_sum / samples (N,) N; shut down below
     the critical voltage."""
-    cells, powered, k, ocv_soc, ocv_v = borrowed(cells), borrowed(powered), borrowed(k), borrowed(ocv_soc), borrowed(ocv_v)
+    cells, powered, ocv_soc, ocv_v = borrowed(cells), borrowed(powered), borrowed(ocv_soc), borrowed(ocv_v)
     for i in range(lo, hi):
-        load = max(thrust_sum[i] / samples, 0.0) / k[K_HOVER_THRUST]
-        motor_current = (k[K_HOVER_CURRENT] - k[K_ELECTRONICS_CURRENT]) * load**1.5
-        cells[CURRENT, i] = k[K_ELECTRONICS_CURRENT] + motor_current if powered[i] else 0.0
-        cells[SOC, i] = max(cells[SOC, i] - cells[CURRENT, i] * dt / (k[K_CAPACITY_AH] * SECONDS_PER_HOUR), 0.0)
+        load = max(thrust_sum[i] / samples, 0.0) / k.hover_thrust
+        motor_current = (k.hover_current - k.electronics_current) * load**1.5
+        cells[CURRENT, i] = k.electronics_current + motor_current if powered[i] else 0.0
+        cells[SOC, i] = max(cells[SOC, i] - cells[CURRENT, i] * dt / (k.capacity_ah * SECONDS_PER_HOUR), 0.0)
     _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, lo, hi)
     for i in range(lo, hi):
-        if cells[VBAT, i] < k[K_CRITICAL_V]:
+        if cells[VBAT, i] < k.critical_v:
             powered[i] = False
             cells[VBAT, i] = 0.0
 
@@ -89,11 +94,10 @@ class Battery:
         self.cells[CURRENT] = c.battery_electronics_current_a
         self.soc, self.current, self.vbat = self.cells
         self.powered = np.ones(n, dtype=bool)
-        self.k = np.zeros(N_CONSTANTS)
-        self.k[K_HOVER_THRUST] = c.mass_kg * c.gravity_mps2
-        self.k[K_HOVER_CURRENT], self.k[K_ELECTRONICS_CURRENT] = c.battery_hover_current_a, c.battery_electronics_current_a
-        self.k[K_CAPACITY_AH], self.k[K_INTERNAL_RESISTANCE] = c.battery_capacity_ah, c.battery_internal_resistance_ohm
-        self.k[K_CRITICAL_V] = c.battery_critical_v
+        self.k = BatteryConstants(
+            float(c.mass_kg * c.gravity_mps2), float(c.battery_hover_current_a), float(c.battery_electronics_current_a),
+            float(c.battery_capacity_ah), float(c.battery_internal_resistance_ohm), float(c.battery_critical_v),
+        )
         self.ocv_soc = np.ascontiguousarray(c.battery_ocv_soc, dtype=float)
         self.ocv_v = np.ascontiguousarray(c.battery_ocv_v, dtype=float)
         terminal_voltages(self.cells, self.powered, self.k, self.ocv_soc, self.ocv_v)
@@ -114,10 +118,10 @@ class Battery:
         """A state of charge above which a drone cannot shut down within duration_s s, whatever its four motors
         (at most thrust_max_n each) do: the loaded voltage of the most current it can draw stays above critical."""
         k = self.k
-        load = 4.0 * thrust_max_n * THRUST_MARGIN / k[K_HOVER_THRUST]
-        current = k[K_ELECTRONICS_CURRENT] + (k[K_HOVER_CURRENT] - k[K_ELECTRONICS_CURRENT]) * load**1.5
-        soc = float(np.interp(k[K_CRITICAL_V] + current * k[K_INTERNAL_RESISTANCE], self.ocv_v, self.ocv_soc))
-        return soc + current * duration_s / (k[K_CAPACITY_AH] * SECONDS_PER_HOUR) + SOC_MARGIN
+        load = 4.0 * thrust_max_n * THRUST_MARGIN / k.hover_thrust
+        current = k.electronics_current + (k.hover_current - k.electronics_current) * load**1.5
+        soc = float(np.interp(k.critical_v + current * k.internal_resistance, self.ocv_v, self.ocv_soc))
+        return soc + current * duration_s / (k.capacity_ah * SECONDS_PER_HOUR) + SOC_MARGIN
 
     def lowest_powered_soc(self) -> float:
         """The least state of charge of the drones still powered (inf if none is)."""

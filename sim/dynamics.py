@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from sim.control_stack import kernel_constants as kc
+from sim.control_stack.kernel_constants import KernelConstants
 from sim.jit import inlined_kernel
 
 FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands on its feet
@@ -23,23 +23,23 @@ FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands o
 @inlined_kernel
 def dynamics_step(
     i: int, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray, motor_thrust: np.ndarray,
-    motor_cmd: np.ndarray, specific_force: np.ndarray, k: np.ndarray,
+    motor_cmd: np.ndarray, specific_force: np.ndarray, k: KernelConstants,
 ) -> None:
     """Advance drone i's body one main-loop step (semi-implicit Euler) in place; writes the body-frame
     specific force specific_force[i] (m/s^2) an accelerometer would read."""
-    dt = k[kc.DT]
-    thrust_max, thrust_min, alpha = k[kc.THRUST_MAX], k[kc.THRUST_MIN], k[kc.MOTOR_ALPHA]
+    dt = k.dt
+    thrust_max, thrust_min, alpha = k.thrust_max, k.thrust_min, k.motor_alpha
     for m in range(4):
-        target = motor_cmd[i, m] / k[kc.CMD_MAX] * thrust_max
+        target = motor_cmd[i, m] / k.cmd_max * thrust_max
         if target < thrust_min:
             target = 0.0
         motor_thrust[i, m] += (target - motor_thrust[i, m]) * alpha
     f1, f2, f3, f4 = motor_thrust[i, 0], motor_thrust[i, 1], motor_thrust[i, 2], motor_thrust[i, 3]
     total = f1 + f2 + f3 + f4
-    arm = k[kc.ARM] / math.sqrt(2.0)
+    arm = k.arm / math.sqrt(2.0)
     tau_x = arm * (-f1 - f2 + f3 + f4)
     tau_y = arm * (-f1 + f2 + f3 - f4)
-    tau_z = k[kc.THRUST_TO_TORQUE] * (-f1 + f2 - f3 + f4)
+    tau_z = k.thrust_to_torque * (-f1 + f2 - f3 + f4)
 
     x, y, z, w = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
     r00, r01, r02 = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)
@@ -47,15 +47,15 @@ def dynamics_step(
     r20, r21, r22 = 2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)
     vx, vy, vz = vel[i, 0], vel[i, 1], vel[i, 2]
     # body-frame force: drag on the body-frame velocity R^T v, plus the thrust along body z
-    fbx = -k[kc.DRAG_X] * (r00 * vx + r10 * vy + r20 * vz)
-    fby = -k[kc.DRAG_Y] * (r01 * vx + r11 * vy + r21 * vz)
-    fbz = -k[kc.DRAG_Z] * (r02 * vx + r12 * vy + r22 * vz) + total
-    mass = k[kc.MASS]
+    fbx = -k.drag_x * (r00 * vx + r10 * vy + r20 * vz)
+    fby = -k.drag_y * (r01 * vx + r11 * vy + r21 * vz)
+    fbz = -k.drag_z * (r02 * vx + r12 * vy + r22 * vz) + total
+    mass = k.mass
     ax = (r00 * fbx + r01 * fby + r02 * fbz) / mass
     ay = (r10 * fbx + r11 * fby + r12 * fbz) / mass
-    az = (r20 * fbx + r21 * fby + r22 * fbz) / mass - k[kc.GRAVITY]
+    az = (r20 * fbx + r21 * fby + r22 * fbz) / mass - k.gravity
 
-    ixx, iyy, izz = k[kc.IXX], k[kc.IYY], k[kc.IZZ]
+    ixx, iyy, izz = k.ixx, k.iyy, k.izz
     p, q, r = omega[i, 0], omega[i, 1], omega[i, 2]
     dp = (tau_x - (izz - iyy) * q * r) / ixx
     dq = (tau_y - (ixx - izz) * p * r) / iyy
@@ -98,7 +98,7 @@ def dynamics_step(
                 az = -vz / dt  # the fall stopped within the step: the jolt the accelerometer reads
 
     # Accelerometer: specific force in the body frame, R^T (a + g e_z), with the updated attitude.
-    gz = az + k[kc.GRAVITY]
+    gz = az + k.gravity
     specific_force[i, 0] = (1.0 - 2.0 * (y * y + z * z)) * ax + 2.0 * (x * y + z * w) * ay + 2.0 * (x * z - y * w) * gz
     specific_force[i, 1] = 2.0 * (x * y - z * w) * ax + (1.0 - 2.0 * (x * x + z * z)) * ay + 2.0 * (y * z + x * w) * gz
     specific_force[i, 2] = 2.0 * (x * z + y * w) * ax + 2.0 * (y * z - x * w) * ay + (1.0 - 2.0 * (x * x + y * y)) * gz

@@ -4,20 +4,25 @@ from __future__ import annotations
 
 import math
 
+from typing import NamedTuple
+
 import numpy as np
 
 from firmware_params.lps_params import ImuParams, load_estimator_params
 from sim.jit import borrowed, kernel
 from sim.random_pool import NORMAL, RandomPool, next_normal
 
-# Slots of the IMU constants vector imu_k the kernel reads.
-K_ACC_RANDOM_WALK = 0
-K_GYRO_RANDOM_WALK = 1
-K_ACC_NOISE_DENSITY = 2
-K_GYRO_NOISE_DENSITY = 3
-K_NOISE_ON = 4
-N_CONSTANTS = 5
 NORMALS_PER_DRONE = 12  # bias walk and white noise, accelerometer and gyro, three axes each
+
+
+class ImuConstants(NamedTuple):
+    """The BMI088's bias random walks and noise densities (SI units), and 1.0 when noise is on (else 0.0)."""
+
+    acc_random_walk: float
+    gyro_random_walk: float
+    acc_noise_density: float
+    gyro_noise_density: float
+    noise_on: float
 
 
 class ImuInputError(ValueError):
@@ -43,10 +48,10 @@ class Imu:
         if self.noise_on:
             self.bias[0] = rng.normal(0.0, p.acc_bias_initial_std, (self.n, 3))
             self.bias[1] = rng.normal(0.0, p.gyro_bias_initial_std, (self.n, 3))
-        self.k = np.zeros(N_CONSTANTS)
-        self.k[K_ACC_RANDOM_WALK], self.k[K_GYRO_RANDOM_WALK] = p.acc_bias_random_walk, p.gyro_bias_random_walk
-        self.k[K_ACC_NOISE_DENSITY], self.k[K_GYRO_NOISE_DENSITY] = p.acc_noise_density, p.gyro_noise_density
-        self.k[K_NOISE_ON] = float(self.noise_on)
+        self.k = ImuConstants(
+            float(p.acc_bias_random_walk), float(p.gyro_bias_random_walk), float(p.acc_noise_density),
+            float(p.gyro_noise_density), float(self.noise_on),
+        )
 
     @property
     def acc_bias(self) -> np.ndarray:
@@ -89,8 +94,8 @@ def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor, lo, h
     the swarm is split.
     """
     acc_mean, gyro_mean, bias, readings = borrowed(acc_mean), borrowed(gyro_mean), borrowed(bias), borrowed(readings)
-    k, normal, cursor = borrowed(k), borrowed(normal), borrowed(cursor)
-    if k[K_NOISE_ON] == 0.0:
+    normal, cursor = borrowed(normal), borrowed(cursor)
+    if k.noise_on == 0.0:
         for i in range(lo, hi):
             for axis in range(3):
                 readings[0, i, axis] = acc_mean[i, axis]
@@ -98,8 +103,8 @@ def imu_sample(acc_mean, gyro_mean, dt, bias, readings, k, normal, cursor, lo, h
         return
     root_dt = math.sqrt(dt)
     white_scale = 1.0 / math.sqrt(2.0 * dt)
-    acc_walk, gyro_walk = k[K_ACC_RANDOM_WALK] * root_dt, k[K_GYRO_RANDOM_WALK] * root_dt
-    acc_white, gyro_white = k[K_ACC_NOISE_DENSITY] * white_scale, k[K_GYRO_NOISE_DENSITY] * white_scale
+    acc_walk, gyro_walk = k.acc_random_walk * root_dt, k.gyro_random_walk * root_dt
+    acc_white, gyro_white = k.acc_noise_density * white_scale, k.gyro_noise_density * white_scale
     cursor[NORMAL] += NORMALS_PER_DRONE * lo
     for i in range(lo, hi):
         for axis in range(3):

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.control_stack import kernel_constants as kc
 from sim.control_stack import setpoint as sp
 from sim.battery import battery_update
 from sim.jit import atomic_load, atomic_store, borrowed, inlined_kernel, kernel
@@ -28,7 +27,7 @@ from sim.control_stack.estimator import (
     world_estimate,
 )
 from sim.imu import imu_sample
-from sim.lps import K_FIRMWARE_STD, KNOWN_POSITIONS, measure_tags
+from sim.lps import KNOWN_POSITIONS, measure_tags
 from sim.control_stack.stabilizer import run_main_loop
 from sim.control_stack.supervisor import (
     EMERGENCY,
@@ -168,10 +167,10 @@ def run_lockstep(
     est_x, est_cov, est_level, tdoa_tags, tdoa_values = (
         borrowed(est_x), borrowed(est_cov), borrowed(est_level), borrowed(tdoa_tags), borrowed(tdoa_values)
     )
-    lps_anchors, est_k = borrowed(lps_anchors), borrowed(est_k)
+    lps_anchors = borrowed(lps_anchors)
     n = pos.shape[0]
     per_period, per_supervisor = clock[TICKS_PER_PERIOD], clock[TICKS_PER_SUPERVISOR]
-    dt_tick = k[kc.DT]
+    dt_tick = k.dt
     eff_modes = np.empty_like(modes)
     eff_values = np.empty_like(values)
     allowed = np.empty(n, dtype=np.bool_)
@@ -243,7 +242,7 @@ def run_lockstep(
                                         lps_phases, lps_k, uniform, normal, cursor, tdoa_tags, tdoa_values, lo, hi)
             if total > 0:
                 fuse_tdoa(est_x, est_cov, est_level, tdoa_tags, tdoa_values, count, lps_anchors[KNOWN_POSITIONS],
-                          lps_k[K_FIRMWARE_STD], est_k, scratch)
+                          lps_k.firmware_std, est_k, scratch)
                 lost = finalize_all(est_x, est_q, est_rotation, est_cov, est_k, lo, hi)
                 if _any(lost, lo, hi):
                     reset_rows(lost, est_initial, est_x, est_q, est_rotation, est_cov, est_acc, est_level, est_initial,

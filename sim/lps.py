@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -12,18 +13,6 @@ from firmware_params.lps_params import LpsParams, load_lps_params
 from sim.jit import borrowed, inlined_kernel, kernel
 from sim.random_pool import RandomPool, next_normal, next_uniform
 
-# Slots of the LPS constants vector the kernel reads (filled from LpsParams in Tdoa3Lps).
-K_PERIOD = 0
-K_TX_HALF_WIDTH = 1
-K_PACKET_LOSS = 2
-K_WHITE_STD = 3
-K_MULTIPATH_AMPLITUDE = 4
-K_OUTLIER_RATE = 5
-K_OUTLIER_MIN = 6
-K_OUTLIER_MAX = 7
-K_NOISE_ON = 8
-K_FIRMWARE_STD = 9
-N_CONSTANTS = 10
 
 # Rows of the tag-state array heard (2, N, K).
 HEARD_LATEST = 0  # the tag holds anchor k's newest packet
@@ -32,6 +21,21 @@ HEARD_EVER = 1  # the tag has paired a packet of anchor k (its LOCO2 memory mark
 TRUE_POSITIONS = 0
 KNOWN_POSITIONS = 1
 UNIFORMS_PER_RECEPTION = 5  # arrival, partner choice, outlier test, size and sign
+
+
+class LpsConstants(NamedTuple):
+    """The TDoA3 schedule and error model (s, m, probabilities), 1.0 when noise is on, and the std the tags attach."""
+
+    period: float
+    tx_half_width: float
+    packet_loss: float
+    white_std: float
+    multipath_amplitude: float
+    outlier_rate: float
+    outlier_min: float
+    outlier_max: float
+    noise_on: float
+    firmware_std: float
 
 
 class LpsConfigError(ValueError):
@@ -107,16 +111,18 @@ class Tdoa3Lps:
         phases = rng.uniform(0.0, 2.0 * np.pi, (k, features))  # (K, F)
         self.wavevectors = np.ascontiguousarray(wavevectors.reshape(-1, 3).T, dtype=np.float32)  # (3, K * F)
         self.phases = phases.reshape(-1).astype(np.float32)  # (K * F,)
-        self.k = np.zeros(N_CONSTANTS)
-        self.k[K_PERIOD] = self._period
-        self.k[K_TX_HALF_WIDTH] = p.tx_randomisation_s
-        self.k[K_PACKET_LOSS] = p.packet_loss if self.noise_on else 0.0
-        self.k[K_WHITE_STD] = self.std_m * np.sqrt(p.white_variance_share)
-        self.k[K_MULTIPATH_AMPLITUDE] = self.std_m * np.sqrt((1.0 - p.white_variance_share) / 2.0) * np.sqrt(2.0 / features)
-        self.k[K_OUTLIER_RATE] = self.outlier_rate
-        self.k[K_OUTLIER_MIN], self.k[K_OUTLIER_MAX] = p.outlier_min_m, p.outlier_max_m
-        self.k[K_NOISE_ON] = float(self.noise_on)
-        self.k[K_FIRMWARE_STD] = self.firmware_std_m
+        self.k = LpsConstants(
+            period=float(self._period),
+            tx_half_width=float(p.tx_randomisation_s),
+            packet_loss=float(p.packet_loss if self.noise_on else 0.0),
+            white_std=float(self.std_m * np.sqrt(p.white_variance_share)),
+            multipath_amplitude=float(self.std_m * np.sqrt((1.0 - p.white_variance_share) / 2.0) * np.sqrt(2.0 / features)),
+            outlier_rate=self.outlier_rate,
+            outlier_min=float(p.outlier_min_m),
+            outlier_max=float(p.outlier_max_m),
+            noise_on=float(self.noise_on),
+            firmware_std=float(self.firmware_std_m),
+        )
         self.heard: np.ndarray | None = None  # (2, N, K) bool tag state, rows HEARD_LATEST and HEARD_EVER
 
     @property
@@ -235,7 +241,7 @@ def _schedule(until, next_tx, k, uniform, cursor):
 
     Each anchor sends at next_tx and then every period plus a uniform jitter of +-tx_randomisation.
     """
-    period, half_width = k[K_PERIOD], k[K_TX_HALF_WIDTH]
+    period, half_width = k.period, k.tx_half_width
     earliest = until
     for anchor in range(next_tx.shape[0]):
         earliest = min(earliest, next_tx[anchor])
@@ -277,12 +283,12 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
     positions, listening, next_tx, heard, anchor_positions = (
         borrowed(positions), borrowed(listening), borrowed(next_tx), borrowed(heard), borrowed(anchor_positions)
     )
-    wavevectors, phases, k, uniform, normal = borrowed(wavevectors), borrowed(phases), borrowed(k), borrowed(uniform), borrowed(normal)
+    wavevectors, phases, uniform, normal = borrowed(wavevectors), borrowed(phases), borrowed(uniform), borrowed(normal)
     cursor, tags, values = borrowed(cursor), borrowed(tags), borrowed(values)
     n, n_anchors = positions.shape[0], next_tx.shape[0]
     features = phases.shape[0] // n_anchors
-    noise_on = k[K_NOISE_ON] != 0.0
-    loss, outlier_rate = k[K_PACKET_LOSS], k[K_OUTLIER_RATE]
+    noise_on = k.noise_on != 0.0
+    loss, outlier_rate = k.packet_loss, k.outlier_rate
     truth = anchor_positions[TRUE_POSITIONS]
     times, senders = _schedule(until, next_tx, k, uniform, cursor)
     if times.shape[0] * n > tags.shape[1]:
@@ -294,7 +300,7 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
     for i in range(n):
         own = lo <= i < hi
         if own and noise_on and listening[i] and times.shape[0] > 0:
-            _multipath(positions, i, features, wavevectors, phases, k[K_MULTIPATH_AMPLITUDE], cosines, range_error)
+            _multipath(positions, i, features, wavevectors, phases, k.multipath_amplitude, cosines, range_error)
         for e in range(times.shape[0]):
             sender = senders[e]
             received = listening[i]
@@ -318,7 +324,7 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
                     if noise_on:
                         white = next_normal(normal, cursor)
                         if outlier_rate > 0.0 and next_uniform(uniform, cursor) < outlier_rate:
-                            size = k[K_OUTLIER_MIN] + (k[K_OUTLIER_MAX] - k[K_OUTLIER_MIN]) * next_uniform(uniform, cursor)
+                            size = k.outlier_min + (k.outlier_max - k.outlier_min) * next_uniform(uniform, cursor)
                             outlier = size if next_uniform(uniform, cursor) >= 0.5 else -size
                             is_outlier = True
                     if own:
@@ -332,7 +338,7 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
                         to_a, to_b = np.sqrt(to_a), np.sqrt(to_b)
                         difference = to_b - to_a
                         if noise_on:
-                            difference = (to_b + range_error[sender]) - (to_a + range_error[partner]) + k[K_WHITE_STD] * white
+                            difference = (to_b + range_error[sender]) - (to_a + range_error[partner]) + k.white_std * white
                             if is_outlier:
                                 difference += outlier
                         tags[0, count], tags[1, count], tags[2, count] = i, partner, sender

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from sim.control_stack import kernel_constants as kc
+from sim.control_stack.kernel_constants import KernelConstants
 from sim.control_stack import setpoint as sp
 from sim.jit import inlined_kernel
 
@@ -40,14 +40,14 @@ def _clamp(x, limit):
 def mellinger_controller(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_quat: np.ndarray,
     est_yaw_deg: float, gyro_dps: np.ndarray, memory: np.ndarray, control: np.ndarray, values: np.ndarray,
-    gidx: np.ndarray, k: np.ndarray,
+    gidx: np.ndarray, k: KernelConstants,
 ) -> None:
     """One 500 Hz Mellinger update of drone i; writes control[i] (roll, pitch, yaw int16 commands, thrust).
 
     gyro_dps (3,) is drone i's body rate (deg/s, math signs); memory (N, 8) its integrators and the
     previous rate error.
     """
-    dt = k[kc.DT] * k[kc.ATTITUDE_DIVIDER]
+    dt = k.dt * k.attitude_divider
     g = gidx
     if modes[i, sp.MODE_Z] == sp.DISABLE and values_sp[i, sp.THRUST] <= 0.0:
         for j in range(4):
@@ -67,7 +67,7 @@ def mellinger_controller(
     kp_xy, kd_xy, ki_xy = values[i, g[M_KP_XY]], values[i, g[M_KD_XY]], values[i, g[M_KI_XY]]
     tx = mass * values_sp[i, sp.ACC_X] + kp_xy * r_error[0] + kd_xy * v_error[0] + ki_xy * memory[i, 0]
     ty = mass * values_sp[i, sp.ACC_Y] + kp_xy * r_error[1] + kd_xy * v_error[1] + ki_xy * memory[i, 1]
-    tz = (mass * (values_sp[i, sp.ACC_Z] + k[kc.GRAVITY]) + values[i, g[M_KP_Z]] * r_error[2]
+    tz = (mass * (values_sp[i, sp.ACC_Z] + k.gravity) + values[i, g[M_KP_Z]] * r_error[2]
           + values[i, g[M_KD_Z]] * v_error[2] + values[i, g[M_KI_Z]] * memory[i, 2])
 
     if modes[i, sp.MODE_YAW] == sp.VELOCITY:
@@ -123,8 +123,8 @@ def mellinger_controller(
         thrust = values_sp[i, sp.THRUST]
     else:
         thrust = values[i, g[M_MASS_THRUST]] * current_thrust
-    limit = k[kc.MELLINGER_LIMIT]
+    limit = k.mellinger_limit
     control[i, 0] = _clamp(moment_x, limit)
     control[i, 1] = _clamp(-moment_y, limit)
     control[i, 2] = _clamp(-moment_z, limit)
-    control[i, 3] = min(max(thrust, 0.0), k[kc.CMD_MAX])
+    control[i, 3] = min(max(thrust, 0.0), k.cmd_max)

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from sim.control_stack import kernel_constants as kc
+from sim.control_stack.kernel_constants import KernelConstants
 from sim.control_stack import setpoint as sp
 from sim.jit import inlined_kernel
 from sim.control_stack.pid import pid_update
@@ -84,7 +84,7 @@ def _wrap_degrees(angle):
 @inlined_kernel
 def position_controller(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_yaw_deg: float,
-    integ: np.ndarray, prev: np.ndarray, desired: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
+    integ: np.ndarray, prev: np.ndarray, desired: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: KernelConstants,
 ) -> None:
     """positionController + velocityController of drone i at 100 Hz: desired roll/pitch (deg) and thrust in `desired`.
 
@@ -92,13 +92,13 @@ def position_controller(
     PIDs give pitch = -PID(vx), roll = -PID(vy) limited to rLimit/pLimit, and thrust = PID(vz) * 1000
     + thrustBase, floored at thrustMin.
     """
-    dt = k[kc.DT] * k[kc.POSITION_DIVIDER]
+    dt = k.dt * k.position_divider
     yaw = math.radians(est_yaw_deg)
     cos_yaw, sin_yaw = math.cos(yaw), math.sin(yaw)
-    i_limit = k[kc.POS_ILIMIT]
-    x_limit = values[i, gidx[G_X_VEL_MAX]] * k[kc.VEL_OVERHEAD]
-    y_limit = values[i, gidx[G_Y_VEL_MAX]] * k[kc.VEL_OVERHEAD]
-    z_limit = max(values[i, gidx[G_Z_VEL_MAX]], k[kc.MIN_Z_VEL_LIMIT]) * k[kc.VEL_OVERHEAD]
+    i_limit = k.pos_ilimit
+    x_limit = values[i, gidx[G_X_VEL_MAX]] * k.vel_overhead
+    y_limit = values[i, gidx[G_Y_VEL_MAX]] * k.vel_overhead
+    z_limit = max(values[i, gidx[G_Z_VEL_MAX]], k.min_z_vel_limit) * k.vel_overhead
     px, py = values_sp[i, sp.POS_X], values_sp[i, sp.POS_Y]
     setp_body_x = px * cos_yaw + py * sin_yaw
     setp_body_y = -px * sin_yaw + py * cos_yaw
@@ -123,15 +123,15 @@ def position_controller(
     p_limit = values[i, gidx[G_P_LIMIT]]
     state_body_vx = est_vel[i, 0] * cos_yaw + est_vel[i, 1] * sin_yaw
     state_body_vy = -est_vel[i, 0] * sin_yaw + est_vel[i, 1] * cos_yaw
-    pitch = -_run_axis(i, AXIS_VX, vx_sp - state_body_vx, vx_sp, integ, prev, values, gidx, dt, i_limit, p_limit * k[kc.RP_OVERHEAD])
-    roll = -_run_axis(i, AXIS_VY, vy_sp - state_body_vy, vy_sp, integ, prev, values, gidx, dt, i_limit, r_limit * k[kc.RP_OVERHEAD])
+    pitch = -_run_axis(i, AXIS_VX, vx_sp - state_body_vx, vx_sp, integ, prev, values, gidx, dt, i_limit, p_limit * k.rp_overhead)
+    roll = -_run_axis(i, AXIS_VY, vy_sp - state_body_vy, vy_sp, integ, prev, values, gidx, dt, i_limit, r_limit * k.rp_overhead)
     desired[i, DES_ROLL] = min(max(roll, -r_limit), r_limit)
     desired[i, DES_PITCH] = min(max(pitch, -p_limit), p_limit)
-    vz_limit = k[kc.CMD_MAX] / 2.0 / k[kc.THRUST_SCALE]
+    vz_limit = k.cmd_max / 2.0 / k.thrust_scale
     thrust_raw = _run_axis(i, AXIS_VZ, vz_sp - est_vel[i, 2], vz_sp, integ, prev, values, gidx, dt, i_limit, vz_limit)
-    thrust = thrust_raw * k[kc.THRUST_SCALE] + values[i, gidx[G_THRUST_BASE]]
+    thrust = thrust_raw * k.thrust_scale + values[i, gidx[G_THRUST_BASE]]
     thrust = max(thrust, values[i, gidx[G_THRUST_MIN]])
-    desired[i, DES_THRUST] = min(max(thrust, 0.0), k[kc.CMD_MAX])
+    desired[i, DES_THRUST] = min(max(thrust, 0.0), k.cmd_max)
 
 
 @inlined_kernel
@@ -148,14 +148,14 @@ def setpoint_yaw(i: int, modes: np.ndarray, values_sp: np.ndarray) -> float:
 @inlined_kernel
 def update_desired_yaw(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_yaw_fw: float, held_yaw: float, desired: np.ndarray,
-    values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
+    values: np.ndarray, gidx: np.ndarray, k: KernelConstants,
 ) -> None:
     """Drone i's 500 Hz yaw bookkeeping: velocity mode integrates the yaw rate, abs and quat take held_yaw (setpoint_yaw).
 
     A nonzero pid_attitude.yawMaxDelta keeps the integrated yaw within that many degrees of the estimate.
     """
     if modes[i, sp.MODE_YAW] == sp.VELOCITY:
-        dt = k[kc.DT] * k[kc.ATTITUDE_DIVIDER]
+        dt = k.dt * k.attitude_divider
         yaw = _wrap_degrees(desired[i, DES_YAW] + values_sp[i, sp.RATE_YAW] * dt)
         max_delta = values[i, gidx[G_YAW_MAX_DELTA]]
         if max_delta != 0.0:
@@ -174,7 +174,7 @@ def update_desired_yaw(
 @inlined_kernel
 def attitude_controller(
     i: int, modes: np.ndarray, values_sp: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray, integ: np.ndarray,
-    prev: np.ndarray, desired: np.ndarray, control: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: np.ndarray,
+    prev: np.ndarray, desired: np.ndarray, control: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: KernelConstants,
 ) -> None:
     """The 500 Hz half of controllerPid for drone i: attitude PID (deg -> deg/s), rate PID (deg/s -> int16).
 
@@ -182,7 +182,7 @@ def attitude_controller(
     body rates in math signs, fed as (x, -y, z) like the firmware. control (N,4) receives roll,
     pitch, yaw (int16 commands, yaw negated) and thrust.
     """
-    dt = k[kc.DT] * k[kc.ATTITUDE_DIVIDER]
+    dt = k.dt * k.attitude_divider
     if modes[i, sp.MODE_Z] == sp.DISABLE:
         thrust = values_sp[i, sp.THRUST]
     else:
@@ -191,14 +191,14 @@ def attitude_controller(
         desired[i, DES_ROLL] = values_sp[i, sp.ATT_ROLL]
         desired[i, DES_PITCH] = values_sp[i, sp.ATT_PITCH]
     roll_des, pitch_des, yaw_des = desired[i, DES_ROLL], desired[i, DES_PITCH], desired[i, DES_YAW]
-    roll_rate = _run_axis(i, AXIS_ROLL, roll_des - est_rpy_fw[i, 0], roll_des, integ, prev, values, gidx, dt, k[kc.ROLL_ILIMIT], 0.0)
-    pitch_rate = _run_axis(i, AXIS_PITCH, pitch_des - est_rpy_fw[i, 1], pitch_des, integ, prev, values, gidx, dt, k[kc.PITCH_ILIMIT], 0.0)
+    roll_rate = _run_axis(i, AXIS_ROLL, roll_des - est_rpy_fw[i, 0], roll_des, integ, prev, values, gidx, dt, k.roll_ilimit, 0.0)
+    pitch_rate = _run_axis(i, AXIS_PITCH, pitch_des - est_rpy_fw[i, 1], pitch_des, integ, prev, values, gidx, dt, k.pitch_ilimit, 0.0)
     yaw_error = yaw_des - est_rpy_fw[i, 2]
     if yaw_error > 180.0:
         yaw_error -= 360.0
     elif yaw_error < -180.0:
         yaw_error += 360.0
-    yaw_rate = _run_axis(i, AXIS_YAW, yaw_error, yaw_des, integ, prev, values, gidx, dt, k[kc.YAW_ILIMIT], 0.0)
+    yaw_rate = _run_axis(i, AXIS_YAW, yaw_error, yaw_des, integ, prev, values, gidx, dt, k.yaw_ilimit, 0.0)
     if modes[i, sp.MODE_ROLL] == sp.VELOCITY:
         roll_rate = values_sp[i, sp.RATE_ROLL]
         integ[i, AXIS_ROLL] = 0.0
@@ -207,10 +207,10 @@ def attitude_controller(
         pitch_rate = values_sp[i, sp.RATE_PITCH]
         integ[i, AXIS_PITCH] = 0.0
         prev[i, AXIS_PITCH] = 0.0
-    limit = k[kc.INT16_LIMIT]
-    roll_out = _run_axis(i, AXIS_ROLL_RATE, roll_rate - gyro_dps[0], roll_rate, integ, prev, values, gidx, dt, k[kc.ROLLRATE_ILIMIT], 0.0)
-    pitch_out = _run_axis(i, AXIS_PITCH_RATE, pitch_rate + gyro_dps[1], pitch_rate, integ, prev, values, gidx, dt, k[kc.PITCHRATE_ILIMIT], 0.0)
-    yaw_out = _run_axis(i, AXIS_YAW_RATE, yaw_rate - gyro_dps[2], yaw_rate, integ, prev, values, gidx, dt, k[kc.YAWRATE_ILIMIT], 0.0)
+    limit = k.int16_limit
+    roll_out = _run_axis(i, AXIS_ROLL_RATE, roll_rate - gyro_dps[0], roll_rate, integ, prev, values, gidx, dt, k.rollrate_ilimit, 0.0)
+    pitch_out = _run_axis(i, AXIS_PITCH_RATE, pitch_rate + gyro_dps[1], pitch_rate, integ, prev, values, gidx, dt, k.pitchrate_ilimit, 0.0)
+    yaw_out = _run_axis(i, AXIS_YAW_RATE, yaw_rate - gyro_dps[2], yaw_rate, integ, prev, values, gidx, dt, k.yawrate_ilimit, 0.0)
     control[i, 0] = min(max(roll_out, -limit - 1.0), limit)
     control[i, 1] = min(max(pitch_out, -limit - 1.0), limit)
     control[i, 2] = -min(max(yaw_out, -limit - 1.0), limit)

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import math
 
+from typing import NamedTuple
+
 import numpy as np
 
 from firmware_params.lps_params import EstimatorParams, KalmanParams, load_estimator_params
@@ -23,17 +25,20 @@ from sim.lps import TdoaBatch
 
 STATE_SIZE = 9  # x, y, z (world), px, py, pz (body velocity), d0, d1, d2 (attitude error)
 
-# Slots of the constants vector the kernels read (filled from KalmanParams in KalmanEstimator).
-K_GRAVITY = 0
-K_MAX_COVARIANCE = 1
-K_MIN_COVARIANCE = 2
-K_GATE_SQUARED = 3
-K_OPEN_LEVEL = 4
-K_ACCEPT_DRAIN = 5
-K_MAX_POSITION = 6
-K_MAX_VELOCITY = 7
-K_NOISE_STEP = 8
-N_CONSTANTS = 9
+
+
+class EstimatorConstants(NamedTuple):
+    """The filter's constants from KalmanParams: gravity, covariance bounds, outlier gate, state bounds, noise step."""
+
+    gravity: float
+    max_covariance: float
+    min_covariance: float
+    gate_squared: float
+    open_level: float
+    accept_drain: float
+    max_position: float
+    max_velocity: float
+    noise_step: float
 
 
 class EstimatorInputError(ValueError):
@@ -43,10 +48,10 @@ class EstimatorInputError(ValueError):
 @inlined_kernel
 def _bounded(value, diagonal, k):
     """A covariance entry within MAX_COVARIANCE (NaN becomes it) and, on the diagonal, at least MIN_COVARIANCE."""
-    if math.isnan(value) or value > k[K_MAX_COVARIANCE]:
-        return k[K_MAX_COVARIANCE]
-    if diagonal and value < k[K_MIN_COVARIANCE]:
-        return k[K_MIN_COVARIANCE]
+    if math.isnan(value) or value > k.max_covariance:
+        return k.max_covariance
+    if diagonal and value < k.min_covariance:
+        return k.min_covariance
     return value
 
 
@@ -103,9 +108,9 @@ def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per
     covariance bounded.
     """
     state, q, rotation, covariance = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance)
-    acc, gyro, flying, noise_per_loop, k = borrowed(acc), borrowed(gyro), borrowed(flying), borrowed(noise_per_loop), borrowed(k)
-    g = k[K_GRAVITY]
-    loops = dt / k[K_NOISE_STEP]
+    acc, gyro, flying, noise_per_loop = borrowed(acc), borrowed(gyro), borrowed(flying), borrowed(noise_per_loop)
+    g = k.gravity
+    loops = dt / k.noise_step
     transition = np.zeros((STATE_SIZE, STATE_SIZE))
     product = np.zeros((STATE_SIZE, STATE_SIZE))
     half_dt2 = 0.5 * dt * dt
@@ -209,12 +214,12 @@ def _scalar_update(state, covariance, i, h0, h1, h2, error, variance, gated, lev
         ph[a] = p[a, 0] * h0 + p[a, 1] * h1 + p[a, 2] * h2
     innovation_variance = h0 * ph[0] + h1 * ph[1] + h2 * ph[2] + variance
     if gated:
-        good = error * error <= k[K_GATE_SQUARED] * innovation_variance
-        is_open = level[i] >= k[K_OPEN_LEVEL]
+        good = error * error <= k.gate_squared * innovation_variance
+        is_open = level[i] >= k.open_level
         if good:
-            level[i] = max(level[i] - k[K_ACCEPT_DRAIN], 0.0)
+            level[i] = max(level[i] - k.accept_drain, 0.0)
         else:
-            level[i] = min(level[i] + 1.0, k[K_OPEN_LEVEL])
+            level[i] = min(level[i] + 1.0, k.open_level)
         if not (good or is_open):
             return False
     scale = 1.0 / innovation_variance
@@ -256,7 +261,7 @@ def _tdoa_update(state, covariance, level, i, pos_a, a, pos_b, b, distance_diff,
 @kernel
 def _update_tdoa(state, covariance, level, drone, pos_a, pos_b, distance_diff, std, k):
     """The TDoA measurements (M,) of a batch, in order, each on its drone (see _tdoa_update)."""
-    state, covariance, level, drone, k = borrowed(state), borrowed(covariance), borrowed(level), borrowed(drone), borrowed(k)
+    state, covariance, level, drone = borrowed(state), borrowed(covariance), borrowed(level), borrowed(drone)
     pos_a, pos_b, distance_diff, std = borrowed(pos_a), borrowed(pos_b), borrowed(distance_diff), borrowed(std)
     ph = np.empty(STATE_SIZE)
     for m in range(drone.shape[0]):
@@ -295,14 +300,14 @@ def reset_rows(mask, positions, state, q, rotation, covariance, acc, level, init
                 state[i, a] = 0.0
                 for b in range(STATE_SIZE):
                     covariance[i, a, b] = 0.0
-                covariance[i, a, a] = min(initial_variance[a], k[K_MAX_COVARIANCE])
+                covariance[i, a, a] = min(initial_variance[a], k.max_covariance)
             for axis in range(3):
                 state[i, axis] = positions[i, axis]
                 initial_positions[i, axis] = positions[i, axis]
                 for b in range(3):
                     rotation[i, axis, b] = 1.0 if axis == b else 0.0
                 acc[i, axis] = 0.0
-            acc[i, 2] = k[K_GRAVITY]
+            acc[i, 2] = k.gravity
             q[i, 0], q[i, 1], q[i, 2], q[i, 3] = 1.0, 0.0, 0.0, 0.0
             level[i] = 0.0
 
@@ -329,7 +334,7 @@ def finalize_all(state, q, rotation, covariance, k, lo, hi):
     rows and columns. A drone whose position or velocity left the supervisor's bounds is
     flagged for re-initialisation.
     """
-    state, q, rotation, covariance, k = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance), borrowed(k)
+    state, q, rotation, covariance = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance)
     lost = np.zeros(state.shape[0], dtype=np.bool_)
     reset_jacobian = np.zeros((3, 3))
     rows = np.zeros((3, STATE_SIZE))
@@ -357,7 +362,7 @@ def finalize_all(state, q, rotation, covariance, k, lo, hi):
             _rotation_matrix(q, rotation, i)
             state[i, 6], state[i, 7], state[i, 8] = 0.0, 0.0, 0.0
         for axis in range(3):
-            if abs(state[i, axis]) > k[K_MAX_POSITION] or abs(state[i, 3 + axis]) > k[K_MAX_VELOCITY]:
+            if abs(state[i, axis]) > k.max_position or abs(state[i, 3 + axis]) > k.max_velocity:
                 lost[i] = True
     return lost
 
@@ -394,16 +399,11 @@ class KalmanEstimator:
             [p.std_initial_position_xy**2] * 2 + [p.std_initial_position_z**2] + [p.std_initial_velocity**2] * 3
             + [p.std_initial_attitude_rollpitch**2] * 2 + [p.std_initial_attitude_yaw**2]
         )
-        self._k = np.zeros(N_CONSTANTS)
-        self._k[K_GRAVITY] = p.gravity_m_s2
-        self._k[K_MAX_COVARIANCE] = p.max_covariance
-        self._k[K_MIN_COVARIANCE] = p.min_covariance
-        self._k[K_GATE_SQUARED] = p.outlier_gate_sigmas**2
-        self._k[K_OPEN_LEVEL] = p.outlier_open_level
-        self._k[K_ACCEPT_DRAIN] = p.outlier_accept_drain
-        self._k[K_MAX_POSITION] = p.max_position_m
-        self._k[K_MAX_VELOCITY] = p.max_velocity_m_s
-        self._k[K_NOISE_STEP] = p.process_noise_step_s
+        self._k = EstimatorConstants(
+            float(p.gravity_m_s2), float(p.max_covariance), float(p.min_covariance), float(p.outlier_gate_sigmas**2),
+            float(p.outlier_open_level), float(p.outlier_accept_drain), float(p.max_position_m), float(p.max_velocity_m_s),
+            float(p.process_noise_step_s),
+        )
         self._noise_per_loop = self._process_noise_per_loop()
         self._not_flying = np.zeros(self.n, dtype=bool)
         self.reset(np.ones(self.n, dtype=bool), initial_positions)

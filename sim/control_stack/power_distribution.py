@@ -9,12 +9,12 @@ import math
 
 import numpy as np
 
-from sim.control_stack import kernel_constants as kc
+from sim.control_stack.kernel_constants import KernelConstants
 from sim.jit import inlined_kernel
 
 
 @inlined_kernel
-def legacy_mixer(i: int, control: np.ndarray, allowed: np.ndarray, motor_cmd: np.ndarray, k: np.ndarray) -> None:
+def legacy_mixer(i: int, control: np.ndarray, allowed: np.ndarray, motor_cmd: np.ndarray, k: KernelConstants) -> None:
     """Drone i's motor commands motor_cmd[i] (4,) from control[i] (roll, pitch, yaw int16, thrust); 0 if not allowed.
 
     m1 = T - r/2 + p/2 + y, m2 = T - r/2 - p/2 - y, m3 = T + r/2 - p/2 + y, m4 = T + r/2 + p/2 - y;
@@ -32,7 +32,7 @@ def legacy_mixer(i: int, control: np.ndarray, allowed: np.ndarray, motor_cmd: np
     m2 = t - r - p - y
     m3 = t + r - p + y
     m4 = t + r + p - y
-    cmd_max = k[kc.CMD_MAX]
+    cmd_max = k.cmd_max
     excess = max(max(max(m1, m2), max(m3, m4)) - cmd_max, 0.0)
     motor_cmd[i, 0] = math.floor(min(max(m1 - excess, 0.0), cmd_max))
     motor_cmd[i, 1] = math.floor(min(max(m2 - excess, 0.0), cmd_max))

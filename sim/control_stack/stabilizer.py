@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from firmware_params.param_file import CONTROLLER_MELLINGER
-from sim.control_stack import kernel_constants as kc
+from sim.control_stack.kernel_constants import KernelConstants
 from sim.control_stack import setpoint as sp
 from sim.jit import borrowed, inlined_kernel, kernel
 from sim.control_stack.controller_mellinger import N_MELLINGER_STATE, mellinger_controller
@@ -39,7 +39,7 @@ def run_main_loop(
     est_quat: np.ndarray, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray,
     motor_thrust: np.ndarray, motor_cmd: np.ndarray, allowed: np.ndarray, control: np.ndarray, integ: np.ndarray,
     prev: np.ndarray, desired: np.ndarray, mel_memory: np.ndarray, prev_modes: np.ndarray,
-    controller_type: np.ndarray, values: np.ndarray, gidx_pid: np.ndarray, gidx_mel: np.ndarray, k: np.ndarray,
+    controller_type: np.ndarray, values: np.ndarray, gidx_pid: np.ndarray, gidx_mel: np.ndarray, k: KernelConstants,
     specific_force: np.ndarray, acc_sum: np.ndarray, gyro_sum: np.ndarray, last_motor_on: np.ndarray,
     gyro_bias: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray, lo: int, hi: int,
 ) -> None:
@@ -60,12 +60,12 @@ def run_main_loop(
     motor_thrust, motor_cmd, allowed = borrowed(motor_thrust), borrowed(motor_cmd), borrowed(allowed)
     control, integ, prev, desired = borrowed(control), borrowed(integ), borrowed(prev), borrowed(desired)
     mel_memory, prev_modes, controller_type = borrowed(mel_memory), borrowed(prev_modes), borrowed(controller_type)
-    values, gidx_pid, gidx_mel, k = borrowed(values), borrowed(gidx_pid), borrowed(gidx_mel), borrowed(k)
+    values, gidx_pid, gidx_mel = borrowed(values), borrowed(gidx_pid), borrowed(gidx_mel)
     specific_force, acc_sum, gyro_sum = borrowed(specific_force), borrowed(acc_sum), borrowed(gyro_sum)
     last_motor_on, gyro_bias = borrowed(last_motor_on), borrowed(gyro_bias)
     est_rpy_fw, gyro_dps = borrowed(est_rpy_fw), borrowed(gyro_dps)
-    position_divider = int(k[kc.POSITION_DIVIDER])
-    attitude_divider = int(k[kc.ATTITUDE_DIVIDER])
+    position_divider = int(k.position_divider)
+    attitude_divider = int(k.attitude_divider)
     for i in range(lo, hi):
         estimate_rpy_deg(est_quat, i, est_rpy_fw)
         held_yaw = setpoint_yaw(i, modes, values_sp)
@@ -105,7 +105,7 @@ def run_main_loop(
                         desired[i, DES_YAW] = est_rpy_fw[i, 2]
             legacy_mixer(i, control, allowed, motor_cmd, k)
             if motor_cmd[i, 0] > 0.0 or motor_cmd[i, 1] > 0.0 or motor_cmd[i, 2] > 0.0 or motor_cmd[i, 3] > 0.0:
-                last_motor_on[i] = (tick + 1) * k[kc.DT]
+                last_motor_on[i] = (tick + 1) * k.dt
             dynamics_step(i, pos, vel, quat, omega, motor_thrust, motor_cmd, specific_force, k)
             for axis in range(3):
                 acc_sum[i, axis] += specific_force[i, axis]

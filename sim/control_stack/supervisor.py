@@ -8,6 +8,8 @@ recovered) and publishes the supervisor.info bitfield (crazyflie-facts D.6).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from firmware_params import CrazyflieConstants
@@ -61,17 +63,20 @@ MS_PER_S = 1000.0
 AUTO_ARM, TUMBLED, EMERGENCY = range(3)
 LAST_MOTOR_ON, LANDED_SINCE, TILT_SINCE, UPSIDE_DOWN_SINCE, KEEPALIVE_AT = range(5)
 
-# Slots of the constants vector the kernel reads.
-K_TUMBLE_LOW_G = 0
-K_TUMBLE_UPSIDE_DOWN_G = 1
-K_TUMBLE_LOW_TIME = 2
-K_TUMBLE_UPSIDE_DOWN_TIME = 3
-K_EMERGENCY_WATCHDOG = 4
-K_FLYING_WINDOW = 5
-K_WDT_LEVEL_OUT = 6
-K_WDT_SHUTDOWN = 7
-K_GRAVITY = 8
-N_CONSTANTS = 9
+
+
+class SupervisorConstants(NamedTuple):
+    """The supervisor's thresholds (g, s) and gravity (m/s^2), from firmware_params."""
+
+    tumble_low_g: float
+    tumble_upside_down_g: float
+    tumble_low_time: float
+    tumble_upside_down_time: float
+    emergency_watchdog: float
+    flying_window: float
+    wdt_level_out: float
+    wdt_shutdown: float
+    gravity: float
 
 
 @kernel
@@ -80,23 +85,23 @@ def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_va
     for i in range(lo, hi):
         if param_values[i, param_index[P_STOP]] != 0.0:
             flags[EMERGENCY, i] = True
-        acc_z_g = acc[i, 2] / k[K_GRAVITY]
-        if acc_z_g < k[K_TUMBLE_LOW_G]:
+        acc_z_g = acc[i, 2] / k.gravity
+        if acc_z_g < k.tumble_low_g:
             timers[TILT_SINCE, i] = min(timers[TILT_SINCE, i], t)
         else:
             timers[TILT_SINCE, i] = np.inf
-        if acc_z_g < k[K_TUMBLE_UPSIDE_DOWN_G]:
+        if acc_z_g < k.tumble_upside_down_g:
             timers[UPSIDE_DOWN_SINCE, i] = min(timers[UPSIDE_DOWN_SINCE, i], t)
         else:
             timers[UPSIDE_DOWN_SINCE, i] = np.inf
         tumbled = param_values[i, param_index[P_TUMBLE_CHECK]] != 0.0 and (
-            t - timers[TILT_SINCE, i] > k[K_TUMBLE_LOW_TIME] or t - timers[UPSIDE_DOWN_SINCE, i] > k[K_TUMBLE_UPSIDE_DOWN_TIME]
+            t - timers[TILT_SINCE, i] > k.tumble_low_time or t - timers[UPSIDE_DOWN_SINCE, i] > k.tumble_upside_down_time
         )
         flags[TUMBLED, i] = tumbled
         keepalive = timers[KEEPALIVE_AT, i]
-        if np.isfinite(keepalive) and t - keepalive > k[K_EMERGENCY_WATCHDOG]:
+        if np.isfinite(keepalive) and t - keepalive > k.emergency_watchdog:
             flags[EMERGENCY, i] = True
-        flying = t - timers[LAST_MOTOR_ON, i] < k[K_FLYING_WINDOW]
+        flying = t - timers[LAST_MOTOR_ON, i] < k.flying_window
         auto_arm = flags[AUTO_ARM, i]
         age = t - setpoint_timestamp[i]
         landed_timeout = param_values[i, param_index[P_LANDED_TIMEOUT]] / MS_PER_S
@@ -118,9 +123,9 @@ def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_va
         if s == RESET:
             new = PRE_FLIGHT_CHECKS_NOT_PASSED
         if in_flight:
-            if age > k[K_WDT_SHUTDOWN]:
+            if age > k.wdt_shutdown:
                 new = EXCEPT_FREE_FALL
-            elif age > k[K_WDT_LEVEL_OUT]:
+            elif age > k.wdt_level_out:
                 new = WARNING_LEVEL_OUT
             else:
                 new = FLYING
@@ -158,12 +163,11 @@ class Supervisor:
         self.timers[KEEPALIVE_AT] = np.nan
         self.auto_arm, self.tumbled, self.emergency = self.flags
         self.last_motor_on, self.landed_since, self.tilt_since, self.upside_down_since, self.keepalive_at = self.timers
-        self.k = np.zeros(N_CONSTANTS)
-        self.k[K_TUMBLE_LOW_G], self.k[K_TUMBLE_UPSIDE_DOWN_G] = c.tumble_low_g, c.tumble_upside_down_g
-        self.k[K_TUMBLE_LOW_TIME], self.k[K_TUMBLE_UPSIDE_DOWN_TIME] = c.tumble_low_time_s, c.tumble_upside_down_time_s
-        self.k[K_EMERGENCY_WATCHDOG], self.k[K_FLYING_WINDOW] = c.emergency_stop_watchdog_s, c.flying_detect_window_s
-        self.k[K_WDT_LEVEL_OUT], self.k[K_WDT_SHUTDOWN] = c.commander_wdt_level_out_s, c.commander_wdt_shutdown_s
-        self.k[K_GRAVITY] = c.gravity_mps2
+        self.k = SupervisorConstants(
+            float(c.tumble_low_g), float(c.tumble_upside_down_g), float(c.tumble_low_time_s),
+            float(c.tumble_upside_down_time_s), float(c.emergency_stop_watchdog_s), float(c.flying_detect_window_s),
+            float(c.commander_wdt_level_out_s), float(c.commander_wdt_shutdown_s), float(c.gravity_mps2),
+        )
 
     def update(self, t: float, setpoint_timestamp: np.ndarray, acc: np.ndarray, param_values: np.ndarray,
                param_index: np.ndarray) -> None:
