@@ -96,10 +96,11 @@ def build_parser() -> argparse.ArgumentParser:
     doctor.add_parser(commands)
 
     if importlib.util.find_spec("cfswarm.lpv.cli") is not None:
+        from cfswarm import flocking_certificate
         from cfswarm.lpv import cli as lpv_cli
 
         lpv_cli.add_parser(commands)
-        lpv_cli.add_certify_parser(commands)
+        flocking_certificate.add_certify_parser(commands)
     from cfswarm.campaign import cli as campaign_cli
 
     campaign_cli.add_parsers(commands)
@@ -200,9 +201,10 @@ def record_stamp() -> str:
 
 def _open_recorder(args: argparse.Namespace, mission):
     """The flight's recorder on a file it creates: --record PATH (replaced only with --force) or a new file in flights/."""
+    from cfswarm.backend import record_metadata
     from cfswarm.record import Recorder
 
-    extra = {"transport": "sim" if args.sim else "cflib", "agent_model": mission.sim.agent_model if args.sim else "crazyflie"}
+    extra = record_metadata(mission, simulated=bool(args.sim))
     if args.record:
         path = check_writable(args.record, "--record", overwrite=args.force)
         try:
@@ -227,14 +229,12 @@ def _open_recorder(args: argparse.Namespace, mission):
 
 
 def _open_transport(args: argparse.Namespace, mission):
+    from cfswarm.backend import open_drones, open_simulated
+
     if args.sim:
-        import sim
-
-        return sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=not args.fast)
-    from cfswarm.cflib_backend.transport import CflibTransport
-
+        return open_simulated(mission, realtime=not args.fast)
     uris = [uri.strip() for uri in args.uris.split(",") if uri.strip()]
-    return CflibTransport(uris, connect_timeout_s=args.connect_timeout, rate_hz=mission.rate_hz)
+    return open_drones(uris, mission, args.connect_timeout)
 
 
 def _open_viz(target: str | None, mission, simulated: bool):
@@ -252,7 +252,7 @@ def _open_viz(target: str | None, mission, simulated: bool):
 
 
 def command_sim_serve(args: argparse.Namespace) -> int:
-    from sim import serve as serve_module
+    from cfswarm.backend import serve_drones
 
     starts = config = anchors = None
     mission_name = args.mission if args.mission or args.agents is not None else "source-seeking"
@@ -264,7 +264,7 @@ def command_sim_serve(args: argparse.Namespace) -> int:
     argv = ["--base-port", str(args.base_port), "--host", args.host]
     if args.agents is not None:
         argv += ["--agents", str(args.agents)]
-    return serve_module.main(argv, starts, config, anchors)
+    return serve_drones(argv, starts, config, anchors)
 
 
 def command_replay(args: argparse.Namespace) -> int:

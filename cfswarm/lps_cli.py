@@ -216,10 +216,9 @@ def _summary(layout: AnchorLayout, done: list[int], skipped: list[int]) -> int:
 
 
 def command_sim_lps_node(args: argparse.Namespace) -> int:
-    from sim.lps_node import NodeConfig, NodeConsole, serve_forever
+    from cfswarm.backend import serve_lps_node
 
     node_id = _check_id(args.id)
     if not 0 <= args.mode <= 9:
         raise ConfigError("--mode", None, f"must be a mode index 0..9, got {args.mode}")
-    config = NodeConfig(node_id, args.mode, _check_position(args.position))
-    return serve_forever(NodeConsole(config, args.firmware, args.fault))
+    return serve_lps_node(node_id, args.mode, _check_position(args.position), args.firmware, args.fault)

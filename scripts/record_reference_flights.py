@@ -15,11 +15,10 @@ import copy
 import tomllib
 from pathlib import Path
 
-import sim
 from cfswarm.mission import BUILTIN_DIR, parse_mission
-from cfswarm.record import Recorder, read
+from cfswarm.record import read
 from cfswarm.replay import record_summary
-from cfswarm.runner import MissionRunner
+from cfswarm.simulated_flight import fly_simulated
 
 OUT_DIR = Path(__file__).resolve().parent.parent / "tests" / "data" / "flights"
 FOUR_STARTS = [[3.1, 2.0], [1.05, 2.4], [2.65, 1.22], [1.4, 1.0]]
@@ -48,16 +47,8 @@ def reference_mission(name: str) -> dict:
 
 
 def record(name: str, out_dir: Path) -> Path:
-    raw = reference_mission(name)
-    mission = parse_mission(raw, name, name, None)
-    transport = sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=False)
     path = out_dir / f"{name}.arrows"
-    recorder = Recorder(path, raw, mission.sim.seed, {"transport": "sim", "agent_model": "crazyflie"}, overwrite=True)
-    try:
-        MissionRunner(mission, transport, recorder, out=None).run()
-    finally:
-        recorder.close()
-        transport.close()
+    fly_simulated(parse_mission(reference_mission(name), name, name, None), path)
     return path
 
 

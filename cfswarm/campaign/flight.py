@@ -23,27 +23,15 @@ WARM_UP_DURATION_S = 2.0  # seconds of flocking the warm-up flight flies: enough
 
 def run_flight(task: FlightTask, records_dir: str | None = None) -> dict[str, Any]:
     """Fly `task` without real time and return its row; optionally record it as records_dir/flight-NNNNNN.arrows."""
-    import sim
-    from cfswarm.record import Recorder
-    from cfswarm.runner import MissionRunner
+    from cfswarm.simulated_flight import fly_simulated
 
     row = blank_row(task)
     started = time.perf_counter()
     try:
         mission = task.mission()
-        recorder = None
-        if records_dir is not None:
+        if records_dir is not None:  # a flight flown again (--resume) replaces its partial record
             row["record"] = str(Path(records_dir) / f"flight-{task.flight:06d}.arrows")
-            recorder = Recorder(row["record"], mission.raw, mission.sim.seed,
-                                {"transport": "sim", "agent_model": mission.sim.agent_model},
-                                overwrite=True)  # a flight flown again (--resume) replaces its partial record
-        transport = sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=False)
-        try:
-            result = MissionRunner(mission, transport, recorder, None, None).run()
-        finally:
-            transport.close()
-            if recorder is not None:
-                recorder.close()
+        result = fly_simulated(mission, row["record"])
     except Exception as exc:  # a failed flight is a row with its error, not a lost campaign
         frame = traceback.extract_tb(exc.__traceback__)[-1]
         row["error"] = f"{type(exc).__name__}: {exc} ({Path(frame.filename).name}:{frame.lineno})"

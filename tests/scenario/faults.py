@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-import sim
+from cfswarm.backend import open_simulated
 from cfswarm.mission import BUILTIN_DIR, Mission, parse_mission
-from cfswarm.record import Recorder, read
-from cfswarm.runner import FlightResult, MissionRunner
+from cfswarm.record import read
+from cfswarm.runner import FlightResult
+from cfswarm.simulated_flight import fly_simulated
 
 MIN_TRUE_SEPARATION_M = 0.15
 GROUND_Z_M = 0.05
@@ -43,12 +44,8 @@ class FaultFlight:
 
 def fly_in_process(raw: dict, record: Path) -> FaultFlight:
     mission = parse_mission(raw, "<fault matrix>", "fault", None)
-    transport = sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=False)
-    recorder = Recorder(record, raw, mission.sim.seed)
-    try:
-        result = MissionRunner(mission, transport, recorder, out=None).run()
-    finally:
-        recorder.close()
+    transport = open_simulated(mission, realtime=False)
+    result = fly_simulated(mission, record, transport=transport)  # left open: the watchdogs act after the flight
     transport.advance(SETTLE_AFTER_S)
     final = transport.states().true_positions
     return FaultFlight(mission, result, record, final, transport.flying())
