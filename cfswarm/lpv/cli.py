@@ -1,10 +1,12 @@
-"""Command-line entries `cfswarm lpv synthesize` and `cfswarm certify`, registered on the main parser's subparsers."""
+"""Command-line entry `cfswarm lpv synthesize`, registered on the main parser's subparsers.
+
+`cfswarm certify` needs missions and the simulator, so it lives outside the library: cfswarm.flocking_certificate.
+"""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import sys
 
 from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
@@ -37,19 +39,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     synth.set_defaults(func=run_synthesize)
     return synth
-
-
-def add_certify_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register `certify --mission FILE [--gamma G] [--seed N]`: Theorem 5.1's damping condition for a mission."""
-    certify = subparsers.add_parser("certify", help="check Theorem 5.1's damping condition for a mission")
-    certify.add_argument("--mission", required=True, help="mission TOML file or built-in name")
-    certify.add_argument(
-        "--gamma", type=float, default=None, help="use this tracking-loop L2 gain instead of identifying it from the SIL"
-    )
-    certify.add_argument("--seed", type=int, default=1, help="seed of the identification run")
-    certify.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL; or SCS)")
-    certify.set_defaults(func=run_certify)
-    return certify
 
 
 def run_synthesize(args: argparse.Namespace) -> int:
@@ -112,27 +101,3 @@ def run_synthesize(args: argparse.Namespace) -> int:
     if args.example == "unicycle-ct" and result.controller.needs_rate:
         print("the controller needs a measurement of d v_t/dt (X depends on v_t), so the SIL cannot fly it")
     return 0
-
-
-def run_certify(args: argparse.Namespace) -> int:
-    """Print the Theorem 5.1 certificate of a mission; exit 0 if it holds, 1 if not, 2 bad mission, 3 no certificate."""
-    from cfswarm.lpv.certificate import IdentificationError, certify_mission
-    from cfswarm.lpv.lmi import DEFAULT_SOLVER
-    from firmware_params import ConfigError
-
-    if args.gamma is not None and not (math.isfinite(args.gamma) and args.gamma > 0):
-        print(f"--gamma must be a positive, finite L2 gain of the tracking loop, got {args.gamma}", file=sys.stderr)
-        return 2
-    if args.seed < 0:
-        print(f"--seed must be a non-negative integer, got {args.seed}", file=sys.stderr)
-        return 2
-    try:
-        certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver or DEFAULT_SOLVER)
-    except ConfigError as exc:
-        print(f"bad mission: {exc}", file=sys.stderr)
-        return 2
-    except (LmiInfeasibleError, SolverFailedError, IdentificationError) as exc:
-        print(f"cannot certify: {exc}", file=sys.stderr)
-        return 3
-    print(certificate.summary())
-    return 0 if certificate.holds else 1

@@ -4,17 +4,8 @@ import numpy as np
 import pytest
 
 from cfswarm.flocking import PairPotential
-from cfswarm.lpv.certificate import (
-    FlockingCertificate,
-    certify,
-    field_lipschitz,
-    fit_arx,
-    identify_tracking_gain,
-    laplacian_norm_bound,
-    potential_lipschitz,
-    smallest_damping,
-    theorem_5_1_holds,
-)
+from cfswarm.flocking_certificate import certify, field_lipschitz, identify_tracking_gain, potential_lipschitz
+from cfswarm.lpv.certificate import FlockingCertificate, fit_arx, laplacian_norm_bound, smallest_damping, theorem_5_1_holds
 from cfswarm.mission import load_mission
 
 

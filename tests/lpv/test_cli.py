@@ -1,10 +1,11 @@
-"""Specification of `cfswarm lpv synthesize` and `cfswarm certify` as registered by cfswarm.lpv.cli."""
+"""Specification of `cfswarm lpv synthesize` and `cfswarm certify` as registered by cfswarm.lpv.cli and cfswarm.flocking_certificate."""
 
 import argparse
 
 import pytest
 
-from cfswarm.lpv.cli import add_certify_parser, add_parser
+from cfswarm.flocking_certificate import add_certify_parser
+from cfswarm.lpv.cli import add_parser
 
 
 def run(argv: list[str]) -> int:
