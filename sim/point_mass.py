@@ -15,7 +15,7 @@ import numpy as np
 from cfswarm.sim_config import SimConfig
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.transport import Transport, TransportError
-from firmware_params import AnchorLayout
+from firmware_params import AnchorLayout, load_crazyflie_constants
 from sim.faults import FaultInjector
 from sim.control_stack.trajectory import Segments
 
@@ -24,8 +24,9 @@ KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (ze
 KD = 8.0
 MAX_ACCEL = 8.0
 GRAVITY = 9.81
-LEVEL_OUT_S = 0.5  # the firmware's commander watchdog (crazyflie-facts D.8)
-SHUTDOWN_S = 2.0
+_FIRMWARE = load_crazyflie_constants()
+LEVEL_OUT_S = _FIRMWARE.commander_wdt_level_out_s  # the firmware's commander watchdog (crazyflie-facts D.8),
+SHUTDOWN_S = _FIRMWARE.commander_wdt_shutdown_s  # from the same constants as the Crazyflie model's supervisor
 BATTERY_FULL_V = 4.15
 BATTERY_DRAIN_V_PER_S = 0.0015
 
