@@ -9,7 +9,7 @@ import pytest
 
 from cfswarm.cli import main
 from cfswarm.mission import load_mission
-from sim.serve import serve
+from sim.loopback import free_base_port, served
 
 MISSION = Path(__file__).resolve().parents[2] / "cfswarm" / "missions" / "source-seeking.toml"
 # The boot values of the emulated drone for the params it models: a file of them matches a fresh drone.
@@ -19,7 +19,7 @@ params:
   stabilizer.estimator: {is_stored: true, default_value: 2, stored_value: 2}
   stabilizer.controller: {is_stored: true, default_value: 1, stored_value: 1}
 """
-PORT = 19880
+URI = "udp://127.0.0.1:19880"  # of the argument checks, which exit before connecting
 
 
 def _mission(tmp_path: Path, faults: str = "", agents: int = 1) -> Path:
@@ -37,16 +37,13 @@ def _mission(tmp_path: Path, faults: str = "", agents: int = 1) -> Path:
     return path
 
 
-def _doctor(tmp_path: Path, capsys, faults: str = "", agents: int = 1, port: int = PORT) -> tuple[int, list[str], str]:
+def _doctor(tmp_path: Path, capsys, faults: str = "", agents: int = 1) -> tuple[int, list[str], str]:
     """Serve the mission's drones, run cfswarm doctor on them; (exit code, table rows, whole output)."""
     path = _mission(tmp_path, faults, agents)
     mission = load_mission(path)
-    server = serve(mission.n_agents, port, mission.starts, mission.sim, "127.0.0.1", mission.anchors).start()
-    try:
+    with served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server:
         code = main(["doctor", "--uris", ",".join(server.uris), "--mission", str(path), "--listen", "1.2",
                      "--connect-timeout", "10"])
-    finally:
-        server.stop()
     out = capsys.readouterr().out
     return code, [line for line in out.splitlines() if line.startswith(("0 udp", "1 udp"))], out
 
@@ -93,22 +90,19 @@ def test_an_over_budget_radio_fails_the_radio_column(tmp_path, capsys):
     path.write_text(text)
     mission = load_mission(path)
     assert mission.sim.radio_budget and mission.rate_hz == 500, "two drones at 500 Hz on one emulated Crazyradio"
-    server = serve(2, PORT, mission.starts, mission.sim, "127.0.0.1", mission.anchors).start()
-    try:
+    with served(2, mission.starts, mission.sim, mission.anchors) as server:
         code = main(["doctor", "--uris", ",".join(server.uris), "--mission", str(path), "--listen", "1.2"])
-    finally:
-        server.stop()
     out = capsys.readouterr().out
     assert code == 1
     assert "radio OVER BUDGET" in out and "radio: over the radio budget" in out
 
 
 @pytest.mark.parametrize(("argv", "message"), [
-    (["--uris", "udp://127.0.0.1:19880,udp://127.0.0.1:19880"], "duplicate URI"),
+    (["--uris", f"{URI},{URI}"], "duplicate URI"),
     (["--uris", "radio://0/200/2M"], "channel"),
-    (["--uris", "udp://127.0.0.1:19880", "--listen", "nan"], "--listen"),
+    (["--uris", URI, "--listen", "nan"], "--listen"),
     (["--uris", "localhost"], "not a cflib URI"),
-    (["--mission", "no-such-mission.toml", "--uris", "udp://127.0.0.1:19880"], "no-such-mission"),
+    (["--mission", "no-such-mission.toml", "--uris", URI], "no-such-mission"),
 ])
 def test_bad_arguments_exit_2_before_connecting(capsys, argv, message):
     assert main(["doctor", *argv]) == 2
@@ -117,7 +111,8 @@ def test_bad_arguments_exit_2_before_connecting(capsys, argv, message):
 
 
 def test_a_drone_that_does_not_answer_is_its_rows_failure(capsys):
-    code = main(["doctor", "--uris", "udp://127.0.0.1:19899", "--listen", "0.5", "--connect-timeout", "2"])
+    uri = f"udp://127.0.0.1:{free_base_port(1)}"  # nothing listens there
+    code = main(["doctor", "--uris", uri, "--listen", "0.5", "--connect-timeout", "2"])
     out = capsys.readouterr().out
     assert code == 1
     assert "cannot connect" in out
