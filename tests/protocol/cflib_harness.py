@@ -12,6 +12,7 @@ from cfswarm.cflib_backend.telemetry import Telemetry
 from cfswarm.cflib_backend.transport import init_cflib_drivers
 
 CONNECT_WAIT_S = 20.0
+FLIGHT_WALL_CAP_S = 60.0  # wall seconds beyond a flight-time wait after which the emulator counts as stopped
 
 
 @contextmanager
@@ -40,6 +41,27 @@ def wait_until(condition: Callable[[], bool], timeout_s: float, poll_s: float = 
             return True
         time.sleep(poll_s)
     return condition()
+
+
+def wait_flight(server, condition: Callable[[], bool], flight_s: float, poll_s: float = 0.02) -> bool:
+    """Poll condition until it holds or the served drones have flown flight_s more seconds; whether it held.
+
+    The emulator falls behind the wall clock when the machine is busy, so a bound on what a flight
+    does is a bound in its own time; a stopped emulator still ends the wait after FLIGHT_WALL_CAP_S.
+    """
+    start = float(server.swarm.t)
+    deadline = time.monotonic() + flight_s + FLIGHT_WALL_CAP_S
+    while float(server.swarm.t) - start < flight_s and time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(poll_s)
+    return condition()
+
+
+def fly_for(server, flight_s: float) -> None:
+    """Return once the served drones have flown flight_s more seconds of their own time."""
+    start = float(server.swarm.t)
+    assert wait_until(lambda: float(server.swarm.t) - start >= flight_s, flight_s + FLIGHT_WALL_CAP_S), "emulator stopped"
 
 
 def read_back(link, name: str, timeout_s: float = 5.0) -> str:

@@ -10,7 +10,6 @@ for a fixed time, the test waits for the drone to report what the sleep was for.
 from __future__ import annotations
 
 import threading
-import time
 
 import cflib.crtp
 import numpy as np
@@ -24,7 +23,7 @@ from cflib.crazyflie.syncLogger import SyncLogger
 from cflib.utils.reset_estimator import reset_estimator as cflib_reset_estimator
 from numpy.polynomial import Polynomial
 
-from cflib_harness import read_back, wait_until
+from cflib_harness import read_back, wait_flight, wait_until
 from sim.control_stack.commander import PRIORITY_CRTP, PRIORITY_LOWEST
 from sim.crtp_services.console import FLASH_KB
 from sim.loopback import served
@@ -242,15 +241,13 @@ SEQUENCE = [  # the example's setpoints (x, y, z, yaw), about the arena centre
 HOLD_S = 5.0  # the example holds each setpoint this long; here it is the most a setpoint may take to be reached
 
 
-def stream_until(send, reached, limit_s: float) -> bool:
-    """Send one setpoint every 100 ms, as the example does, until reached() or limit_s; whether it was reached."""
-    deadline = time.monotonic() + limit_s
-    while time.monotonic() < deadline:
+def stream_until(server, send, reached, limit_s: float) -> bool:
+    """Send one setpoint every 100 ms, as the example does, until reached() or limit_s of flight; whether it was."""
+    def sent_and_reached() -> bool:
         send()
-        if reached():
-            return True
-        time.sleep(SETPOINT_PERIOD_S)
-    return reached()
+        return reached()
+
+    return wait_flight(server, sent_and_reached, limit_s, poll_s=SETPOINT_PERIOD_S)
 
 
 def test_autonomous_sequence_flies_every_setpoint_on_the_kalman_state(tmp_path):
@@ -261,10 +258,10 @@ def test_autonomous_sequence_flies_every_setpoint_on_the_kalman_state(tmp_path):
         assert position.arrived.wait(5.0)
         cf.supervisor.send_arming_request(True)
         takeoff_height = SEQUENCE[0][2]
-        for _ in range(10):  # the example's take-off: 1 s of climbing at height / 1 s
-            cf.commander.send_velocity_world_setpoint(0.0, 0.0, takeoff_height / 1.0, 0.0)
-            time.sleep(SETPOINT_PERIOD_S)
-        assert position.position[2] > 0.5 * takeoff_height, f"the take-off reached {position.position[2]:.2f} m"
+        climb = lambda: cf.commander.send_velocity_world_setpoint(0.0, 0.0, takeoff_height / 1.0, 0.0)  # noqa: E731
+        climbed = lambda: position.position[2] > 0.5 * takeoff_height  # noqa: E731
+        # the example's take-off, 1 s of climbing at height / 1 s, here until half the height is reached in that time
+        assert stream_until(server, climb, climbed, 1.0), f"the take-off reached {position.position[2]:.2f} m"
         for x, y, z, yaw in SEQUENCE:
             target = ARENA_CENTRE + [x, y, z]
             send = lambda: cf.commander.send_position_setpoint(*target, yaw)  # noqa: E731
@@ -272,7 +269,7 @@ def test_autonomous_sequence_flies_every_setpoint_on_the_kalman_state(tmp_path):
                 reached = lambda: position.near(target)  # noqa: E731
             else:  # the floor stops the drone wherever the estimate's (multipath) error puts the setpoint
                 reached = lambda: server.swarm.truth_position[0, 2] == 0.0  # noqa: E731
-            assert stream_until(send, reached, HOLD_S), f"{target} not reached: {position.position}"
+            assert stream_until(server, send, reached, HOLD_S), f"{target} not reached: {position.position}"
         assert -0.05 < position.position[2] < 0.3  # on the floor the estimate stays physical
         cf.commander.send_stop_setpoint()
         cf.commander.send_notify_setpoint_stop()

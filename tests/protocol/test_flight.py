@@ -14,7 +14,8 @@ from cfswarm.cflib_backend.transport import CflibTransport
 from cfswarm.swarm_state import References
 from firmware_params import load_anchors, load_param_file
 
-from cflib_harness import linked, wait_until
+from cflib_harness import fly_for, linked, wait_until
+from sim.crtp_services.crtp import PORT_SETPOINT_HL
 from sim.loopback import served
 
 LOCKED_BIT = 6
@@ -78,10 +79,12 @@ def test_emergency_stop_cuts_the_motors_and_latches(one_drone, cache_dir):
         take_off(link, telemetry)
         link.cf.supervisor.send_emergency_stop()
         assert wait_until(lambda: not telemetry.flying()[0] and z_of(telemetry) < 0.05, 5.0)
+        handled = int(one_drone.firmware.router.handled[0, PORT_SETPOINT_HL])
         link.cf.high_level_commander.takeoff(TAKEOFF_HEIGHT, 1.0)
-        time.sleep(0.5)
+        assert wait_until(lambda: one_drone.firmware.router.handled[0, PORT_SETPOINT_HL] > handled, 5.0)
+        fly_for(one_drone, 0.5)  # half of the takeoff's second, flown after it arrived
         assert (int(telemetry.supervisor_info[0]) >> LOCKED_BIT) & 1 == 1
-        assert z_of(telemetry) < 0.05
+        assert one_drone.swarm.truth_position[0, 2] < 0.05 and z_of(telemetry) < 0.05
 
 
 def test_anchor_positions_sent_as_lpp_packets_are_read_back_through_loco_memory(one_drone, cache_dir):

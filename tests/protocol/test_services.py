@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 
-from cflib_harness import linked, read_back, wait_until
+from cflib_harness import linked, read_back, wait_flight, wait_until
 
 PORT_PLATFORM, CHANNEL_VERSION = 13, 1
 
@@ -46,9 +45,11 @@ def test_set_by_name_announces_the_new_value_to_cflib(one_drone, cache_dir):
 
 def test_estimator_reset_request_is_consumed_by_the_drone(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
+        written = threading.Event()
+        link.cf.param.add_update_callback(group="kalman", name="resetEstimation", cb=lambda *_: written.set())
         link.cf.param.set_value("kalman.resetEstimation", "1")
-        time.sleep(0.1)
-        assert read_back(link, "kalman.resetEstimation") == "0"
+        assert written.wait(5.0), "the drone never acknowledged the write"
+        assert wait_until(lambda: read_back(link, "kalman.resetEstimation") == "0", 5.0)
 
 
 def test_external_position_pulls_the_onboard_estimate(one_drone, cache_dir):
@@ -62,4 +63,4 @@ def test_external_position_pulls_the_onboard_estimate(one_drone, cache_dir):
             link.cf.extpos.send_extpos(*offset)
             return bool(abs(link.telemetry.snapshot()[0][0, 0] - offset[0]) < 0.1)
 
-        assert wait_until(estimate_follows, 5.0, poll_s=0.02)
+        assert wait_flight(one_drone, estimate_follows, 5.0)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from cflib_harness import linked, wait_until
@@ -37,10 +35,9 @@ def test_no_setpoint_goes_out_once_cancel_returns(one_drone, cache_dir):
             for _ in range(200):
                 streamer.submit([(link, payload)])
             assert streamer.cancel()
-            time.sleep(0.3)  # anything still on its way has arrived by now
-            after_cancel = setpoints_received(one_drone)
-            time.sleep(0.3)
-            assert setpoints_received(one_drone) == after_cancel
-            assert after_cancel + streamer.batches_superseded <= 200
+            sent = streamer.batches_sent
+            assert wait_until(lambda: setpoints_received(one_drone) == sent, 5.0), "a sent setpoint never arrived"
         finally:
-            streamer.close()
+            streamer.close()  # its thread has ended: whatever it was going to send is counted below
+        assert streamer.batches_sent == sent and setpoints_received(one_drone) == sent
+        assert sent + streamer.batches_superseded <= 200

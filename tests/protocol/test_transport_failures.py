@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -42,7 +41,7 @@ def test_health_reports_latency_and_no_loss_on_a_quiet_link(cache_dir):
         try:
             transport.connect()
             assert wait_until(lambda: np.all(transport.health().latency_p95_s > 0), 5.0)
-            time.sleep(0.5)  # 25 state packets per drone
+            assert wait_until(lambda: np.all(transport.telemetry.state_packets >= 25), 5.0)  # 0.5 s of state
             health = transport.health()
             assert health.link_ok.all() and np.all(health.packet_loss == 0.0)
             assert np.all((health.latency_p95_s > 0) & (health.latency_p95_s < 1.0))
