@@ -21,11 +21,6 @@ SECONDS_PER_HOUR = 3600.0
 THRUST_MARGIN = 1.01  # motor thrusts approach their maximum from below, within rounding
 SOC_MARGIN = 1e-6  # beyond the rounding of the OCV table's inverse
 
-# Rows of the cell array (3, N).
-SOC, CURRENT, VBAT = range(3)
-
-
-
 class BatteryConstants(NamedTuple):
     """The cell model's constants (N, A, Ah, ohm, V) from firmware_params."""
 
@@ -51,67 +46,84 @@ def _interpolate(x, xp, fp):
     return (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]) * (x - xp[j]) + fp[j]
 
 
+class BatteryState(NamedTuple):
+    """N batteries: state of charge (N,) 0..1, current (N,) A, terminal voltage (N,) V, powered (N,) bool,
+    the motor thrust (N,) N summed over the samples since the last update, the OCV table and the constants."""
+
+    soc: np.ndarray
+    current: np.ndarray
+    vbat: np.ndarray
+    powered: np.ndarray
+    thrust_sum: np.ndarray
+    ocv_soc: np.ndarray
+    ocv_v: np.ndarray
+    k: BatteryConstants
+
+
 @inlined_kernel
-def _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, lo, hi):
+def _terminal_voltages(battery, lo, hi):
     """vbat of drones lo..hi-1 := OCV(soc) - current * internal resistance where powered, else 0."""
+    soc, current, vbat, powered = borrowed(battery.soc), borrowed(battery.current), borrowed(battery.vbat), borrowed(battery.powered)
+    ocv_soc, ocv_v, k = borrowed(battery.ocv_soc), borrowed(battery.ocv_v), battery.k
     for i in range(lo, hi):
-        ocv = _interpolate(cells[SOC, i], ocv_soc, ocv_v)
-        cells[VBAT, i] = ocv - cells[CURRENT, i] * k.internal_resistance if powered[i] else 0.0
+        ocv = _interpolate(soc[i], ocv_soc, ocv_v)
+        vbat[i] = ocv - current[i] * k.internal_resistance if powered[i] else 0.0
 
 
 @kernel
-def terminal_voltages(cells, powered, k, ocv_soc, ocv_v):
-    """Recompute every drone's vbat from its charge and current (cells (3, N), powered (N,))."""
-    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, 0, powered.shape[0])
+def terminal_voltages(battery):
+    """Recompute every drone's vbat from its charge and current."""
+    _terminal_voltages(battery, 0, battery.powered.shape[0])
 
 
 @kernel
-def battery_update(dt, thrust_sum, samples, cells, powered, k, ocv_soc, ocv_v, lo, hi):
+def battery_update(dt, thrust_sum, samples, battery, lo, hi):
     """Drones lo..hi-1 draw current for dt s at the mean total thrust thrust_sum / samples (N,) N; shut down below
     the critical voltage."""
-    cells, powered, ocv_soc, ocv_v = borrowed(cells), borrowed(powered), borrowed(ocv_soc), borrowed(ocv_v)
+    soc, current, vbat, powered = borrowed(battery.soc), borrowed(battery.current), borrowed(battery.vbat), borrowed(battery.powered)
+    k = battery.k
     for i in range(lo, hi):
         load = max(thrust_sum[i] / samples, 0.0) / k.hover_thrust
         motor_current = (k.hover_current - k.electronics_current) * load**1.5
-        cells[CURRENT, i] = k.electronics_current + motor_current if powered[i] else 0.0
-        cells[SOC, i] = max(cells[SOC, i] - cells[CURRENT, i] * dt / (k.capacity_ah * SECONDS_PER_HOUR), 0.0)
-    _terminal_voltages(cells, powered, k, ocv_soc, ocv_v, lo, hi)
+        current[i] = k.electronics_current + motor_current if powered[i] else 0.0
+        soc[i] = max(soc[i] - current[i] * dt / (k.capacity_ah * SECONDS_PER_HOUR), 0.0)
+    _terminal_voltages(battery, lo, hi)
     for i in range(lo, hi):
-        if cells[VBAT, i] < k.critical_v:
+        if vbat[i] < k.critical_v:
             powered[i] = False
-            cells[VBAT, i] = 0.0
+            vbat[i] = 0.0
 
 
 class Battery:
-    """State of charge (N,) in 0..1 and the last terminal voltage (N,) V and current (N,) A: rows of cells (3, N)."""
+    """State of charge (N,) in 0..1, the last terminal voltage (N,) V and current (N,) A, in the record the kernels take."""
 
     def __init__(self, n: int, constants: CrazyflieConstants, start_v: float | None = None):
         c = constants
         self.c = constants
         start_soc = 1.0 if start_v is None else float(np.interp(start_v, c.battery_ocv_v, c.battery_ocv_soc))
-        self.cells = np.zeros((3, n))
-        self.cells[SOC] = start_soc
-        self.cells[CURRENT] = c.battery_electronics_current_a
-        self.soc, self.current, self.vbat = self.cells
-        self.powered = np.ones(n, dtype=bool)
-        self.k = BatteryConstants(
-            float(c.mass_kg * c.gravity_mps2), float(c.battery_hover_current_a), float(c.battery_electronics_current_a),
-            float(c.battery_capacity_ah), float(c.battery_internal_resistance_ohm), float(c.battery_critical_v),
+        self.record = BatteryState(
+            soc=np.full(n, start_soc),
+            current=np.full(n, float(c.battery_electronics_current_a)),
+            vbat=np.zeros(n),
+            powered=np.ones(n, dtype=bool),
+            thrust_sum=np.zeros(n),
+            ocv_soc=np.ascontiguousarray(c.battery_ocv_soc, dtype=float),
+            ocv_v=np.ascontiguousarray(c.battery_ocv_v, dtype=float),
+            k=BatteryConstants(
+                float(c.mass_kg * c.gravity_mps2), float(c.battery_hover_current_a), float(c.battery_electronics_current_a),
+                float(c.battery_capacity_ah), float(c.battery_internal_resistance_ohm), float(c.battery_critical_v),
+            ),
         )
-        self.ocv_soc = np.ascontiguousarray(c.battery_ocv_soc, dtype=float)
-        self.ocv_v = np.ascontiguousarray(c.battery_ocv_v, dtype=float)
-        terminal_voltages(self.cells, self.powered, self.k, self.ocv_soc, self.ocv_v)
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """cells, powered, constants and the OCV table, as the kernels take them."""
-        return self.cells, self.powered, self.k, self.ocv_soc, self.ocv_v
+        self.soc, self.current, self.vbat, self.powered = self.record[:4]
+        self.k, self.ocv_soc, self.ocv_v = self.record.k, self.record.ocv_soc, self.record.ocv_v
+        terminal_voltages(self.record)
 
     def update(self, dt: float, total_thrust_n: np.ndarray) -> np.ndarray:
         """Draw current for dt seconds at the given total motor thrust (N,) N; returns vbat (N,) V.
 
         A drone whose loaded voltage falls below the critical level shuts down (powered False).
         """
-        battery_update(float(dt), np.ascontiguousarray(total_thrust_n, dtype=float), 1.0, *self.arrays(), 0, self.powered.shape[0])
+        battery_update(float(dt), np.ascontiguousarray(total_thrust_n, dtype=float), 1.0, self.record, 0, self.powered.shape[0])
         return self.vbat
 
     def safe_soc(self, duration_s: float, thrust_max_n: float) -> float:

@@ -11,6 +11,7 @@ clockwise. The floor is z = 0: a drone whose thrust cannot lift it rests there s
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,13 +21,41 @@ from sim.jit import inlined_kernel
 FEET_DOWN_COS = 0.5  # a drone touching down tilted less than 60 degrees lands on its feet
 
 
+class Bodies(NamedTuple):
+    """The true state of N bodies, and the body-frame specific force (N,3) m/s^2 an accelerometer on each reads."""
+
+    pos: np.ndarray  # (N,3) m
+    vel: np.ndarray  # (N,3) m/s
+    quat: np.ndarray  # (N,4) xyzw, body to world
+    omega: np.ndarray  # (N,3) rad/s, body rates
+    specific_force: np.ndarray
+
+
+class Motors(NamedTuple):
+    """The four motors of N drones: commands (N,4) 0..65535, lagging thrusts (N,4) N, whether they may spin (N,),
+    and the time (N,) s a motor last ran (the supervisor's flight detection reads it)."""
+
+    cmd: np.ndarray
+    thrust: np.ndarray
+    allowed: np.ndarray
+    last_on: np.ndarray
+
+
+def resting_bodies(starts: np.ndarray, gravity: float) -> Bodies:
+    """Bodies at rest, level, at starts (N,3), feeling gravity's reaction."""
+    n = starts.shape[0]
+    return Bodies(
+        starts.copy(), np.zeros((n, 3)), np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), np.zeros((n, 3)),
+        np.tile([0.0, 0.0, gravity], (n, 1)),
+    )
+
+
 @inlined_kernel
-def dynamics_step(
-    i: int, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray, motor_thrust: np.ndarray,
-    motor_cmd: np.ndarray, specific_force: np.ndarray, k: KernelConstants,
-) -> None:
+def dynamics_step(i: int, bodies: Bodies, motors: Motors, k: KernelConstants) -> None:
     """Advance drone i's body one main-loop step (semi-implicit Euler) in place; writes the body-frame
-    specific force specific_force[i] (m/s^2) an accelerometer would read."""
+    specific force bodies.specific_force[i] (m/s^2) an accelerometer would read."""
+    pos, vel, quat, omega, specific_force = bodies
+    motor_thrust, motor_cmd = motors.thrust, motors.cmd
     dt = k.dt
     thrust_max, thrust_min, alpha = k.thrust_max, k.thrust_min, k.motor_alpha
     for m in range(4):

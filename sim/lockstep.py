@@ -13,54 +13,106 @@ swarm runs its two halves in two threads at once (sim.lockstep_thread).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
+from sim.battery import BatteryState, battery_update
 from sim.control_stack import setpoint as sp
-from sim.battery import battery_update
-from sim.jit import atomic_load, atomic_store, borrowed, inlined_kernel, kernel
+from sim.control_stack.commander import Commanded
 from sim.control_stack.estimator import (
     STATE_SIZE,
+    EstimatorState,
+    WorldEstimate,
     finalize_all,
     fuse_tdoa,
     predict_all,
     reset_rows,
     world_estimate,
 )
-from sim.imu import imu_sample
-from sim.lps import KNOWN_POSITIONS, measure_tags
-from sim.control_stack.stabilizer import run_main_loop
+from sim.control_stack.kernel_constants import KernelConstants
+from sim.control_stack.stabilizer import Controllers, run_main_loop
 from sim.control_stack.supervisor import (
-    EMERGENCY,
     FLYING,
     IS_MOTORS_ALLOWED,
-    LAST_MOTOR_ON,
-    SUPERVISOR_PARAMS,
     WARNING_LEVEL_OUT,
+    SupervisorState,
     supervisor_update,
 )
+from sim.dynamics import Bodies, Motors
+from sim.imu import ImuState, imu_sample
+from sim.jit import atomic_load, atomic_store, inlined_kernel, kernel
+from sim.kernel_records import borrowed_record
+from sim.lps import KNOWN_POSITIONS, LpsState, measure_tags
+from sim.params import KernelParams
 
-# Slots of the clock array (int64): the lockstep's counters, then its fixed rates and the anchors' ranging mode.
-TICK = 0  # main-loop ticks run so far
-SUMMED_TICKS = 1  # ticks summed into the IMU average of the current period
-THRUST_SAMPLES = 2  # periods summed into the battery's thrust since its last update
-TICKS_PER_PERIOD = 3
-TICKS_PER_SUPERVISOR = 4
-ANCHOR_LOCO_MODE = 5
-CLOCK_SIZE = 6
-
-# Slots of the hand-off array (int64) between a caller and the thread that runs a half of the swarm (sim.lockstep_thread).
-TARGET = 0  # the tick a call (a job) runs to
-POLLS = 1  # 0: run once and return; else serve jobs, returning after this many polls without one
-JOB = 2  # the newest job's number, or STOP
-DONE = 3  # the number of the last job finished
-PARKED = 4  # 1 while the serving thread waits outside the kernel to be woken
-HANDOFF_SIZE = 5
-STOP = -1
-
-# The params the lockstep reads, in the order of its param index array: the supervisor's, then loco.mode.
-LOCKSTEP_PARAMS = (*SUPERVISOR_PARAMS, "loco.mode")
-P_LOCO_MODE = len(SUPERVISOR_PARAMS)
 LOCO_MODE_AUTO = 0
+STOP = -1  # the job number that tells a serving thread to return
+
+
+class Clock(NamedTuple):
+    """The lockstep's counters (one-element int64 arrays the kernel advances), its fixed rates and the anchors' ranging
+    mode (loco.mode's number)."""
+
+    tick: np.ndarray  # main-loop ticks run so far
+    summed_ticks: np.ndarray  # ticks summed into the IMU average of the current period
+    thrust_samples: np.ndarray  # periods summed into the battery's thrust since its last update
+    ticks_per_period: int
+    ticks_per_supervisor: int
+    anchor_loco_mode: int
+
+
+def start_clock(ticks_per_period: int, ticks_per_supervisor: int, anchor_loco_mode: int) -> Clock:
+    """A clock at tick 0 with nothing summed."""
+    return Clock(*(np.zeros(1, dtype=np.int64) for _ in range(3)), ticks_per_period, ticks_per_supervisor, anchor_loco_mode)
+
+
+class Handoff(NamedTuple):
+    """One-element int64 arrays between a caller and the thread that runs a half of the swarm (sim.lockstep_thread)."""
+
+    target: np.ndarray  # the tick a call (a job) runs to
+    polls: np.ndarray  # 0: run once and return; else serve jobs, returning after this many polls without one
+    job: np.ndarray  # the newest job's number, or STOP
+    done: np.ndarray  # the number of the last job finished
+    parked: np.ndarray  # 1 while the serving thread waits outside the kernel to be woken
+
+
+def new_handoff(polls: int = 0) -> Handoff:
+    """A hand-off with no job yet that runs once per call (polls 0) or serves that many polls."""
+    handoff = Handoff(*(np.zeros(1, dtype=np.int64) for _ in range(5)))
+    handoff.polls[0] = polls
+    return handoff
+
+
+class LockstepState(NamedTuple):
+    """Every record the lockstep advances: its clock and the subsystems' records (see each owner)."""
+
+    clock: Clock
+    commanded: Commanded
+    params: KernelParams
+    k: KernelConstants
+    bodies: Bodies
+    motors: Motors
+    controllers: Controllers
+    imu: ImuState
+    supervisor: SupervisorState
+    battery: BatteryState
+    estimator: EstimatorState
+    lps: LpsState
+
+
+def half_state(state: LockstepState) -> tuple[LockstepState, list[tuple[np.ndarray, np.ndarray]]]:
+    """The state for a thread that runs a half of the swarm: its own copies of the arrays every call advances alike
+    (the clock's counters, the LPS schedule and tag state) and its own TDoA buffers; and the pairs (copy, shared)
+    to refresh the copies from before each call."""
+    clock, lps = state.clock, state.lps
+    own_clock = clock._replace(tick=clock.tick.copy(), summed_ticks=clock.summed_ticks.copy(),
+                               thrust_samples=clock.thrust_samples.copy())
+    own_lps = lps._replace(next_tx=lps.next_tx.copy(), heard=lps.heard.copy(), tags=np.empty_like(lps.tags),
+                           values=np.empty_like(lps.values))
+    pairs = [(own_clock.tick, clock.tick), (own_clock.summed_ticks, clock.summed_ticks),
+             (own_clock.thrust_samples, clock.thrust_samples), (own_lps.next_tx, lps.next_tx), (own_lps.heard, lps.heard)]
+    return state._replace(clock=own_clock, lps=own_lps), pairs
 
 
 @inlined_kernel
@@ -103,9 +155,9 @@ def _lps_out(t, outages):
 
 @inlined_kernel
 def _next_job(handoff, done):
-    """The first job number other than done seen within handoff[POLLS] polls, else done."""
-    for _ in range(handoff[POLLS]):
-        job = atomic_load(handoff, JOB)
+    """The first job number other than done seen within handoff.polls polls, else done."""
+    for _ in range(handoff.polls[0]):
+        job = atomic_load(handoff.job, 0)
         if job != done:
             return job
     return done
@@ -114,143 +166,121 @@ def _next_job(handoff, done):
 @kernel
 def publish(handoff, job):
     """Hand job (or STOP) to the serving thread; returns whether it is parked and must be woken."""
-    atomic_store(handoff, JOB, job)
-    return atomic_load(handoff, PARKED) == 1
+    atomic_store(handoff.job, 0, job)
+    return atomic_load(handoff.parked, 0) == 1
 
 
 @kernel
 def park(handoff):
     """The serving thread is about to wait to be woken: returns whether a job (or STOP) came meanwhile."""
-    atomic_store(handoff, PARKED, 1)
-    return atomic_load(handoff, JOB) != handoff[DONE]
+    atomic_store(handoff.parked, 0, 1)
+    return atomic_load(handoff.job, 0) != handoff.done[0]
 
 
 @kernel
 def finish(handoff):
     """Mark the newest job done (the serving thread failed on it: the caller raises its error)."""
-    atomic_store(handoff, DONE, atomic_load(handoff, JOB))
+    atomic_store(handoff.done, 0, atomic_load(handoff.job, 0))
 
 
 @kernel
 def wait_done(handoff, job, polls):
     """Whether job is done within `polls` polls (the caller spins without the GIL)."""
     for _ in range(polls):
-        if atomic_load(handoff, DONE) == job:
+        if atomic_load(handoff.done, 0) == job:
             return True
     return False
 
 
 @kernel
-def run_lockstep(
-    handoff, clock, modes, values, setpoint_timestamp, param_values, param_index, gidx_pid, gidx_mel, k,
-    pos, vel, quat, omega, motor_thrust, motor_cmd, control, integ, prev, desired, mel_memory, prev_modes,
-    controller_type, specific_force, acc_sum, gyro_sum, thrust_sum, readings,
-    sup_state, sup_flags, sup_timers, sup_k, cells, powered, bat_k, ocv_soc, ocv_v, imu_bias, imu_k,
-    est_x, est_q, est_rotation, est_cov, est_acc, est_level, est_initial, est_initial_variance, est_k, est_noise,
-    lps_next_tx, lps_heard, lps_anchors, lps_wavevectors, lps_phases, lps_k, lps_outages, tdoa_tags, tdoa_values,
-    uniform, normal, cursor, lo, hi,
-):
-    """Run drones lo..hi-1 from tick clock[TICK] to handoff[TARGET] (shapes as their owners in sim.swarm hold them).
+def run_lockstep(handoff, state, pool, lo, hi):
+    """Run drones lo..hi-1 from tick state.clock.tick to handoff.target (the records' shapes in their owners).
 
-    readings (2, N, 3) receives each period's accelerometer and gyro reading; tdoa_tags and
-    tdoa_values are the LPS kernel's output buffers, large enough for one period. A drone's
-    computation reads only its own rows, its own random numbers (every drone's draws advance
-    the cursor as in a whole-swarm run) and the shared counters clock, lps_next_tx and cursor,
-    which advance alike for any lo..hi. So two calls on the halves of the swarm, each with
-    its own clock, lps_next_tx, lps_heard, cursor and tdoa buffers, may run at once and give
-    the whole-swarm run's numbers, provided no drone's battery shuts down meanwhile (the
-    other half's drones must keep listening to the LPS as they did at the start).
+    A drone's computation reads only its own rows, its own random numbers (every drone's draws
+    advance the pool's cursor as in a whole-swarm run) and the shared counters (the clock's, the
+    LPS schedule, the pool's cursor), which advance alike for any lo..hi. So two calls on the
+    halves of the swarm, each with its own counters, LPS tag state, cursor and TDoA buffers
+    (half_state), may run at once and give the whole-swarm run's numbers, provided no drone's
+    battery shuts down meanwhile (the other half's drones must keep listening to the LPS as they
+    did at the start).
 
-    With handoff[POLLS] > 0 the call serves a thread of its own: it runs each new job (the
-    hand-off slots) to its target, and returns on STOP or after POLLS polls without a job.
+    With handoff.polls > 0 the call serves a thread of its own: it runs each new job (the
+    hand-off's fields) to its target, and returns on STOP or after that many polls without a job.
     """
-    est_x, est_cov, est_level, tdoa_tags, tdoa_values = (
-        borrowed(est_x), borrowed(est_cov), borrowed(est_level), borrowed(tdoa_tags), borrowed(tdoa_values)
-    )
-    lps_anchors = borrowed(lps_anchors)
-    n = pos.shape[0]
-    per_period, per_supervisor = clock[TICKS_PER_PERIOD], clock[TICKS_PER_SUPERVISOR]
+    state, pool = borrowed_record(state), borrowed_record(pool)
+    clock, commanded, params, k, bodies, motors, controllers, imu, sup, battery, est, lps = state
+    n = bodies.pos.shape[0]
+    per_period, per_supervisor = clock.ticks_per_period, clock.ticks_per_supervisor
     dt_tick = k.dt
-    eff_modes = np.empty_like(modes)
-    eff_values = np.empty_like(values)
-    allowed = np.empty(n, dtype=np.bool_)
-    est_pos = np.empty((n, 3))
-    est_vel = np.empty((n, 3))
-    est_quat = np.empty((n, 4))
+    setpoints = sp.Setpoints(np.empty_like(commanded.modes), np.empty_like(commanded.values))
+    estimate = WorldEstimate(np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)))
     flying = np.empty(n, dtype=np.bool_)
     listening = np.empty(n, dtype=np.bool_)
     scratch = np.empty(STATE_SIZE)
-    est_rpy_fw = np.empty((n, 3))
-    gyro_dps = np.empty(3)
-    last_motor_on = sup_timers[LAST_MOTOR_ON]
-    serving = handoff[POLLS] > 0
+    tick_of, summed_of, samples_of = clock.tick, clock.summed_ticks, clock.thrust_samples
+    serving = handoff.polls[0] > 0
     if serving:
-        atomic_store(handoff, PARKED, 0)
-    done = handoff[DONE]
+        atomic_store(handoff.parked, 0, 0)
+    done = handoff.done[0]
     while True:
         job = _next_job(handoff, done) if serving else done
         if serving and (job == STOP or job == done):
             return
-        target_tick = handoff[TARGET]
-        while clock[TICK] < target_tick:
-            tick = clock[TICK]
+        target_tick = handoff.target[0]
+        while tick_of[0] < target_tick:
+            tick = tick_of[0]
             if tick % per_period == 0 and tick % per_supervisor == 0:
-                supervisor_update(tick * dt_tick, sup_state, sup_flags, sup_timers, setpoint_timestamp, readings[0],
-                                  param_values, param_index, sup_k, lo, hi)
-                if clock[THRUST_SAMPLES] > 0:
-                    battery_update(clock[THRUST_SAMPLES] * per_period * dt_tick, thrust_sum, float(clock[THRUST_SAMPLES]),
-                                   cells, powered, bat_k, ocv_soc, ocv_v, lo, hi)
-                    thrust_sum[lo:hi] = 0.0
-                    clock[THRUST_SAMPLES] = 0
-            _effective_setpoints(modes, values, sup_state, eff_modes, eff_values, lo, hi)
+                supervisor_update(tick * dt_tick, sup, commanded.timestamp, imu.acc, params, lo, hi)
+                if samples_of[0] > 0:
+                    battery_update(samples_of[0] * per_period * dt_tick, battery.thrust_sum, float(samples_of[0]),
+                                   battery, lo, hi)
+                    battery.thrust_sum[lo:hi] = 0.0
+                    samples_of[0] = 0
+            _effective_setpoints(commanded.modes, commanded.values, sup.state, setpoints.modes, setpoints.values, lo, hi)
             for i in range(lo, hi):
-                allowed[i] = IS_MOTORS_ALLOWED[sup_state[i]] and not sup_flags[EMERGENCY, i] and powered[i]
-            world_estimate(est_x, est_q, est_rotation, est_pos, est_vel, est_quat, lo, hi)
+                motors.allowed[i] = IS_MOTORS_ALLOWED[sup.state[i]] and not sup.emergency[i] and battery.powered[i]
+            world_estimate(est, estimate, lo, hi)
             ticks = min(target_tick - tick, per_period - tick % per_period)
-            run_main_loop(
-                ticks, tick, eff_modes, eff_values, est_pos, est_vel, est_quat, pos, vel, quat, omega, motor_thrust,
-                motor_cmd, allowed, control, integ, prev, desired, mel_memory, prev_modes, controller_type, param_values,
-                gidx_pid, gidx_mel, k, specific_force, acc_sum, gyro_sum, last_motor_on, imu_bias[1], est_rpy_fw, gyro_dps,
-                lo, hi,
-            )
-            clock[TICK] += ticks
-            clock[SUMMED_TICKS] += ticks
-            if clock[TICK] % per_period != 0:
+            run_main_loop(ticks, tick, setpoints, estimate, bodies, motors, controllers, params, k, imu, lo, hi)
+            tick_of[0] += ticks
+            summed_of[0] += ticks
+            if tick_of[0] % per_period != 0:
                 continue
-            summed = clock[SUMMED_TICKS]
+            summed = summed_of[0]
             dt = summed * dt_tick
             for i in range(lo, hi):
                 for axis in range(3):
-                    acc_sum[i, axis] /= summed
-                    gyro_sum[i, axis] /= summed
-            imu_sample(acc_sum, gyro_sum, dt, imu_bias, readings, imu_k, normal, cursor, lo, hi)
-            acc_sum[lo:hi] = 0.0
-            gyro_sum[lo:hi] = 0.0
-            clock[SUMMED_TICKS] = 0
+                    imu.acc_sum[i, axis] /= summed
+                    imu.gyro_sum[i, axis] /= summed
+            imu_sample(imu.acc_sum, imu.gyro_sum, dt, imu, pool, lo, hi)
+            imu.acc_sum[lo:hi] = 0.0
+            imu.gyro_sum[lo:hi] = 0.0
+            summed_of[0] = 0
             for i in range(lo, hi):
-                flying[i] = sup_state[i] == FLYING or sup_state[i] == WARNING_LEVEL_OUT
+                flying[i] = sup.state[i] == FLYING or sup.state[i] == WARNING_LEVEL_OUT
                 for axis in range(3):
-                    est_acc[i, axis] = readings[0, i, axis]
-            predict_all(est_x, est_q, est_rotation, est_cov, readings[0], readings[1], flying, dt, est_noise, est_k, lo, hi)
-            t_end = clock[TICK] * dt_tick
-            out = _lps_out(t_end - dt, lps_outages)
+                    est.acc[i, axis] = imu.acc[i, axis]
+            predict_all(est.x, est.q, est.rotation, est.covariance, imu.acc, imu.gyro, flying, dt, est.noise_per_loop,
+                        est.k, lo, hi)
+            t_end = tick_of[0] * dt_tick
+            out = _lps_out(t_end - dt, lps.outages)
             for i in range(n):
-                mode = param_values[i, param_index[P_LOCO_MODE]]
-                mode_ok = mode == LOCO_MODE_AUTO or mode == clock[ANCHOR_LOCO_MODE]
-                listening[i] = not out and powered[i] and mode_ok
-            count, total = measure_tags(t_end, pos, listening, lps_next_tx, lps_heard, lps_anchors, lps_wavevectors,
-                                        lps_phases, lps_k, uniform, normal, cursor, tdoa_tags, tdoa_values, lo, hi)
+                mode = params.values[i, params.loco_mode]
+                mode_ok = mode == LOCO_MODE_AUTO or mode == clock.anchor_loco_mode
+                listening[i] = not out and battery.powered[i] and mode_ok
+            count, total = measure_tags(t_end, bodies.pos, listening, lps, pool, lo, hi)
             if total > 0:
-                fuse_tdoa(est_x, est_cov, est_level, tdoa_tags, tdoa_values, count, lps_anchors[KNOWN_POSITIONS],
-                          lps_k.firmware_std, est_k, scratch)
-                lost = finalize_all(est_x, est_q, est_rotation, est_cov, est_k, lo, hi)
+                fuse_tdoa(est.x, est.covariance, est.level, lps.tags, lps.values, count, lps.anchor_positions[KNOWN_POSITIONS],
+                          lps.k.firmware_std, est.k, scratch)
+                lost = finalize_all(est.x, est.q, est.rotation, est.covariance, est.k, lo, hi)
                 if _any(lost, lo, hi):
-                    reset_rows(lost, est_initial, est_x, est_q, est_rotation, est_cov, est_acc, est_level, est_initial,
-                               est_initial_variance, est_k)
+                    reset_rows(lost, est.initial_positions, est.x, est.q, est.rotation, est.covariance, est.acc, est.level,
+                               est.initial_positions, est.initial_variance, est.k)
+            thrust = motors.thrust
             for i in range(lo, hi):
-                thrust_sum[i] += motor_thrust[i, 0] + motor_thrust[i, 1] + motor_thrust[i, 2] + motor_thrust[i, 3]
-            clock[THRUST_SAMPLES] += 1
+                battery.thrust_sum[i] += thrust[i, 0] + thrust[i, 1] + thrust[i, 2] + thrust[i, 3]
+            samples_of[0] += 1
         if not serving:
             return
         done = job
-        atomic_store(handoff, DONE, done)
+        atomic_store(handoff.done, 0, done)

@@ -11,6 +11,7 @@ import numpy as np
 from firmware_params import AnchorLayout
 from firmware_params.lps_params import LpsParams, load_lps_params
 from sim.jit import borrowed, inlined_kernel, kernel
+from sim.kernel_records import borrowed_record
 from sim.random_pool import RandomPool, next_normal, next_uniform
 
 
@@ -36,6 +37,23 @@ class LpsConstants(NamedTuple):
     outlier_max: float
     noise_on: float
     firmware_std: float
+
+
+class LpsState(NamedTuple):
+    """The LPS as the kernel takes it: the anchors' next transmission times (K,), the tags' state heard (2, N, K),
+    the anchor positions (2, K, 3), the multipath field (wavevectors (3, K * F), phases (K * F,)), the constants,
+    the outage windows (W, 2) [start, end) s, and output buffers for the measurements: tags (3, M) int64 (drone,
+    partner anchor, sender anchor) and values (2, M) (distance difference m, arrival time s)."""
+
+    next_tx: np.ndarray
+    heard: np.ndarray
+    anchor_positions: np.ndarray
+    wavevectors: np.ndarray
+    phases: np.ndarray
+    k: LpsConstants
+    outages: np.ndarray
+    tags: np.ndarray
+    values: np.ndarray
 
 
 class LpsConfigError(ValueError):
@@ -147,6 +165,14 @@ class Tdoa3Lps:
             raise LpsConfigError(f"this LPS serves {self.heard.shape[1]} tags; pass positions (N, 3) and outage (N,) for all of them")
         return self.heard
 
+    def record(self, heard: np.ndarray, outages: np.ndarray, buffer_size: int) -> LpsState:
+        """The kernel's record with this tag state (serve), outage windows (W, 2) and new buffers for buffer_size
+        measurements."""
+        return LpsState(
+            self.next_tx, heard, self.anchor_positions, self.wavevectors, self.phases, self.k, outages,
+            np.empty((3, buffer_size), dtype=np.int64), np.empty((2, buffer_size)),
+        )
+
     def max_sends(self, window_s: float) -> int:
         """An upper bound on the packets all anchors send in window_s seconds after the previous window."""
         return self.anchors.count * (int(window_s // (self._period - self.params.tx_randomisation_s)) + 2)
@@ -167,12 +193,9 @@ class Tdoa3Lps:
         until = t + dt
         sends = self.max_sends(max(until - float(self.next_tx.min()), 0.0))
         self.pool.reserve(sends * (1 + UNIFORMS_PER_RECEPTION * n), sends * n)
-        tags = np.empty((3, sends * n), dtype=np.int64)
-        values = np.empty((2, sends * n))
-        count, _ = measure_tags(
-            until, true_positions, ~np.ascontiguousarray(outage, dtype=bool), self.next_tx, heard, self.anchor_positions,
-            self.wavevectors, self.phases, self.k, self.pool.uniform, self.pool.normal, self.pool.cursor, tags, values, 0, n,
-        )
+        lps = self.record(heard, np.zeros((0, 2)), sends * n)
+        count, _ = measure_tags(until, true_positions, ~np.ascontiguousarray(outage, dtype=bool), lps, self.pool.record, 0, n)
+        tags, values = lps.tags, lps.values
         order = np.argsort(values[1, :count], kind="stable")
         drone, a, b = tags[:, :count][:, order]
         known = self.anchor_positions[KNOWN_POSITIONS]
@@ -266,12 +289,11 @@ def _schedule(until, next_tx, k, uniform, cursor):
 
 
 @kernel
-def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, wavevectors, phases, k, uniform, normal,
-                 cursor, tags, values, lo, hi):
+def measure_tags(until, positions, listening, lps, pool, lo, hi):
     """The TDoA measurements drones lo..hi-1 take of all packets sent before `until` (Tdoa3Lps.measure): returns
     their number M and the number all N drones take.
 
-    Writes tags (3, >= M) = (drone, partner anchor a, sender anchor b) and values (2, >= M) =
+    Writes lps.tags (3, >= M) = (drone, partner anchor a, sender anchor b) and lps.values (2, >= M) =
     (distance difference, arrival time), drone by drone and each drone's in time order. A tag
     listening (N,) receives a packet unless lost; it pairs it with one of the other anchors
     whose latest packet it holds (heard (2, N, K), updated), picked uniformly (the firmware's
@@ -280,11 +302,9 @@ def measure_tags(until, positions, listening, next_tx, heard, anchor_positions, 
     its position: every drone's draws and tag state are run, the geometry only for lo..hi-1,
     so each drone gets the same numbers however the swarm is split.
     """
-    positions, listening, next_tx, heard, anchor_positions = (
-        borrowed(positions), borrowed(listening), borrowed(next_tx), borrowed(heard), borrowed(anchor_positions)
-    )
-    wavevectors, phases, uniform, normal = borrowed(wavevectors), borrowed(phases), borrowed(uniform), borrowed(normal)
-    cursor, tags, values = borrowed(cursor), borrowed(tags), borrowed(values)
+    positions, listening, lps, pool = borrowed(positions), borrowed(listening), borrowed_record(lps), borrowed_record(pool)
+    next_tx, heard, anchor_positions, wavevectors, phases, k, _, tags, values = lps
+    uniform, normal, cursor = pool
     n, n_anchors = positions.shape[0], next_tx.shape[0]
     features = phases.shape[0] // n_anchors
     noise_on = k.noise_on != 0.0

@@ -7,7 +7,8 @@ which is how a gain write reaches the controller on the next tick.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,6 +31,18 @@ class ParamError(KeyError):
         return str(self.args[0])
 
 
+class KernelParams(NamedTuple):
+    """The param table (N, P) and the columns of the params the compiled kernels read."""
+
+    values: np.ndarray
+    stop: int  # stabilizer.stop
+    tumble_check: int  # supervisor.tmblChckEn
+    landed_timeout: int  # supervisor.landedTimeout, ms
+    loco_mode: int  # loco.mode
+    pid_gains: np.ndarray  # (G,) the columns of the PID's gain params
+    mellinger_gains: np.ndarray  # (M,) the columns of the Mellinger controller's params
+
+
 class ParamStore:
     """Param values of n drones; `values[:, index(name)]` is one param over all drones (N,)."""
 
@@ -46,6 +59,15 @@ class ParamStore:
         self.values = np.tile(self.defaults, (n, 1))  # (N, P)
         self._persisted: list[dict[str, float]] = [dict() for _ in range(n)]
         self._listeners: dict[str, list[ParamListener]] = {}
+
+    def kernel_params(self, pid_gains: Sequence[str], mellinger_gains: Sequence[str]) -> KernelParams:
+        """The table and the columns the kernels read, with the controllers' gain params in the given orders."""
+        return KernelParams(
+            self.values, self.index("stabilizer.stop"), self.index("supervisor.tmblChckEn"),
+            self.index("supervisor.landedTimeout"), self.index("loco.mode"),
+            np.array([self.index(name) for name in pid_gains], dtype=np.int64),
+            np.array([self.index(name) for name in mellinger_gains], dtype=np.int64),
+        )
 
     def names(self) -> list[str]:
         """All param names in TOC order, as `group.name`."""

@@ -10,6 +10,8 @@ simulation in 1 s or 4 ms calls gives the same numbers.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from sim.jit import inlined_kernel
@@ -17,6 +19,14 @@ from sim.jit import inlined_kernel
 UNIFORM = 0  # cursor slot: next unused uniform
 NORMAL = 1  # cursor slot: next unused normal
 MIN_BLOCK = 1 << 15
+
+
+class Pool(NamedTuple):
+    """The pool as the kernels take it: uniforms (U,), normals (G,) and the cursor (2,) of the next unused of each."""
+
+    uniform: np.ndarray
+    normal: np.ndarray
+    cursor: np.ndarray
 
 
 class RandomPool:
@@ -28,6 +38,11 @@ class RandomPool:
         self.uniform = np.empty(0)
         self.normal = np.empty(0)
         self.cursor = np.zeros(2, dtype=np.int64)
+
+    @property
+    def record(self) -> Pool:
+        """The pool's current arrays (a refill may replace them)."""
+        return Pool(self.uniform, self.normal, self.cursor)
 
     def reserve(self, uniforms: int, normals: int) -> None:
         """Make at least `uniforms` and `normals` unused numbers available (refilling keeps the unused ones first)."""

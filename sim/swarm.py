@@ -30,12 +30,15 @@ from sim import lockstep
 from sim.control_stack import setpoint as sp
 from sim.control_stack.attitude import firmware_rpy_deg
 from sim.battery import Battery
-from sim.control_stack.controller_mellinger import MELLINGER_PARAMS, N_MELLINGER_STATE
-from sim.control_stack.controller_pid import N_AXES, PID_GAIN_PARAMS
+from sim.control_stack.controller_mellinger import MELLINGER_PARAMS
+from sim.control_stack.controller_pid import PID_GAIN_PARAMS
+from sim.control_stack.stabilizer import pid_controllers
+from sim.dynamics import Motors, resting_bodies
 from sim.control_stack.estimator import KalmanEstimator
 from sim.faults import FaultInjector, apply_boot_faults
 from sim.control_stack.high_level_commander import DISABLED, HighLevelCommander
 from sim.imu import NORMALS_PER_DRONE, Imu
+from sim.kernel_records import FixedKernel
 from sim.control_stack.kernel_constants import pack_kernel_constants
 from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.tdoa_log import TdoaEngineLog
@@ -89,9 +92,7 @@ class CrazyflieSwarm:
         self.params = ParamStore(n)
         for axis, name in enumerate(("kalman.initialX", "kalman.initialY", "kalman.initialZ")):
             self.params.values[:, self.params.index(name)] = starts[:, axis].astype(np.float32)
-        self._gidx_pid = np.array([self.params.index(name) for name in PID_GAIN_PARAMS], dtype=np.int64)
-        self._gidx_mel = np.array([self.params.index(name) for name in MELLINGER_PARAMS], dtype=np.int64)
-        self._param_index = np.array([self.params.index(name) for name in lockstep.LOCKSTEP_PARAMS], dtype=np.int64)
+        self._kernel_params = self.params.kernel_params(PID_GAIN_PARAMS, MELLINGER_PARAMS)
         self._install_param_behaviour()
 
         self.commander = cmd.Commander(n)
@@ -104,30 +105,14 @@ class CrazyflieSwarm:
         self.imu = Imu(n, imu_rng, noise_on=imu_noise, pool=self._pool)
         self.estimator = KalmanEstimator(n, starts)
 
-        self._pos = starts.copy()
-        self._vel = np.zeros((n, 3))
-        self._quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
-        self._omega = np.zeros((n, 3))
-        self._motor_thrust = np.zeros((n, 4))
-        self._motor_cmd = np.zeros((n, 4))
-        self._specific_force = np.tile([0.0, 0.0, self.constants.gravity_mps2], (n, 1))
-        self._control = np.zeros((n, 4))
-        self._integ = np.zeros((n, N_AXES))
-        self._prev = np.zeros((n, N_AXES))
-        self._desired = np.zeros((n, 4))
-        self._mel_memory = np.zeros((n, N_MELLINGER_STATE))
-        self._prev_modes = np.zeros((n, sp.N_MODES), dtype=np.int64)
-        self._controller_type = np.full(n, CONTROLLER_PID, dtype=np.int64)
-        self._acc_sum = np.zeros((n, 3))
-        self._gyro_sum = np.zeros((n, 3))
-        self._thrust_sum = np.zeros(n)  # (N,) total motor thrust summed over 100 Hz samples, for the battery
-        self._readings = np.zeros((2, n, 3))  # the last IMU reading: accelerometer (m/s^2), gyro (rad/s)
-        self._readings[0, :, 2] = self.constants.gravity_mps2
-        self._acc_reading, self._gyro_reading = self._readings
-        self._clock = np.zeros(lockstep.CLOCK_SIZE, dtype=np.int64)
-        self._clock[lockstep.TICKS_PER_PERIOD] = self._ticks_per_hl
-        self._clock[lockstep.TICKS_PER_SUPERVISOR] = self._ticks_per_supervisor
-        self._clock[lockstep.ANCHOR_LOCO_MODE] = LOCO_MODE_PARAM[self.anchors.mode]
+        self._bodies = resting_bodies(starts, self.constants.gravity_mps2)
+        self._pos = self._bodies.pos
+        self._motors = Motors(np.zeros((n, 4)), np.zeros((n, 4)), np.zeros(n, dtype=bool), self.supervisor.record.last_motor_on)
+        self._controllers = pid_controllers(n)
+        self._controller_type = self._controllers.kind
+        self._acc_reading, self._gyro_reading = self.imu.record.acc, self.imu.record.gyro  # the last IMU reading
+        self._acc_reading[:, 2] = self.constants.gravity_mps2
+        self._clock = lockstep.start_clock(self._ticks_per_hl, self._ticks_per_supervisor, LOCO_MODE_PARAM[self.anchors.mode])
         self._target_time = 0.0
         self._t = 0.0  # clock[TICK] * main-loop period, kept beside the clock the lockstep advances
         self._link_up = np.ones(n, dtype=bool)
@@ -141,37 +126,25 @@ class CrazyflieSwarm:
         )  # the row of a full-state setpoint with level attitude and zero rates; deliver_full_state fills in the motion
         self._wire = np.empty((3, n, 3))  # the last setpoints as quantised on the wire
         self._accepted = np.empty(n, dtype=bool)
-        state, _, rotation = self.estimator.arrays()[:3]
-        self._telemetry_arrays = (state, rotation, self._pos, self._link_up, self.battery.powered)
+        self._telemetry_arrays = (self.estimator.record.x, self.estimator.record.rotation, self._pos, self._link_up,
+                                  self.battery.powered)
         period_s = self._ticks_per_hl * self._main_dt
         sends = self.lps.max_sends(period_s)
         self._uniforms_per_period = sends * (1 + UNIFORMS_PER_RECEPTION * n)
         self._normals_per_period = sends * n + NORMALS_PER_DRONE * n
-        self._handoff = np.zeros(lockstep.HANDOFF_SIZE, dtype=np.int64)  # a one-off call's target tick
-        self._lockstep_arrays = self._lockstep_arguments(self._clock, self.lps.next_tx, self.lps.serve(n), sends * n)
+        self._handoff = lockstep.new_handoff()  # a one-off call's target tick
+        self._lockstep_state = lockstep.LockstepState(
+            self._clock, self.commander.record, self._kernel_params, self._k, self._bodies, self._motors, self._controllers,
+            self.imu.record, self.supervisor.record, self.battery.record, self.estimator.record,
+            self.lps.record(self.lps.serve(n), self.faults.lps_outage_windows, sends * n),
+        )
+        self._run = FixedKernel(lockstep.run_lockstep)
         self._second_half: SecondHalf | None = None
         if n >= max(split_min_drones, 2) and _cores() >= 2:
-            copies = [(shared.copy(), shared) for shared in (self._clock, self.lps.next_tx, self.lps.heard)]
-            arguments = self._lockstep_arguments(*(private for private, _ in copies), sends * n)
-            self._second_half = SecondHalf(arguments, copies, n // 2, n)
+            self._second_half = SecondHalf(*lockstep.half_state(self._lockstep_state), n // 2, n)
             chunk_s = (CHUNK_PERIODS + self._ticks_per_supervisor // self._ticks_per_hl) * period_s
             self._split_soc = self.battery.safe_soc(chunk_s, self.constants.thrust_max_n)
         self._supervisor_step(0.0)
-
-    def _lockstep_arguments(self, clock: np.ndarray, next_tx: np.ndarray, heard: np.ndarray, tdoa_size: int) -> tuple:
-        """run_lockstep's arrays up to the random pool, with these counters and LPS tag state and new TDoA buffers."""
-        return (
-            clock, self.commander.modes, self.commander.values, self.commander.timestamp, self.params.values,
-            self._param_index, self._gidx_pid, self._gidx_mel, self._k,
-            self._pos, self._vel, self._quat, self._omega, self._motor_thrust, self._motor_cmd, self._control,
-            self._integ, self._prev, self._desired, self._mel_memory, self._prev_modes, self._controller_type,
-            self._specific_force, self._acc_sum, self._gyro_sum, self._thrust_sum, self._readings,
-            self.supervisor.state, self.supervisor.flags, self.supervisor.timers, self.supervisor.k,
-            *self.battery.arrays(), self.imu.bias, self.imu.k, *self.estimator.arrays(),
-            next_tx, heard, self.lps.anchor_positions, self.lps.wavevectors, self.lps.phases,
-            self.lps.k, self.faults.lps_outage_windows,
-            np.empty((3, tdoa_size), dtype=np.int64), np.empty((2, tdoa_size)),
-        )
 
     def close(self) -> None:
         """End the lockstep's second thread, if it runs one; safe to call twice (a later step starts it again)."""
@@ -197,7 +170,7 @@ class CrazyflieSwarm:
         self._target_time += duration_s
         target_tick = int(round(self._target_time / self._main_dt))
         per_period = self._ticks_per_hl
-        tick = int(self._clock[lockstep.TICK])
+        tick = int(self._clock.tick[0])
         while tick < target_tick:
             period_start = tick - tick % per_period
             end = min(target_tick, period_start + CHUNK_PERIODS * per_period)
@@ -208,20 +181,20 @@ class CrazyflieSwarm:
             periods = -(-(end - period_start) // per_period)
             self._pool.reserve(periods * self._uniforms_per_period, periods * self._normals_per_period)
             self._run_lockstep(end)
-            tick = int(self._clock[lockstep.TICK])
+            tick = int(self._clock.tick[0])
             self._t = tick * self._main_dt
 
     def _run_lockstep(self, target_tick: int) -> None:
         """One compiled lockstep call to target_tick: in two threads when the swarm is split and no battery can die meanwhile."""
-        pool = self._pool
-        self._handoff[lockstep.TARGET] = target_tick
+        pool = self._pool.record
+        self._handoff.target[0] = target_tick
         second = self._second_half
         if second is None or self.battery.lowest_powered_soc() <= self._split_soc:
-            lockstep.run_lockstep(self._handoff, *self._lockstep_arrays, pool.uniform, pool.normal, pool.cursor, 0, self.n)
+            self._run(self._handoff, self._lockstep_state, pool, 0, self.n)
             return
-        second.start(target_tick, pool.uniform, pool.normal, pool.cursor)
+        second.start(target_tick, pool)
         try:
-            lockstep.run_lockstep(self._handoff, *self._lockstep_arrays, pool.uniform, pool.normal, pool.cursor, 0, second.lo)
+            self._run(self._handoff, self._lockstep_state, pool, 0, second.lo)
         finally:
             second.join()
 
@@ -237,7 +210,7 @@ class CrazyflieSwarm:
 
     def _supervisor_step(self, t: float) -> None:
         """One supervisor update outside the lockstep (at boot)."""
-        self.supervisor.update(t, self.commander.timestamp, self._acc_reading, self.params.values, self._param_index)
+        self.supervisor.update(t, self.commander.timestamp, self._acc_reading, self._kernel_params)
 
     # ----- params -----------------------------------------------------------------------------
 
@@ -492,12 +465,12 @@ class CrazyflieSwarm:
     @property
     def truth_velocity(self) -> np.ndarray:
         """(N,3) true velocities, m/s."""
-        return self._read_only(self._vel)
+        return self._read_only(self._bodies.vel)
 
     @property
     def truth_quaternion(self) -> np.ndarray:
         """(N,4 xyzw) true attitudes."""
-        return self._read_only(self._quat)
+        return self._read_only(self._bodies.quat)
 
     @property
     def est_position(self) -> np.ndarray:
@@ -551,12 +524,12 @@ class CrazyflieSwarm:
     @property
     def motor_cmd(self) -> np.ndarray:
         """(N,4) motor.m1..m4 commands, 0..65535."""
-        return self._read_only(self._motor_cmd)
+        return self._read_only(self._motors.cmd)
 
     @property
     def thrust_cmd(self) -> np.ndarray:
         """(N,) the controller's thrust command (stabilizer.thrust), motor units."""
-        return self._read_only(self._control[:, 3])
+        return self._read_only(self._controllers.control[:, 3])
 
     @property
     def gyro_deg(self) -> np.ndarray:

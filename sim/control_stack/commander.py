@@ -8,6 +8,8 @@ DISABLE. The age of the accepted setpoint drives the supervisor's watchdog.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from sim.control_stack import setpoint as sp
@@ -25,6 +27,14 @@ MANUAL_THRUST_BASE = 10001.0
 MANUAL_THRUST_RANGE = 60000.0 - 10001.0
 
 
+class Commanded(NamedTuple):
+    """The setpoints the commander holds (modes (N,7), values (N,21)) and when each was accepted (N,) s."""
+
+    modes: np.ndarray
+    values: np.ndarray
+    timestamp: np.ndarray
+
+
 class Commander:
     """Stored setpoints (modes (N,7), values (N,21)), their priorities (N,) and timestamps (N,) in sim seconds."""
 
@@ -32,6 +42,7 @@ class Commander:
         self.modes, self.values = sp.null_setpoints(n)
         self.priority = np.full(n, PRIORITY_DISABLE, dtype=np.int64)
         self.timestamp = np.zeros(n)
+        self.record = Commanded(self.modes, self.values, self.timestamp)
 
     def set(self, mask: np.ndarray, modes: np.ndarray, values: np.ndarray, priority: int, t: float) -> np.ndarray:
         """Offer setpoints (rows of modes (N,7), values (N,21)) to the drones in mask (N,); returns the accepted mask."""

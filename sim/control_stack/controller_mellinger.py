@@ -15,6 +15,7 @@ import numpy as np
 
 from sim.control_stack.kernel_constants import KernelConstants
 from sim.control_stack import setpoint as sp
+from sim.control_stack.estimator import WorldEstimate
 from sim.jit import inlined_kernel
 
 MELLINGER_PARAMS = tuple(
@@ -38,15 +39,16 @@ def _clamp(x, limit):
 
 @inlined_kernel
 def mellinger_controller(
-    i: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray, est_quat: np.ndarray,
-    est_yaw_deg: float, gyro_dps: np.ndarray, memory: np.ndarray, control: np.ndarray, values: np.ndarray,
-    gidx: np.ndarray, k: KernelConstants,
+    i: int, modes: np.ndarray, values_sp: np.ndarray, estimate: WorldEstimate, gyro_dps: np.ndarray,
+    memory: np.ndarray, control: np.ndarray, values: np.ndarray, gidx: np.ndarray, k: KernelConstants,
 ) -> None:
     """One 500 Hz Mellinger update of drone i; writes control[i] (roll, pitch, yaw int16 commands, thrust).
 
     gyro_dps (3,) is drone i's body rate (deg/s, math signs); memory (N, 8) its integrators and the
-    previous rate error.
+    previous rate error; the estimate's yaw is its firmware roll/pitch/yaw's (estimate.rpy_fw).
     """
+    est_pos, est_vel, est_quat, est_rpy_fw = estimate
+    est_yaw_deg = est_rpy_fw[i, 2]
     dt = k.dt * k.attitude_divider
     g = gidx
     if modes[i, sp.MODE_Z] == sp.DISABLE and values_sp[i, sp.THRUST] <= 0.0:

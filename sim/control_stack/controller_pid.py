@@ -62,7 +62,7 @@ def _run_axis(i, axis, error, desired, integ, prev, values, gidx, dt, i_limit, o
     base = 4 * axis
     return pid_update(
         i, axis, error, desired, integ, prev,
-        values[i, gidx[base]], values[i, gidx[base + 1]], values[i, gidx[base + 2]], values[i, gidx[base + 3]],
+        (values[i, gidx[base]], values[i, gidx[base + 1]], values[i, gidx[base + 2]], values[i, gidx[base + 3]]),
         dt, i_limit, output_limit,
     )
 

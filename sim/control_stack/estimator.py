@@ -41,6 +41,33 @@ class EstimatorConstants(NamedTuple):
     noise_step: float
 
 
+class EstimatorState(NamedTuple):
+    """The filters of N drones as the kernels take them: state (N, 9), reference quaternion (N, 4 wxyz), rotation
+    (N, 3, 3), covariance (N, 9, 9), last averaged accelerometer (N, 3), outlier level (N,), where a reset restarts
+    (N, 3), the initial variances (9,), the constants and the process noise (9,) per firmware loop."""
+
+    x: np.ndarray
+    q: np.ndarray
+    rotation: np.ndarray
+    covariance: np.ndarray
+    acc: np.ndarray
+    level: np.ndarray
+    initial_positions: np.ndarray
+    initial_variance: np.ndarray
+    k: EstimatorConstants
+    noise_per_loop: np.ndarray
+
+
+class WorldEstimate(NamedTuple):
+    """stateEstimate in the world frame as the controllers read it: position (N, 3), velocity (N, 3), attitude
+    (N, 4 xyzw), and the attitude as the firmware's roll, pitch, yaw (N, 3) deg (pitch negated)."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    quat: np.ndarray
+    rpy_fw: np.ndarray
+
+
 class EstimatorInputError(ValueError):
     """Estimator input with the wrong shape or a meaningless value."""
 
@@ -313,8 +340,10 @@ def reset_rows(mask, positions, state, q, rotation, covariance, acc, level, init
 
 
 @kernel
-def world_estimate(state, q, rotation, position, velocity, quaternion_xyzw, lo, hi):
-    """stateEstimate of drones lo..hi-1: position (N, 3), world velocity R v (N, 3) and attitude (N, 4 xyzw) into the outputs."""
+def world_estimate(est, estimate, lo, hi):
+    """stateEstimate of drones lo..hi-1: position, world velocity R v and attitude (xyzw) into estimate's arrays."""
+    state, q, rotation = est.x, est.q, est.rotation
+    position, velocity, quaternion_xyzw = estimate.pos, estimate.vel, estimate.quat
     for i in range(lo, hi):
         for axis in range(3):
             position[i, axis] = state[i, axis]
@@ -405,6 +434,8 @@ class KalmanEstimator:
             float(p.process_noise_step_s),
         )
         self._noise_per_loop = self._process_noise_per_loop()
+        self.record = EstimatorState(self._x, self._q, self._rotation, self._P, self._acc, self._outlier_level,
+                                     self._initial_positions, self._initial_variance, self._k, self._noise_per_loop)
         self._not_flying = np.zeros(self.n, dtype=bool)
         self.reset(np.ones(self.n, dtype=bool), initial_positions)
 
@@ -453,13 +484,7 @@ class KalmanEstimator:
         """
         mask = self._mask_argument(mask)
         positions = self._positions_argument(positions)
-        reset_rows(mask, positions, *self.arrays()[:9])
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The filter's arrays as the compiled kernels take them: state, quaternion, rotation, covariance,
-        accelerometer, outlier level, initial positions and variances, constants, per-loop process noise."""
-        return (self._x, self._q, self._rotation, self._P, self._acc, self._outlier_level, self._initial_positions,
-                self._initial_variance, self._k, self._noise_per_loop)
+        reset_rows(mask, positions, *self.record[:9])
 
     def predict(self, dt: float, acc: np.ndarray, gyro: np.ndarray, flying: np.ndarray | None = None) -> None:
         """Propagate every drone `dt` seconds with its averaged IMU (acc (N, 3) m/s^2, gyro (N, 3) rad/s, body frame).

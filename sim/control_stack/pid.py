@@ -10,14 +10,16 @@ from sim.jit import inlined_kernel
 @inlined_kernel
 def pid_update(
     i: int, axis: int, error: float, desired: float, integ: np.ndarray, prev_error: np.ndarray,
-    kp: float, ki: float, kd: float, kff: float, dt: float, i_limit: float, output_limit: float,
+    gains: tuple[float, float, float, float], dt: float, i_limit: float, output_limit: float,
 ) -> float:
-    """One pidUpdate of drone i's PID `axis` (integ, prev_error: (N, axes) memory); returns the output.
+    """One pidUpdate of drone i's PID `axis` (integ, prev_error: (N, axes) memory) with gains (kp, ki, kd, kff);
+    returns the output.
 
     P on the error, D on the error difference (no derivative filter: the modelled gains have it
     off), the integral clamped to +-i_limit when i_limit > 0, feed-forward kff * desired, and the
     sum clamped to +-output_limit when output_limit > 0.
     """
+    kp, ki, kd, kff = gains
     derivative = (error - prev_error[i, axis]) / dt
     integral = integ[i, axis] + error * dt
     if i_limit > 0.0:

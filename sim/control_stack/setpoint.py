@@ -8,6 +8,8 @@ roll/pitch/yaw (deg, firmware pitch sign), attitude rate roll/pitch/yaw (deg/s),
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 DISABLE = 0
@@ -32,6 +34,13 @@ QUAT_X, QUAT_Y, QUAT_Z, QUAT_W = 15, 16, 17, 18
 THRUST = 19
 VELOCITY_BODY = 20
 N_VALUES = 21
+
+
+class Setpoints(NamedTuple):
+    """N drones' setpoints as the controllers take them: modes (N, N_MODES) int64 and values (N, N_VALUES)."""
+
+    modes: np.ndarray
+    values: np.ndarray
 
 
 def null_setpoints(n: int) -> tuple[np.ndarray, np.ndarray]:

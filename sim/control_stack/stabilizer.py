@@ -9,18 +9,23 @@ N. Everything slower (commander, planner, supervisor, estimator) runs in numpy b
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from firmware_params.param_file import CONTROLLER_MELLINGER
+from firmware_params.param_file import CONTROLLER_MELLINGER, CONTROLLER_PID
 from sim.control_stack.kernel_constants import KernelConstants
 from sim.control_stack import setpoint as sp
-from sim.jit import borrowed, inlined_kernel, kernel
+from sim.jit import inlined_kernel, kernel
 from sim.control_stack.controller_mellinger import N_MELLINGER_STATE, mellinger_controller
 from sim.control_stack.controller_pid import (
-    DES_YAW, attitude_controller, position_controller, reset_pid_state, setpoint_yaw, update_desired_yaw,
+    DES_YAW, N_AXES, attitude_controller, position_controller, reset_pid_state, setpoint_yaw, update_desired_yaw,
 )
-from sim.dynamics import dynamics_step
+from sim.control_stack.estimator import WorldEstimate
+from sim.dynamics import Bodies, Motors, dynamics_step
+from sim.imu import ImuState
+from sim.kernel_records import borrowed_record
+from sim.params import KernelParams
 from sim.control_stack.power_distribution import legacy_mixer
 
 
@@ -33,37 +38,57 @@ def estimate_rpy_deg(quat: np.ndarray, i: int, out: np.ndarray) -> None:
     out[i, 2] = math.degrees(math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
 
 
+class Controllers(NamedTuple):
+    """Each drone's controller (stabilizer.controller: PID or Mellinger) and its state.
+
+    control (N,4) is the output (roll, pitch, yaw int16 commands, thrust); integ and prev
+    (N, N_AXES) the PID integrals and previous errors, desired (N,4) the PID's desired attitude
+    and thrust, mellinger (N, N_MELLINGER_STATE) the Mellinger memory, prev_modes (N, N_MODES)
+    the setpoint modes of the last call (a change resets the controller); gyro_dps (3,) is scratch.
+    """
+
+    kind: np.ndarray
+    control: np.ndarray
+    integ: np.ndarray
+    prev: np.ndarray
+    desired: np.ndarray
+    mellinger: np.ndarray
+    prev_modes: np.ndarray
+    gyro_dps: np.ndarray
+
+
+def pid_controllers(n: int) -> Controllers:
+    """N PID controllers at rest."""
+    return Controllers(
+        np.full(n, CONTROLLER_PID, dtype=np.int64), np.zeros((n, 4)), np.zeros((n, N_AXES)), np.zeros((n, N_AXES)),
+        np.zeros((n, 4)), np.zeros((n, N_MELLINGER_STATE)), np.zeros((n, sp.N_MODES), dtype=np.int64), np.empty(3),
+    )
+
+
 @kernel
 def run_main_loop(
-    n_ticks: int, tick0: int, modes: np.ndarray, values_sp: np.ndarray, est_pos: np.ndarray, est_vel: np.ndarray,
-    est_quat: np.ndarray, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, omega: np.ndarray,
-    motor_thrust: np.ndarray, motor_cmd: np.ndarray, allowed: np.ndarray, control: np.ndarray, integ: np.ndarray,
-    prev: np.ndarray, desired: np.ndarray, mel_memory: np.ndarray, prev_modes: np.ndarray,
-    controller_type: np.ndarray, values: np.ndarray, gidx_pid: np.ndarray, gidx_mel: np.ndarray, k: KernelConstants,
-    specific_force: np.ndarray, acc_sum: np.ndarray, gyro_sum: np.ndarray, last_motor_on: np.ndarray,
-    gyro_bias: np.ndarray, est_rpy_fw: np.ndarray, gyro_dps: np.ndarray, lo: int, hi: int,
+    n_ticks: int, tick0: int, setpoints: sp.Setpoints, estimate: WorldEstimate, bodies: Bodies, motors: Motors,
+    controllers: Controllers, params: KernelParams, k: KernelConstants, imu: ImuState, lo: int, hi: int,
 ) -> None:
-    """Run drones lo..hi-1 n_ticks main-loop ticks starting at tick number tick0 (array shapes in the module docstrings).
+    """Run drones lo..hi-1 n_ticks main-loop ticks starting at tick number tick0 (array shapes in the records' docstrings).
 
-    The estimate's attitude (est_quat (N,4 xyzw)) is converted once per call to the firmware's
-    roll/pitch/yaw. Per drone and tick: reset the controller when the setpoint's modes changed,
-    run the PID's 100 Hz position loop and 500 Hz attitude loop or the 500 Hz Mellinger
-    controller (per controller_type), mix, and step the body. The rate loop reads the body rates
-    plus the IMU's current gyro bias gyro_bias (N,3) rad/s (its white noise is left to the 100 Hz
-    readings). acc_sum and gyro_sum (N,3) accumulate specific force and body rates for the
-    estimator's IMU average; last_motor_on (N,) records the time a motor last ran (flight detection).
-    est_rpy_fw (N,3) and gyro_dps (3,) are scratch. The arguments are borrowed (sim.jit.borrowed)
-    for the helpers every tick inlines.
+    The estimate's attitude (estimate.quat (N,4 xyzw)) is converted once per call to the firmware's
+    roll/pitch/yaw (into estimate.rpy_fw). Per drone and tick: reset the controller when the
+    setpoint's modes changed, run the PID's 100 Hz position loop and 500 Hz attitude loop or the
+    500 Hz Mellinger controller (per controllers.kind), mix, and step the body. The rate loop
+    reads the body rates plus the IMU's current gyro bias (its white noise is left to the 100 Hz
+    readings). imu.acc_sum and imu.gyro_sum accumulate specific force and body rates for the
+    estimator's IMU average; motors.last_on records the time a motor last ran (flight detection).
+    The records' arrays are borrowed (sim.kernel_records) for the helpers every tick inlines.
     """
-    modes, values_sp, est_pos, est_vel = borrowed(modes), borrowed(values_sp), borrowed(est_pos), borrowed(est_vel)
-    est_quat, pos, vel, quat, omega = borrowed(est_quat), borrowed(pos), borrowed(vel), borrowed(quat), borrowed(omega)
-    motor_thrust, motor_cmd, allowed = borrowed(motor_thrust), borrowed(motor_cmd), borrowed(allowed)
-    control, integ, prev, desired = borrowed(control), borrowed(integ), borrowed(prev), borrowed(desired)
-    mel_memory, prev_modes, controller_type = borrowed(mel_memory), borrowed(prev_modes), borrowed(controller_type)
-    values, gidx_pid, gidx_mel = borrowed(values), borrowed(gidx_pid), borrowed(gidx_mel)
-    specific_force, acc_sum, gyro_sum = borrowed(specific_force), borrowed(acc_sum), borrowed(gyro_sum)
-    last_motor_on, gyro_bias = borrowed(last_motor_on), borrowed(gyro_bias)
-    est_rpy_fw, gyro_dps = borrowed(est_rpy_fw), borrowed(gyro_dps)
+    setpoints, estimate, bodies, motors = borrowed_record(setpoints), borrowed_record(estimate), borrowed_record(bodies), borrowed_record(motors)
+    controllers, params, imu = borrowed_record(controllers), borrowed_record(params), borrowed_record(imu)
+    modes, values_sp = setpoints
+    est_pos, est_vel, est_quat, est_rpy_fw = estimate
+    controller_type, control, integ, prev, desired, mel_memory, prev_modes, gyro_dps = controllers
+    values, gidx_pid, gidx_mel = params.values, params.pid_gains, params.mellinger_gains
+    omega, motor_cmd, allowed, last_motor_on = bodies.omega, motors.cmd, motors.allowed, motors.last_on
+    acc_sum, gyro_sum, gyro_bias, specific_force = imu.acc_sum, imu.gyro_sum, imu.gyro_bias, bodies.specific_force
     position_divider = int(k.position_divider)
     attitude_divider = int(k.attitude_divider)
     for i in range(lo, hi):
@@ -87,8 +112,7 @@ def run_main_loop(
             attitude_tick = tick % attitude_divider == 0
             if mellinger:
                 if attitude_tick:
-                    mellinger_controller(i, modes, values_sp, est_pos, est_vel, est_quat, est_rpy_fw[i, 2], gyro_dps,
-                                         mel_memory, control, values, gidx_mel, k)
+                    mellinger_controller(i, modes, values_sp, estimate, gyro_dps, mel_memory, control, values, gidx_mel, k)
             else:
                 if attitude_tick:
                     update_desired_yaw(i, modes, values_sp, est_rpy_fw[i, 2], held_yaw, desired, values, gidx_pid, k)
@@ -106,7 +130,7 @@ def run_main_loop(
             legacy_mixer(i, control, allowed, motor_cmd, k)
             if motor_cmd[i, 0] > 0.0 or motor_cmd[i, 1] > 0.0 or motor_cmd[i, 2] > 0.0 or motor_cmd[i, 3] > 0.0:
                 last_motor_on[i] = (tick + 1) * k.dt
-            dynamics_step(i, pos, vel, quat, omega, motor_thrust, motor_cmd, specific_force, k)
+            dynamics_step(i, bodies, motors, k)
             for axis in range(3):
                 acc_sum[i, axis] += specific_force[i, axis]
                 gyro_sum[i, axis] += omega[i, axis]

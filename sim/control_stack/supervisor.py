@@ -14,6 +14,7 @@ import numpy as np
 
 from firmware_params import CrazyflieConstants
 from sim.jit import kernel
+from sim.params import KernelParams
 
 PRE_FLIGHT_CHECKS_NOT_PASSED = 0
 PRE_FLIGHT_CHECKS_PASSED = 1
@@ -54,15 +55,7 @@ IS_ARMED = _state_table(_ARMED_STATES)
 IS_MOTORS_ALLOWED = _state_table(_MOTORS_ALLOWED)
 IS_CAN_FLY = _state_table(_CAN_FLY)
 
-# The params the supervisor reads, in the order of the index array its kernel takes.
-SUPERVISOR_PARAMS = ("stabilizer.stop", "supervisor.tmblChckEn", "supervisor.landedTimeout")
-P_STOP, P_TUMBLE_CHECK, P_LANDED_TIMEOUT = range(3)
 MS_PER_S = 1000.0
-
-# Rows of the flag array (3, N) and the timer array (5, N).
-AUTO_ARM, TUMBLED, EMERGENCY = range(3)
-LAST_MOTOR_ON, LANDED_SINCE, TILT_SINCE, UPSIDE_DOWN_SINCE, KEEPALIVE_AT = range(5)
-
 
 
 class SupervisorConstants(NamedTuple):
@@ -79,33 +72,49 @@ class SupervisorConstants(NamedTuple):
     gravity: float
 
 
+class SupervisorState(NamedTuple):
+    """The supervisor's state (N,) int64, its flags (N,) bool and timers (N,) sim s, and its constants."""
+
+    state: np.ndarray
+    auto_arm: np.ndarray
+    tumbled: np.ndarray
+    emergency: np.ndarray
+    last_motor_on: np.ndarray  # when a motor last ran above idle (set by the 1 kHz loop)
+    landed_since: np.ndarray
+    tilt_since: np.ndarray
+    upside_down_since: np.ndarray
+    keepalive_at: np.ndarray  # the last emergency-stop keep-alive, NaN before the first
+    k: SupervisorConstants
+
+
 @kernel
-def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_values, param_index, k, lo, hi):
+def supervisor_update(t, sup, setpoint_timestamp, acc, params, lo, hi):
     """One 25 Hz supervisor step of drones lo..hi-1 (Supervisor.update); acc (N, 3) is the last accelerometer reading, m/s^2."""
+    k, values = sup.k, params.values
     for i in range(lo, hi):
-        if param_values[i, param_index[P_STOP]] != 0.0:
-            flags[EMERGENCY, i] = True
+        if values[i, params.stop] != 0.0:
+            sup.emergency[i] = True
         acc_z_g = acc[i, 2] / k.gravity
         if acc_z_g < k.tumble_low_g:
-            timers[TILT_SINCE, i] = min(timers[TILT_SINCE, i], t)
+            sup.tilt_since[i] = min(sup.tilt_since[i], t)
         else:
-            timers[TILT_SINCE, i] = np.inf
+            sup.tilt_since[i] = np.inf
         if acc_z_g < k.tumble_upside_down_g:
-            timers[UPSIDE_DOWN_SINCE, i] = min(timers[UPSIDE_DOWN_SINCE, i], t)
+            sup.upside_down_since[i] = min(sup.upside_down_since[i], t)
         else:
-            timers[UPSIDE_DOWN_SINCE, i] = np.inf
-        tumbled = param_values[i, param_index[P_TUMBLE_CHECK]] != 0.0 and (
-            t - timers[TILT_SINCE, i] > k.tumble_low_time or t - timers[UPSIDE_DOWN_SINCE, i] > k.tumble_upside_down_time
+            sup.upside_down_since[i] = np.inf
+        tumbled = values[i, params.tumble_check] != 0.0 and (
+            t - sup.tilt_since[i] > k.tumble_low_time or t - sup.upside_down_since[i] > k.tumble_upside_down_time
         )
-        flags[TUMBLED, i] = tumbled
-        keepalive = timers[KEEPALIVE_AT, i]
+        sup.tumbled[i] = tumbled
+        keepalive = sup.keepalive_at[i]
         if np.isfinite(keepalive) and t - keepalive > k.emergency_watchdog:
-            flags[EMERGENCY, i] = True
-        flying = t - timers[LAST_MOTOR_ON, i] < k.flying_window
-        auto_arm = flags[AUTO_ARM, i]
+            sup.emergency[i] = True
+        flying = t - sup.last_motor_on[i] < k.flying_window
+        auto_arm = sup.auto_arm[i]
         age = t - setpoint_timestamp[i]
-        landed_timeout = param_values[i, param_index[P_LANDED_TIMEOUT]] / MS_PER_S
-        s = state[i]
+        landed_timeout = values[i, params.landed_timeout] / MS_PER_S
+        s = sup.state[i]
         new = s
         in_flight = s == FLYING or s == WARNING_LEVEL_OUT
         if s == PRE_FLIGHT_CHECKS_NOT_PASSED and not tumbled:
@@ -118,7 +127,7 @@ def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_va
             new = FLYING
         if s == LANDED and flying:
             new = FLYING
-        if s == LANDED and not flying and t - timers[LANDED_SINCE, i] > landed_timeout:
+        if s == LANDED and not flying and t - sup.landed_since[i] > landed_timeout:
             new = RESET
         if s == RESET:
             new = PRE_FLIGHT_CHECKS_NOT_PASSED
@@ -131,50 +140,50 @@ def supervisor_update(t, state, flags, timers, setpoint_timestamp, acc, param_va
                 new = FLYING
             if not flying and new != EXCEPT_FREE_FALL:
                 new = LANDED
-                timers[LANDED_SINCE, i] = t
+                sup.landed_since[i] = t
             if tumbled:
                 new = CRASHED
         if s == EXCEPT_FREE_FALL:
             new = LOCKED
-        if flags[EMERGENCY, i] and s != LOCKED and s != EXCEPT_FREE_FALL:
+        if sup.emergency[i] and s != LOCKED and s != EXCEPT_FREE_FALL:
             new = EXCEPT_FREE_FALL
         if s == LOCKED:
             new = LOCKED
-        state[i] = new
+        sup.state[i] = new
 
 
 class Supervisor:
-    """Supervisor state (N,) and the timers behind it; all times are sim seconds.
+    """Supervisor state (N,) and the flags and timers behind it (the record the kernel takes); all times are sim seconds.
 
     The simulation starts after boot: pre-flight checks passed and auto-armed (ReadyToFly).
-    Flags (auto_arm, tumbled, emergency) and timers are rows of two arrays, as the kernel takes them.
     """
 
     def __init__(self, n: int, constants: CrazyflieConstants):
         c = constants
         self.c = constants
-        self.state = np.full(n, READY_TO_FLY, dtype=np.int64)
-        self.flags = np.zeros((3, n), dtype=bool)
-        self.flags[AUTO_ARM] = True
-        self.timers = np.zeros((5, n))
-        self.timers[LAST_MOTOR_ON] = -np.inf  # when a motor last ran above idle (set by the 1 kHz loop)
-        self.timers[TILT_SINCE] = np.inf
-        self.timers[UPSIDE_DOWN_SINCE] = np.inf
-        self.timers[KEEPALIVE_AT] = np.nan
-        self.auto_arm, self.tumbled, self.emergency = self.flags
-        self.last_motor_on, self.landed_since, self.tilt_since, self.upside_down_since, self.keepalive_at = self.timers
-        self.k = SupervisorConstants(
-            float(c.tumble_low_g), float(c.tumble_upside_down_g), float(c.tumble_low_time_s),
-            float(c.tumble_upside_down_time_s), float(c.emergency_stop_watchdog_s), float(c.flying_detect_window_s),
-            float(c.commander_wdt_level_out_s), float(c.commander_wdt_shutdown_s), float(c.gravity_mps2),
+        self.record = SupervisorState(
+            state=np.full(n, READY_TO_FLY, dtype=np.int64),
+            auto_arm=np.ones(n, dtype=bool),
+            tumbled=np.zeros(n, dtype=bool),
+            emergency=np.zeros(n, dtype=bool),
+            last_motor_on=np.full(n, -np.inf),
+            landed_since=np.zeros(n),
+            tilt_since=np.full(n, np.inf),
+            upside_down_since=np.full(n, np.inf),
+            keepalive_at=np.full(n, np.nan),
+            k=SupervisorConstants(
+                float(c.tumble_low_g), float(c.tumble_upside_down_g), float(c.tumble_low_time_s),
+                float(c.tumble_upside_down_time_s), float(c.emergency_stop_watchdog_s), float(c.flying_detect_window_s),
+                float(c.commander_wdt_level_out_s), float(c.commander_wdt_shutdown_s), float(c.gravity_mps2),
+            ),
         )
+        self.state, self.auto_arm, self.tumbled, self.emergency = self.record[:4]
+        self.keepalive_at = self.record.keepalive_at
 
-    def update(self, t: float, setpoint_timestamp: np.ndarray, acc: np.ndarray, param_values: np.ndarray,
-               param_index: np.ndarray) -> None:
+    def update(self, t: float, setpoint_timestamp: np.ndarray, acc: np.ndarray, params: KernelParams) -> None:
         """One 25 Hz supervisor step: a nonzero stabilizer.stop latches an emergency stop, then tumble detection,
-        watchdogs, emergency stops, state transitions (acc (N, 3) m/s^2; params through SUPERVISOR_PARAMS' index)."""
-        supervisor_update(t, self.state, self.flags, self.timers, setpoint_timestamp, acc, param_values, param_index, self.k,
-                          0, self.state.shape[0])
+        watchdogs, emergency stops, state transitions (acc (N, 3) m/s^2)."""
+        supervisor_update(t, self.record, setpoint_timestamp, acc, params, 0, self.state.shape[0])
 
     def emergency_stop(self, i: int) -> None:
         """Latch an emergency stop on drone i; applied at the next supervisor step (and motors stop then)."""

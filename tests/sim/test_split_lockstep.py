@@ -70,5 +70,5 @@ def test_below_the_safe_charge_a_full_throttle_battery_may_die_above_it_not():
     battery.soc[:] = [safe, safe - 0.05]
     full = np.full(2, 4.0 * constants.thrust_max_n)
     for _ in range(round(duration / 0.04)):
-        battery_update(0.04, full, 1.0, *battery.arrays(), 0, 2)
+        battery_update(0.04, full, 1.0, battery.record, 0, 2)
     assert battery.powered.tolist() == [True, False]
