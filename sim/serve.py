@@ -38,6 +38,7 @@ MAX_STEP_S = 0.05  # beyond this the sim has fallen behind wall time; it slips i
 DRAIN_LIMIT = 64  # datagrams read from one socket before the others get their turn
 STOP_WAIT_S = 5.0
 IP_RECVERR = 11  # linux/in.h; Python does not export it: ICMP errors of an unconnected socket, with their address
+SCAN_PROBE = b"\xff"  # the null packet cflib's UdpDriver.scan_interface sends to every port
 DEFAULT_SPACING_M = 0.5  # default start grid when no mission gives starts
 
 
@@ -242,6 +243,9 @@ class Server:
             if not link_up[drone]:
                 self.link_down_drops[drone] += 1
                 continue
+            if datagram == SCAN_PROBE and self.clients[drone] not in (None, address):
+                self._answer_probe(drone, address, datagram)
+                continue
             if self.clients[drone] is not None and address != self.clients[drone]:
                 with self.lock:
                     self.firmware.link_lost(drone)  # a new UDP peer is a new link: the old one's blocks go
@@ -255,6 +259,16 @@ class Server:
                 self._uplink.put(time.monotonic(), (drone, datagram))
                 continue
             self._deliver(drone, datagram)
+
+    def _answer_probe(self, drone: int, address: tuple[str, int], datagram: bytes) -> None:
+        """Answer a scan's probe at its own address; the drone's link, log blocks and console stay with its client."""
+        with self.lock:
+            replies = self.firmware.router.route(drone, datagram)
+        for reply in replies:
+            try:
+                self._sockets[drone].sendto(reply, address)
+            except OSError:
+                self.send_errors[drone] += 1
 
     def _deliver(self, drone: int, datagram: bytes) -> None:
         with self.lock:

@@ -99,3 +99,29 @@ def test_a_quiet_client_keeps_its_log_stream_and_a_closed_one_loses_it(one_drone
     assert wait_until(lambda: one_drone.links_lost[0] == 1, 5.0), "the closed client's log blocks were kept"
     with one_drone.lock:
         assert (one_drone.firmware.log.block_ids[0] == -1).all()
+
+
+def test_a_scan_probe_is_answered_without_taking_the_link_from_its_client(one_drone, cache_dir):
+    """cfclient's scan probes every port; a drone in use answers it and keeps streaming to the client it has."""
+    from cflib.crazyflie.log import LogConfig
+
+    samples: list[float] = []
+    with linked(one_drone.uris, cache_dir) as [link]:
+        config = LogConfig("scanned", 20)
+        config.add_variable("stateEstimate.z", "float")
+        config.data_received_cb.add_callback(lambda _t, data, _c: samples.append(data["stateEstimate.z"]))
+        link.cf.log.add_config(config)
+        config.start()
+        assert wait_until(lambda: samples, 5.0), "no log data"
+        client = one_drone.clients[0]
+        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        probe.settimeout(5.0)
+        try:
+            probe.connect((LOOPBACK, one_drone.base_port))
+            probe.send(b"\xff")
+            assert probe.recv(64)
+        finally:
+            probe.close()
+        received = len(samples)
+        assert wait_until(lambda: len(samples) > received + 10, 5.0), "the scan took the log stream"
+        assert one_drone.clients[0] == client and one_drone.links_lost[0] == 0
