@@ -96,11 +96,11 @@ def build_parser() -> argparse.ArgumentParser:
     doctor.add_parser(commands)
 
     if importlib.util.find_spec("cfswarm.lpv.cli") is not None:
-        from cfswarm import flocking_certificate
+        from cfswarm import certify_cli
         from cfswarm.lpv import cli as lpv_cli
 
         lpv_cli.add_parser(commands)
-        flocking_certificate.add_certify_parser(commands)
+        certify_cli.add_certify_parser(commands)
     from cfswarm.campaign import cli as campaign_cli
 
     campaign_cli.add_parsers(commands)

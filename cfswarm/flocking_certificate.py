@@ -1,4 +1,4 @@
-"""Theorem 5.1's certificate for one mission, and the `cfswarm certify` command that prints it.
+"""Theorem 5.1's certificate for one mission (`cfswarm certify`, cfswarm.certify_cli, prints it).
 
 c_V and c_Psi are the Lipschitz constants of the mission's flocking potential and field gradients
 (Assumptions 3, 4); gamma is identified from the SIL at the mission's operating point (reference
@@ -8,17 +8,13 @@ from the bounded-real LMI) unless given. The swarm comes from cfswarm.backend, a
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import math
-import sys
 
 import numpy as np
 
 from cfswarm.backend import open_simulated
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import PairPotential, sigma_norm_of_scalar
-from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
 from cfswarm.lpv.certificate import (
     SETTINGS,
     FlockingCertificate,
@@ -32,7 +28,7 @@ from cfswarm.lpv.lmi import DEFAULT_SOLVER
 from cfswarm.lpv.state_space import StateSpace
 from cfswarm.mission import Mission, load_mission
 from cfswarm.swarm_state import References
-from firmware_params import ConfigError, load_param_file
+from firmware_params import load_param_file
 
 
 def potential_lipschitz(potential: PairPotential, n_agents: int, dimension: int, samples: int = 20001) -> float:
@@ -143,36 +139,3 @@ def certify(mission: Mission, gamma: float | None = None, seed: int = 1, solver:
 def certify_mission(name_or_path: str, gamma: float | None = None, seed: int = 1, solver: str = DEFAULT_SOLVER) -> FlockingCertificate:
     """Load a mission (file or built-in name) and certify it."""
     return certify(load_mission(name_or_path), gamma=gamma, seed=seed, solver=solver)
-
-
-def add_certify_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register `certify --mission FILE [--gamma G] [--seed N]`: Theorem 5.1's damping condition for a mission."""
-    certify_command = subparsers.add_parser("certify", help="check Theorem 5.1's damping condition for a mission")
-    certify_command.add_argument("--mission", required=True, help="mission TOML file or built-in name")
-    certify_command.add_argument(
-        "--gamma", type=float, default=None, help="use this tracking-loop L2 gain instead of identifying it from the SIL"
-    )
-    certify_command.add_argument("--seed", type=int, default=1, help="seed of the identification run")
-    certify_command.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL; or SCS)")
-    certify_command.set_defaults(func=run_certify)
-    return certify_command
-
-
-def run_certify(args: argparse.Namespace) -> int:
-    """Print the Theorem 5.1 certificate of a mission; exit 0 if it holds, 1 if not, 2 bad mission, 3 no certificate."""
-    if args.gamma is not None and not (math.isfinite(args.gamma) and args.gamma > 0):
-        print(f"--gamma must be a positive, finite L2 gain of the tracking loop, got {args.gamma}", file=sys.stderr)
-        return 2
-    if args.seed < 0:
-        print(f"--seed must be a non-negative integer, got {args.seed}", file=sys.stderr)
-        return 2
-    try:
-        certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver or DEFAULT_SOLVER)
-    except ConfigError as exc:
-        print(f"bad mission: {exc}", file=sys.stderr)
-        return 2
-    except (LmiInfeasibleError, SolverFailedError, IdentificationError) as exc:
-        print(f"cannot certify: {exc}", file=sys.stderr)
-        return 3
-    print(certificate.summary())
-    return 0 if certificate.holds else 1

@@ -1,6 +1,6 @@
 """Command-line entry `cfswarm lpv synthesize`, registered on the main parser's subparsers.
 
-`cfswarm certify` needs missions and the simulator, so it lives outside the library: cfswarm.flocking_certificate.
+`cfswarm certify` needs missions and the simulator, so it lives outside the library: cfswarm.certify_cli.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
-"""Specification of `cfswarm lpv synthesize` and `cfswarm certify` as registered by cfswarm.lpv.cli and cfswarm.flocking_certificate."""
+"""Specification of `cfswarm lpv synthesize` and `cfswarm certify` as registered by cfswarm.lpv.cli and cfswarm.certify_cli."""
 
 import argparse
 
 import pytest
 
-from cfswarm.flocking_certificate import add_certify_parser
+from cfswarm.certify_cli import add_certify_parser
 from cfswarm.lpv.cli import add_parser
 
 
