@@ -61,7 +61,8 @@ def wait_flight(server, condition: Callable[[], bool], flight_s: float, poll_s: 
 def fly_for(server, flight_s: float) -> None:
     """Return once the served drones have flown flight_s more seconds of their own time."""
     start = float(server.swarm.t)
-    assert wait_until(lambda: float(server.swarm.t) - start >= flight_s, flight_s + FLIGHT_WALL_CAP_S), "emulator stopped"
+    flown = wait_until(lambda: float(server.swarm.t) - start >= flight_s, flight_s + FLIGHT_WALL_CAP_S)
+    assert flown, "the emulator stopped"
 
 
 def read_back(link, name: str, timeout_s: float = 5.0) -> str:

@@ -3,8 +3,9 @@
 basicparam and basiclog, read_eeprom, the memory tester's error counter that swarm_test_rig's
 memory checks read, autonomous_sequence (position setpoints, kalman.stateX/Y/Z logged, cflib's
 own reset_estimator), autonomous_sequence_high_level (a poly4d trajectory uploaded, defined and
-flown) and hl_commander_swarm through cflib's Swarm, twice on one server. Where an example sleeps
-for a fixed time, the test waits for the drone to report what the sleep was for.
+flown) and hl_commander_swarm through cflib's Swarm, then a second Swarm session on the same
+server. Where an example sleeps for a fixed time, the test waits for the drone to report what
+the sleep was for.
 """
 
 from __future__ import annotations
@@ -355,8 +356,9 @@ LEG_S = 1.0  # the example's flight_time is 2 s
 CORNER_M = 0.2  # where the estimate may be when the planner's leg ends: the PID lags a moving setpoint
 
 
-def fly_shared_sequence(scf, server, drone: int) -> None:
-    """The example's run_shared_sequence on one drone: PID controller, take off to 1 m, a square relative to there, land."""
+def fly_shared_sequence(scf, server, drone: int, legs: int = 4) -> None:
+    """The example's run_shared_sequence on one drone: PID controller, take off to 1 m, `legs` sides of a square
+    relative to there, land."""
     cf = scf.cf
     confirmed_write(cf, "stabilizer.controller", "1")
     cf.supervisor.send_arming_request(True)
@@ -372,7 +374,7 @@ def fly_shared_sequence(scf, server, drone: int) -> None:
 
     commander.takeoff(1.0, TAKEOFF_S)
     assert wait_until(arrived, TAKEOFF_S + 2.0), f"drone {drone}: takeoff reached {position.position}"
-    for leg in ([BOX_M, 0, 0], [0, BOX_M, 0], [-BOX_M, 0, 0], [0, -BOX_M, 0]):
+    for leg in ([BOX_M, 0, 0], [0, BOX_M, 0], [-BOX_M, 0, 0], [0, -BOX_M, 0])[:legs]:
         corner = corner + leg
         commander.go_to(*leg, 0.0, LEG_S, relative=True)
         assert wait_until(arrived, LEG_S + 2.0), f"drone {drone}: corner {corner} not reached: {position.position}"
@@ -382,7 +384,7 @@ def fly_shared_sequence(scf, server, drone: int) -> None:
     position.config.stop()
 
 
-def test_hl_commander_swarm_flies_its_square_twice_on_one_server(tmp_path):
+def test_hl_commander_swarm_flies_its_square_then_flies_again_on_one_server(tmp_path):
     starts = ARENA_CENTRE + np.array([[-0.8, -0.5, 0.0], [-0.2, -0.5, 0.0]])  # both squares stay in the arena
     cflib.crtp.init_drivers()
     with served(2, starts=starts) as server:
@@ -396,4 +398,5 @@ def test_hl_commander_swarm_flies_its_square_twice_on_one_server(tmp_path):
                     swarm.parallel_safe(lambda scf: scf.cf.commander.send_notify_setpoint_stop())
                     assert wait_until(lambda: server.swarm.commander.priority.tolist() == [PRIORITY_LOWEST] * 2, 2.0)
                 swarm.parallel_safe(lambda scf: reset_estimator_at_10_hz(scf.cf))  # Swarm.reset_estimators, at 10 Hz
-                swarm.parallel_safe(lambda scf: fly_shared_sequence(scf, server, drone_of[scf.cf.link_uri]))
+                legs = 1 if run else 4  # the second session proves it flies again: one side of the square is enough
+                swarm.parallel_safe(lambda scf: fly_shared_sequence(scf, server, drone_of[scf.cf.link_uri], legs))
