@@ -37,7 +37,8 @@ def weight_text(weight: FirstOrderWeight) -> str:
 
 def run_formation_example(args: argparse.Namespace) -> int:
     """Run the iff or coupled synthesis; exit 0 solved, 2 bad input or infeasible, 3 solver failure."""
-    from cfswarm.lpv.formation_design import load_formation_design, synthesize_coupled, synthesize_filter
+    from cfswarm.lpv.formation_cache import store_coupled
+    from cfswarm.lpv.formation_design import frozen_peak_gain, load_formation_design, synthesize_coupled, synthesize_filter
     from cfswarm.lpv.lmi import DEFAULT_SOLVER
     from firmware_params import ConfigError
 
@@ -45,8 +46,8 @@ def run_formation_example(args: argparse.Namespace) -> int:
         if value is not None:
             print(f"{flag} sets the unicycle-ct design; the {args.example} design is polytopic: drop {flag}", file=sys.stderr)
             return 2
-    if args.write_cache:
-        print(f"--write-cache stores the unicycle-ct controller; drop it for --example {args.example}", file=sys.stderr)
+    if args.write_cache and args.example == "iff":
+        print("--write-cache stores a controller (unicycle-ct or coupled); the filter needs none: drop it", file=sys.stderr)
         return 2
     solver = args.solver or DEFAULT_SOLVER
     try:
@@ -59,20 +60,25 @@ def run_formation_example(args: argparse.Namespace) -> int:
             print(f"    thesis (4.22): {weight_text(design.iff_thesis_filter)} I_2")
         else:
             result = synthesize_coupled(design, solver)
+            if args.write_cache:
+                store_coupled(result, design)
             modes = design.graph.modes()
-            statuses = ", ".join(report.status for report in result.reports)
-            print(f"gamma = {result.gamma:.4f}  (thesis {design.coupled_thesis_gamma:.2f})  solver {solver}: {statuses}")
+            print(f"gamma = {result.gamma:.4f}  (thesis {design.coupled_thesis_gamma:.2f})  solver {solver}: {result.report.status}")
             print(
-                f"lambda_2 = {modes.lambda_2():.4f} (thesis {design.thesis_lambda_2})  lambda_N = {modes.lambda_max():.4f} "
-                f"(thesis {design.thesis_lambda_max})  kappa(Z) = {modes.condition_number:.3f}"
+                f"certified at lambda_N = {modes.lambda_max():.4f} (thesis {design.thesis_lambda_max}); "
+                f"lambda_2 = {modes.lambda_2():.4f} (thesis {design.thesis_lambda_2}), kappa(Z) = {modes.condition_number:.3f}"
             )
-            print(f"a controller also scheduled on lambda would reach gamma = {result.gamma_scheduled:.4f}")
+            worst = frozen_peak_gain(design, result)
+            print(f"frozen modal loops at every follower eigenvalue, v_t in [-1, 1]: stable, peak gain {worst:.4f}")
     except ConfigError as exc:
         print(exc, file=sys.stderr)
         return 2
     except LmiInfeasibleError as exc:
         print(f"infeasible: {exc}", file=sys.stderr)
         return 2
+    except ValueError as exc:
+        print(f"no usable controller: {exc}", file=sys.stderr)
+        return 3
     except SolverFailedError as exc:
         print(f"solver failed: {exc}", file=sys.stderr)
         return 3

@@ -18,8 +18,8 @@ from cfswarm.lpv.lmi import DEFAULT_SOLVER, SolveReport
 from cfswarm.lpv.mixed_sensitivity import GeneralizedPlant
 from cfswarm.lpv.parameters import FirstOrderWeight, UnicycleDesign, load_unicycle_design
 from cfswarm.lpv.formation_graph import FormationGraph
-from cfswarm.lpv.state_space import StateSpace, first_order_filter
-from cfswarm.lpv.synthesis_modal import synthesize_modal
+from cfswarm.lpv.state_space import StateSpace, first_order_filter, lower_feedback
+from cfswarm.lpv.synthesis_modal import synthesize_vertices
 from cfswarm.lpv.unicycle_design import scheduling_range
 from cfswarm.lpv.unicycle_model import handle_point_lpv_discrete
 from firmware_params import DATA_DIR, ConfigError, is_finite, read_yaml
@@ -166,9 +166,9 @@ def filter_design_plant(design: FormationDesign) -> GeneralizedPlant:
 
 def synthesize_filter(design: FormationDesign, solver: str = DEFAULT_SOLVER) -> FilterSynthesis:
     """The robust information flow filter: least gamma_F of the loop of Figure 4.3 over full-order F (thesis 1.4509)."""
-    result = synthesize_modal([[filter_design_plant(design)]], solver, "robust information flow filter (Figure 4.3)")
+    result = synthesize_vertices([filter_design_plant(design)], solver, "robust information flow filter (Figure 4.3)")
     f = StateSpace(result.A[0], result.B[0], result.C[0], result.D[0], design.unicycle.sample_time_s)
-    return FilterSynthesis(result.gamma, f, result.reports[0])
+    return FilterSynthesis(result.gamma, f, result.report)
 
 
 def first_order_coefficients(system: StateSpace) -> tuple[float, float, float]:
@@ -188,30 +188,25 @@ def first_order_coefficients(system: StateSpace) -> tuple[float, float, float]:
 class CoupledSynthesis:
     """The coupled controller K_C(rho): inputs [e_f (2); e_t (2)], outputs [p (2); u_t (2)]; its gamma_c on the modal loop.
 
-    gamma_scheduled is the bound a controller also scheduled on lambda would reach (step 1 of
-    synthesize_modal); lambdas are the eigenvalues the design holds at, together with every one
-    in between (the LMIs are affine in lambda with a common slack).
+    lambdas are the eigenvalues the LMIs certify gamma at (under arbitrary variation of rho).
     """
 
     gamma: float
-    gamma_scheduled: float
     controller: PolytopicController
     lambdas: tuple[float, ...]
-    reports: tuple[SolveReport, ...]
+    report: SolveReport
 
 
 # Signal layout of the coupled modal plant: state [x_g (4), x_J (2), x_Wf (2), x_Wt (2), x_Wut (2)],
 # exogenous r (2), controls [p (2), u_t (2)], performance [W_f e_f, W_t e_t, W_ut u_t], measurements [e_f, e_t].
 
 
-def coupled_modal_plant(design: FormationDesign, theta: float, lam: float, measured_weights: bool = False) -> GeneralizedPlant:
+def coupled_modal_plant(design: FormationDesign, theta: float, lam: float) -> GeneralizedPlant:
     """The modal subsystem (4.16) of Laplacian eigenvalue lam with the shaping filters (4.24), frozen at theta = v_t.
 
     The agent (3.11) tracks the pre-filtered virtual reference J p; the measurements are the modal
     formation error e_f = lam (r - J p) and the tracking error e_t = J p - y_g (4.5); performance
-    is [W_f e_f; W_t e_t; W_ut u_t] (Figure 4.4). measured_weights appends the states of W_f and
-    W_t to the measurements: the controller can run those filters on e_f and e_t itself, so no
-    closed loop changes, but their near-integrators become detectable (see `synthesize_coupled`).
+    is [W_f e_f; W_t e_t; W_ut u_t] (Figure 4.4).
     """
     agent = handle_point_lpv_discrete(theta, design.unicycle.dt_constants, design.unicycle.sample_time_s)
     j = _filter(design.j, design)
@@ -254,11 +249,6 @@ def coupled_modal_plant(design: FormationDesign, theta: float, lam: float, measu
     C2[m:, jj] = j.C
     C2[m:, g] = -agent.C
     D21 = np.vstack([lam * np.eye(m), np.zeros((m, m))])
-    if measured_weights:
-        weights = np.zeros((2 * m, n))
-        weights[:m, f] = np.eye(m)
-        weights[m:, t] = np.eye(m)
-        C2, D21 = np.vstack([C2, weights]), np.vstack([D21, np.zeros((2 * m, m))])
     return GeneralizedPlant(A, B1, B2, C1, C2, D11, D12, D21, design.unicycle.sample_time_s)
 
 
@@ -269,13 +259,37 @@ def design_lambdas(design: FormationDesign) -> tuple[float, float]:
 
 
 def synthesize_coupled(design: FormationDesign, solver: str = DEFAULT_SOLVER) -> CoupledSynthesis:
-    """The coupled formation controller by Algorithm 1 on the modal subsystem at lambda_2 and lambda_N (thesis gamma_c 2.82)."""
+    """The coupled formation controller by Algorithm 1 on the modal subsystem of lambda_N (thesis gamma_c 2.82).
+
+    lambda_N sets the gain (3.09 alone, against about 0.24 at lambda_2 alone); at lambda_2 the
+    LMIs, alone or together with lambda_N, stop on a numerical error in every form tried (README,
+    LPV agents), so the synthesis certifies lambda_N under arbitrary variation of rho and the
+    other eigenvalues are checked on the closed loops it makes (tests/lpv/test_formation_coupled.py).
+    """
     scheduling = scheduling_range(design.unicycle)
-    lambdas = design_lambdas(design)
-    plants = [[coupled_modal_plant(design, float(theta), lam) for lam in lambdas] for theta in scheduling.vertices()]
-    result = synthesize_modal(plants, solver, "coupled formation controller (Algorithm 1, modal subsystem)")
+    lambdas = (design_lambdas(design)[1],)
+    plants = [coupled_modal_plant(design, float(theta), lambdas[0]) for theta in scheduling.vertices()]
+    result = synthesize_vertices(plants, solver, "coupled formation controller (Algorithm 1 at lambda_N)")
     controller = PolytopicController(
         A=result.A, B=result.B, C=result.C, D=result.D, scheduling=scheduling,
         sample_time=design.unicycle.sample_time_s, gamma=result.gamma,
     )
-    return CoupledSynthesis(result.gamma, result.gamma_scheduled, controller, lambdas, result.reports)
+    return CoupledSynthesis(result.gamma, controller, lambdas, result.report)
+
+
+def frozen_peak_gain(design: FormationDesign, synthesis: CoupledSynthesis, thetas: int = 5, frequencies: int = 3001) -> float:
+    """The largest peak gain of the frozen modal closed loops over every follower eigenvalue of the graph and v_t on a grid.
+
+    A check beside the LMI certificate, which holds at lambda_N: raises ValueError if a loop is unstable.
+    """
+    omega = np.linspace(1e-5, np.pi, frequencies) / design.unicycle.sample_time_s
+    worst = 0.0
+    for theta in synthesis.controller.scheduling.grid(thetas):
+        controller = synthesis.controller.frozen(float(theta))
+        for lam in design.graph.modes().eigenvalues[1:]:
+            plant = coupled_modal_plant(design, float(theta), float(lam))
+            loop = lower_feedback(plant.as_state_space(), controller, plant.n_measurements, plant.n_controls)
+            if not loop.is_stable():
+                raise ValueError(f"the coupled controller does not stabilise the modal loop at lambda {lam:.4f}, v_t {theta:.2f}")
+            worst = max(worst, loop.peak_gain(omega))
+    return worst

@@ -1,9 +1,8 @@
-"""Algorithm 1 on a modal subsystem: one DT polytopic LPV controller K(rho) for every Laplacian eigenvalue lambda at once.
+"""Algorithm 1 for vertex plants whose every matrix but B_u, D_zu, C_e and D_er may change between vertices.
 
-The modal plants (4.16)/(4.19) depend on rho (scheduled, measured) and on lambda (a constant the
-agent does not know), so the controller must be the same at lambda_2 and lambda_N (Corollary 4.1).
-lambda enters the measurement matrix, which breaks the linearising change of variables of
-Algorithm 1; with the slack block J held fixed it is linear again (see `synthesize_modal`).
+The modal subsystem (4.19) and the filter loop of Figure 4.3 carry their parameter in the
+performance channels too, which synthesis_dt's set-up (one B_r, C_z, D_zr for all vertices)
+does not allow; the LMIs stay linear in the plant data either way.
 """
 
 from __future__ import annotations
@@ -17,38 +16,28 @@ import numpy as np
 from cfswarm.lpv.lmi import DEFAULT_SOLVER, SolveReport, positive_definite, solve
 from cfswarm.lpv.mixed_sensitivity import GeneralizedPlant
 
-ADVICE = "no controller meets these weights at every vertex; relax the weights or narrow the parameter ranges"
+ADVICE = "no controller meets these weights at every vertex; relax the weights or narrow the parameter range"
 
 
 @dataclass(frozen=True)
 class VertexControllers:
-    """The controller at each rho vertex, the same for every lambda: A (V, n, n), B (V, n, n_e), C (V, n_u, n), D (V, n_u, n_e).
-
-    gamma is the certified l2 gain of the modal closed loop over all vertices; gamma_scheduled the
-    lower bound of a controller also scheduled on lambda (step 1), equal to gamma for one lambda.
-    """
+    """The controller at each vertex, A (V, n, n), B (V, n, n_e), C (V, n_u, n), D (V, n_u, n_e), and its certified l2 gain."""
 
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
     gamma: float
-    gamma_scheduled: float
-    reports: tuple[SolveReport, ...]
+    report: SolveReport
 
 
-def _check_structure(plants: Sequence[Sequence[GeneralizedPlant]]) -> None:
-    """B_u and D_zu the same at every vertex, C_e the same across rho (Assumption 2 of Algorithm 1)."""
-    first = plants[0][0]
-    for row in plants:
-        for plant in row:
-            for name in ("B2", "D12"):
-                if not np.array_equal(getattr(plant, name), getattr(first, name)):
-                    raise ValueError(f"Algorithm 1 needs {name} to be the same at every vertex (Assumption 2)")
-    for a in range(len(plants[0])):
-        for row in plants[1:]:
-            if not np.array_equal(row[a].C2, plants[0][a].C2) or not np.array_equal(row[a].D21, plants[0][a].D21):
-                raise ValueError("Algorithm 1 needs C_e and D_er to be the same at every rho vertex (Assumption 2)")
+def _check_structure(plants: Sequence[GeneralizedPlant]) -> None:
+    """Assumption 2 of Algorithm 1: B_u, D_zu, C_e and D_er the same at every vertex."""
+    first = plants[0]
+    for plant in plants[1:]:
+        for name in ("B2", "D12", "C2", "D21"):
+            if not np.array_equal(getattr(plant, name), getattr(first, name)):
+                raise ValueError(f"Algorithm 1 needs {name} to be the same at every vertex (Assumption 2)")
 
 
 def _dilated_lmi(plant: GeneralizedPlant, J, N, S, U, V, W, X, P_now, P_next, gamma) -> cp.Expression:
@@ -73,47 +62,6 @@ def _dilated_lmi(plant: GeneralizedPlant, J, N, S, U, V, W, X, P_now, P_next, ga
     )
 
 
-def _solve_vertices(plants, fixed_J: np.ndarray | None, solver: str, name: str):
-    """One LMI problem over all vertices (i, a) and all pairs (i now, j next) of the same lambda a.
-
-    fixed_J None: every vertex has its own controller variables (a controller scheduled on lambda
-    too). fixed_J given: the controller variables are shared across lambda, U and W shifted by the
-    lambda-dependent terms N A1 J + V C1 J and X C1 J that the recovery would otherwise leave in A_K
-    and C_K, which is linear because J is a constant.
-    """
-    n_rho, n_lambda = len(plants), len(plants[0])
-    first = plants[0][0]
-    n, n_u, n_e = first.n_states, first.n_controls, first.n_measurements
-    J = cp.Variable((n, n)) if fixed_J is None else fixed_J
-    N, S = cp.Variable((n, n)), cp.Variable((n, n))
-    gamma = cp.Variable(nonneg=True)
-    shared = fixed_J is not None
-    per_lambda = 1 if shared else n_lambda
-    U = [[cp.Variable((n, n)) for _ in range(per_lambda)] for _ in range(n_rho)]
-    V = [[cp.Variable((n, n_e)) for _ in range(per_lambda)] for _ in range(n_rho)]
-    W = [[cp.Variable((n_u, n)) for _ in range(per_lambda)] for _ in range(n_rho)]
-    X = [[cp.Variable((n_u, n_e)) for _ in range(per_lambda)] for _ in range(n_rho)]
-    P = [[cp.Variable((2 * n, 2 * n), symmetric=True) for _ in range(n_lambda)] for _ in range(n_rho)]
-    constraints = [positive_definite(p) for row in P for p in row]
-    for a in range(n_lambda):
-        for i in range(n_rho):
-            plant = plants[i][a]
-            if shared:
-                A1, C1 = plant.A - plants[i][0].A, plant.C2 - plants[i][0].C2
-                U_ia = U[i][0] + N @ A1 @ J + V[i][0] @ C1 @ J
-                W_ia = W[i][0] + X[i][0] @ C1 @ J
-                V_ia, X_ia = V[i][0], X[i][0]
-            else:
-                U_ia, V_ia, W_ia, X_ia = U[i][a], V[i][a], W[i][a], X[i][a]
-            for j in range(n_rho):
-                lmi = _dilated_lmi(plant, J, N, S, U_ia, V_ia, W_ia, X_ia, P[i][a], P[j][a], gamma)
-                constraints.append(positive_definite(lmi))
-    report = solve(cp.Problem(cp.Minimize(gamma), constraints), name, solver, advice=ADVICE)
-    J_value = J.value if fixed_J is None else fixed_J
-    values = [[(U[i][0].value, V[i][0].value, W[i][0].value, X[i][0].value)] for i in range(n_rho)]
-    return float(gamma.value), J_value, N.value, S.value, values, report
-
-
 def _recover(plant: GeneralizedPlant, J, N, S, U, V, W, X) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Algorithm 1, step 2: the vertex controller from the LMI variables with L = I and R = S - N J."""
     A, B, C = plant.A, plant.B2, plant.C2
@@ -125,22 +73,32 @@ def _recover(plant: GeneralizedPlant, J, N, S, U, V, W, X) -> tuple[np.ndarray, 
     return A_K, B_K, C_K, D_K
 
 
-def synthesize_modal(
-    plants: Sequence[Sequence[GeneralizedPlant]], solver: str = DEFAULT_SOLVER, name: str = "modal LPV synthesis"
+def synthesize_vertices(
+    plants: Sequence[GeneralizedPlant], solver: str = DEFAULT_SOLVER, name: str = "polytopic LPV synthesis"
 ) -> VertexControllers:
-    """Minimise the l2 gain of the modal closed loop over all (rho vertex i, lambda a) at once; plants[i][a].
+    """Minimise the l2 gain of the polytopic closed loop over vertex controllers (Algorithm 1, steps 1-2).
 
-    Step 1 lets the controller depend on lambda as well (convex, a lower bound); step 2 keeps that
-    slack block J and finds the one controller per rho vertex valid for every lambda. With one
-    lambda step 1 is Algorithm 1 itself and step 2 is skipped.
+    A common slack (J, N, S), a Lyapunov matrix per vertex, and the LMI for every pair (vertex now,
+    vertex next): arbitrarily fast variation of the parameter.
     """
     _check_structure(plants)
-    gamma_1, J, N, S, values, report_1 = _solve_vertices(plants, None, solver, f"{name}, step 1")
-    reports = (report_1,)
-    gamma = gamma_1
-    if len(plants[0]) > 1:
-        gamma, J, N, S, values, report_2 = _solve_vertices(plants, J, solver, f"{name}, step 2 (one controller for all lambda)")
-        reports += (report_2,)
-    matrices = [_recover(plants[i][0], J, N, S, *values[i][0]) for i in range(len(plants))]
+    first = plants[0]
+    n, n_u, n_e = first.n_states, first.n_controls, first.n_measurements
+    J, N, S = (cp.Variable((n, n)) for _ in range(3))
+    gamma = cp.Variable(nonneg=True)
+    U = [cp.Variable((n, n)) for _ in plants]
+    V = [cp.Variable((n, n_e)) for _ in plants]
+    W = [cp.Variable((n_u, n)) for _ in plants]
+    X = [cp.Variable((n_u, n_e)) for _ in plants]
+    P = [cp.Variable((2 * n, 2 * n), symmetric=True) for _ in plants]
+    constraints = [positive_definite(p) for p in P]
+    for i, plant in enumerate(plants):
+        for j in range(len(plants)):
+            constraints.append(positive_definite(_dilated_lmi(plant, J, N, S, U[i], V[i], W[i], X[i], P[i], P[j], gamma)))
+    report = solve(cp.Problem(cp.Minimize(gamma), constraints), name, solver, advice=ADVICE)
+    matrices = [
+        _recover(plant, J.value, N.value, S.value, U[i].value, V[i].value, W[i].value, X[i].value)
+        for i, plant in enumerate(plants)
+    ]
     A, B, C, D = (np.array([m[k] for m in matrices]) for k in range(4))
-    return VertexControllers(A, B, C, D, gamma=gamma, gamma_scheduled=gamma_1, reports=reports)
+    return VertexControllers(A, B, C, D, gamma=float(gamma.value), report=report)
