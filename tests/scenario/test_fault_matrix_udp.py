@@ -131,7 +131,7 @@ def test_killed_ground_station_leaves_drones_to_their_watchdog_and_a_readable_re
           start_flight(server, path, record) as flight):
         t0 = wait_for_line(flight, "phase configure", 60.0)
         wait_for_line(flight, "phase flock", 60.0)
-        time.sleep(3.0)
+        wait_for_line(flight, "] flock ", 60.0)  # the progress line 5 s into the flock: mid-flight on any machine
         killed_at = time.monotonic() - t0
         flight.send_signal(signal.SIGKILL)
         flight.wait(timeout=10)
