@@ -124,7 +124,8 @@ def regularised(weight: FirstOrderWeight, integrator_pole: float) -> FirstOrderW
     return FirstOrderWeight(weight.numerator, (1.0, -integrator_pole), discrete=True)
 
 
-def _filter(weight: FirstOrderWeight, design: FormationDesign, channels: int = PLANE) -> StateSpace:
+def weight_system(weight: FirstOrderWeight, design: FormationDesign, channels: int = PLANE) -> StateSpace:
+    """A weight or the pre-filter J of the design as a DT system, W I_channels at the agents' sample time (J for missions too)."""
     return first_order_filter(regularised(weight, design.integrator_pole), channels, design.unicycle.sample_time_s)
 
 
@@ -149,7 +150,7 @@ def filter_design_plant(design: FormationDesign) -> GeneralizedPlant:
     z_delta = r - z^-1 p and returns w, e = z_delta + w; performance is W_f e. State [p(k-1), x_Wf];
     inputs [w, r], control p; outputs [z_delta, W_f e], measurement e.
     """
-    w = _filter(design.iff_w_f, design, channels=1)
+    w = weight_system(design.iff_w_f, design, channels=1)
     a, b, c, d = (float(m[0, 0]) for m in (w.A, w.B, w.C, w.D))
     return GeneralizedPlant(
         A=np.array([[0.0, 0.0], [-b, a]]),
@@ -209,8 +210,8 @@ def coupled_modal_plant(design: FormationDesign, theta: float, lam: float) -> Ge
     is [W_f e_f; W_t e_t; W_ut u_t] (Figure 4.4).
     """
     agent = handle_point_lpv_discrete(theta, design.unicycle.dt_constants, design.unicycle.sample_time_s)
-    j = _filter(design.j, design)
-    wf, wt, wut = _filter(design.w_f, design), _filter(design.w_t, design), _filter(design.w_ut, design)
+    j = weight_system(design.j, design)
+    wf, wt, wut = weight_system(design.w_f, design), weight_system(design.w_t, design), weight_system(design.w_ut, design)
     if np.any(j.D != 0.0):
         raise ValueError("the pre-filter J must be strictly proper (4.2)")
     m = PLANE
