@@ -44,7 +44,9 @@ class Controllers(NamedTuple):
     control (N,4) is the output (roll, pitch, yaw int16 commands, thrust); integ and prev
     (N, N_AXES) the PID integrals and previous errors, desired (N,4) the PID's desired attitude
     and thrust, mellinger (N, N_MELLINGER_STATE) the Mellinger memory, prev_modes (N, N_MODES)
-    the setpoint modes of the last call (a change resets the controller); gyro_dps (3,) is scratch.
+    the setpoint modes of the last call (a change resets the controller); gyro_dps (N,3) the body
+    rates plus gyro bias the controllers read, deg/s (a row per drone, so two threads running the
+    halves of the swarm never share one).
     """
 
     kind: np.ndarray
@@ -61,7 +63,7 @@ def pid_controllers(n: int) -> Controllers:
     """N PID controllers at rest."""
     return Controllers(
         np.full(n, CONTROLLER_PID, dtype=np.int64), np.zeros((n, 4)), np.zeros((n, N_AXES)), np.zeros((n, N_AXES)),
-        np.zeros((n, 4)), np.zeros((n, N_MELLINGER_STATE)), np.zeros((n, sp.N_MODES), dtype=np.int64), np.empty(3),
+        np.zeros((n, 4)), np.zeros((n, N_MELLINGER_STATE)), np.zeros((n, sp.N_MODES), dtype=np.int64), np.zeros((n, 3)),
     )
 
 
@@ -85,7 +87,7 @@ def run_main_loop(
     controllers, params, imu = borrowed_record(controllers), borrowed_record(params), borrowed_record(imu)
     modes, values_sp = setpoints
     est_pos, est_vel, est_quat, est_rpy_fw = estimate
-    controller_type, control, integ, prev, desired, mel_memory, prev_modes, gyro_dps = controllers
+    controller_type, control, integ, prev, desired, mel_memory, prev_modes, gyro_rows = controllers
     values, gidx_pid, gidx_mel = params.values, params.pid_gains, params.mellinger_gains
     omega, motor_cmd, allowed, last_motor_on = bodies.omega, motors.cmd, motors.allowed, motors.last_on
     acc_sum, gyro_sum, gyro_bias, specific_force = imu.acc_sum, imu.gyro_sum, imu.gyro_bias, bodies.specific_force
@@ -94,6 +96,7 @@ def run_main_loop(
     for i in range(lo, hi):
         estimate_rpy_deg(est_quat, i, est_rpy_fw)
         held_yaw = setpoint_yaw(i, modes, values_sp)
+        gyro_dps = gyro_rows[i]
         mellinger = controller_type[i] == CONTROLLER_MELLINGER
         changed = False
         for m in range(sp.N_MODES):
