@@ -260,8 +260,7 @@ def run_lockstep(handoff, state, pool, lo, hi):
                 flying[i] = sup.state[i] == FLYING or sup.state[i] == WARNING_LEVEL_OUT
                 for axis in range(3):
                     est.acc[i, axis] = imu.acc[i, axis]
-            predict_all(est.x, est.q, est.rotation, est.covariance, imu.acc, imu.gyro, flying, dt, est.noise_per_loop,
-                        est.k, lo, hi)
+            predict_all(est, imu.acc, imu.gyro, flying, dt, lo, hi)
             t_end = tick_of[0] * dt_tick
             out = _lps_out(t_end - dt, lps.outages)
             for i in range(n):
@@ -270,12 +269,10 @@ def run_lockstep(handoff, state, pool, lo, hi):
                 listening[i] = not out and battery.powered[i] and mode_ok
             count, total = measure_tags(t_end, bodies.pos, listening, lps, pool, lo, hi)
             if total > 0:
-                fuse_tdoa(est.x, est.covariance, est.level, lps.tags, lps.values, count, lps.anchor_positions[KNOWN_POSITIONS],
-                          lps.k.firmware_std, est.k, scratch)
-                lost = finalize_all(est.x, est.q, est.rotation, est.covariance, est.k, lo, hi)
+                fuse_tdoa(est, lps.tags, lps.values, count, lps.anchor_positions[KNOWN_POSITIONS], lps.k.firmware_std, scratch)
+                lost = finalize_all(est, lo, hi)
                 if _any(lost, lo, hi):
-                    reset_rows(lost, est.initial_positions, est.x, est.q, est.rotation, est.covariance, est.acc, est.level,
-                               est.initial_positions, est.initial_variance, est.k)
+                    reset_rows(lost, est.initial_positions, est)
             thrust = motors.thrust
             for i in range(lo, hi):
                 battery.thrust_sum[i] += thrust[i, 0] + thrust[i, 1] + thrust[i, 2] + thrust[i, 3]

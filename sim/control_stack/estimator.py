@@ -21,6 +21,7 @@ import numpy as np
 
 from firmware_params.lps_params import EstimatorParams, KalmanParams, load_estimator_params
 from sim.jit import borrowed, inlined_kernel, kernel
+from sim.kernel_records import borrowed_record
 from sim.lps import TdoaBatch
 
 STATE_SIZE = 9  # x, y, z (world), px, py, pz (body velocity), d0, d1, d2 (attitude error)
@@ -123,7 +124,7 @@ def _rotation_matrix(q, rotation, i):
 
 
 @kernel
-def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per_loop, k, lo, hi):
+def predict_all(est, acc, gyro, flying, dt, lo, hi):
     """kalmanCorePredict and the process noise for drones lo..hi-1 (shapes as in KalmanEstimator).
 
     With theta = gyro dt the linearisation is
@@ -134,8 +135,8 @@ def predict_all(state, q, rotation, covariance, acc, gyro, flying, dt, noise_per
     of firmware loops (noise_per_loop (9,) variance each) is added to the diagonal and the
     covariance bounded.
     """
-    state, q, rotation, covariance = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance)
-    acc, gyro, flying, noise_per_loop = borrowed(acc), borrowed(gyro), borrowed(flying), borrowed(noise_per_loop)
+    est, acc, gyro, flying = borrowed_record(est), borrowed(acc), borrowed(gyro), borrowed(flying)
+    state, q, rotation, covariance, noise_per_loop, k = est.x, est.q, est.rotation, est.covariance, est.noise_per_loop, est.k
     g = k.gravity
     loops = dt / k.noise_step
     transition = np.zeros((STATE_SIZE, STATE_SIZE))
@@ -296,8 +297,9 @@ def _update_tdoa(state, covariance, level, drone, pos_a, pos_b, distance_diff, s
 
 
 @inlined_kernel
-def fuse_tdoa(state, covariance, level, tags, values, count, anchor_positions, std, k, ph):
+def fuse_tdoa(est, tags, values, count, anchor_positions, std, ph):
     """The first `count` TDoA measurements of the LPS kernel's buffers (sim.lps.measure_tags), all with one std."""
+    state, covariance, level, k = est.x, est.covariance, est.level, est.k
     for m in range(count):
         _tdoa_update(state, covariance, level, tags[0, m], anchor_positions, tags[1, m], anchor_positions, tags[2, m],
                      values[0, m], std * std, k, ph)
@@ -319,8 +321,10 @@ def _update_position(state, covariance, mask, positions, variance, level, k):
 
 
 @kernel
-def reset_rows(mask, positions, state, q, rotation, covariance, acc, level, initial_positions, initial_variance, k):
+def reset_rows(mask, positions, est):
     """Re-initialise the drones in mask (N,) at positions (N, 3) (KalmanEstimator.reset)."""
+    state, q, rotation, covariance, acc, level = est.x, est.q, est.rotation, est.covariance, est.acc, est.level
+    initial_positions, initial_variance, k = est.initial_positions, est.initial_variance, est.k
     for i in range(state.shape[0]):
         if mask[i]:
             for a in range(STATE_SIZE):
@@ -355,7 +359,7 @@ def world_estimate(est, estimate, lo, hi):
 
 
 @kernel
-def finalize_all(state, q, rotation, covariance, k, lo, hi):
+def finalize_all(est, lo, hi):
     """kalmanCoreFinalize for drones lo..hi-1 with a nonzero attitude error; returns the drones out of bounds (N,).
 
     The error delta is folded into the quaternion (q := q ⊗ exp(delta / 2)) and reset to zero;
@@ -363,7 +367,8 @@ def finalize_all(state, q, rotation, covariance, k, lo, hi):
     rows and columns. A drone whose position or velocity left the supervisor's bounds is
     flagged for re-initialisation.
     """
-    state, q, rotation, covariance = borrowed(state), borrowed(q), borrowed(rotation), borrowed(covariance)
+    est = borrowed_record(est)
+    state, q, rotation, covariance, k = est.x, est.q, est.rotation, est.covariance, est.k
     lost = np.zeros(state.shape[0], dtype=np.bool_)
     reset_jacobian = np.zeros((3, 3))
     rows = np.zeros((3, STATE_SIZE))
@@ -484,7 +489,7 @@ class KalmanEstimator:
         """
         mask = self._mask_argument(mask)
         positions = self._positions_argument(positions)
-        reset_rows(mask, positions, *self.record[:9])
+        reset_rows(mask, positions, self.record)
 
     def predict(self, dt: float, acc: np.ndarray, gyro: np.ndarray, flying: np.ndarray | None = None) -> None:
         """Propagate every drone `dt` seconds with its averaged IMU (acc (N, 3) m/s^2, gyro (N, 3) rad/s, body frame).
@@ -502,7 +507,7 @@ class KalmanEstimator:
         gyro = np.ascontiguousarray(gyro, dtype=float).reshape(self.n, 3)
         flying = self._not_flying if flying is None else np.ascontiguousarray(flying, dtype=bool)
         self._acc[:] = acc
-        predict_all(self._x, self._q, self._rotation, self._P, acc, gyro, flying, float(dt), self._noise_per_loop, self._k, 0, self.n)
+        predict_all(self.record, acc, gyro, flying, float(dt), 0, self.n)
 
     def update_tdoa(self, batch: TdoaBatch) -> None:
         """Fuse TDoA measurements (kalman_core's TDoA model) in batch order, then fold the attitude errors in.
@@ -542,7 +547,7 @@ class KalmanEstimator:
 
     def _finalize(self) -> None:
         """Fold the attitude errors into the quaternions; re-initialise drones that left the supervisor's bounds."""
-        lost = finalize_all(self._x, self._q, self._rotation, self._P, self._k, 0, self.n)
+        lost = finalize_all(self.record, 0, self.n)
         if lost.any():
             self.reset(lost, self._initial_positions)
 
