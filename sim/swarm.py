@@ -46,7 +46,7 @@ from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
 from sim.lockstep_thread import SecondHalf
 from sim.control_stack.supervisor import Supervisor
-from sim.wire import deliver_full_state, read_telemetry, send_full_state
+from sim.wire import Reception, deliver_full_state, read_telemetry, send_full_state
 
 CHUNK_PERIODS = 10  # estimator periods per compiled lockstep call at most (bounds the random numbers drawn ahead)
 SPLIT_MIN_DRONES = 20  # from this swarm size on the lockstep's halves run in two threads (measured break-even: about 14)
@@ -114,18 +114,18 @@ class CrazyflieSwarm:
         self._acc_reading[:, 2] = self.constants.gravity_mps2
         self._clock = lockstep.start_clock(self._ticks_per_hl, self._ticks_per_supervisor, LOCO_MODE_PARAM[self.anchors.mode])
         self._target_time = 0.0
-        self._t = 0.0  # clock[TICK] * main-loop period, kept beside the clock the lockstep advances
+        self._t = 0.0  # clock.tick * main-loop period, kept beside the clock the lockstep advances
         self._link_up = np.ones(n, dtype=bool)
         self._thrust_locked = np.ones(n, dtype=bool)  # legacy RPYT thrust lock, released by a zero-thrust packet
         self._last_packet = np.full(n, -np.inf)  # (N,) sim time of the last packet received
         apply_boot_faults(faults, self.params, self.lps)
         self._tdoa_log = TdoaEngineLog(self.lps, self.params, rng.spawn(1)[0])  # drawn only while a client logs it
 
-        self._full_state_modes, self._full_state_values = cmd.full_state_setpoint(
+        self._full_state = cmd.full_state_setpoint(
             np.zeros(3), np.zeros(3), np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3)
         )  # the row of a full-state setpoint with level attitude and zero rates; deliver_full_state fills in the motion
         self._wire = np.empty((3, n, 3))  # the last setpoints as quantised on the wire
-        self._accepted = np.empty(n, dtype=bool)
+        self._reception = Reception(self._link_up, self._last_packet, np.empty(n, dtype=bool))
         self._telemetry_arrays = (self.estimator.record.x, self.estimator.record.rotation, self._pos, self._link_up,
                                   self.battery.powered)
         period_s = self._ticks_per_hl * self._main_dt
@@ -320,11 +320,10 @@ class CrazyflieSwarm:
         Drones whose link is down drop the packet. Returns the (N,) mask the commanders accepted.
         """
         accepted = np.empty(self.n, dtype=bool)
-        c = self.commander
         deliver_full_state(
-            np.ascontiguousarray(mask, dtype=bool), self._link_up, *(np.ascontiguousarray(a, dtype=float) for a in (pos, vel, acc)),
-            self._full_state_modes, self._full_state_values, cmd.PRIORITY_CRTP, self.t, c.modes, c.values, c.priority,
-            c.timestamp, self._last_packet, accepted,
+            np.ascontiguousarray(mask, dtype=bool), *(np.ascontiguousarray(a, dtype=float) for a in (pos, vel, acc)),
+            self._full_state, cmd.PRIORITY_CRTP, self.t, self.commander.record,
+            Reception(self._link_up, self._last_packet, accepted),
         )
         self.hl.preempt(accepted)
         return accepted
@@ -336,12 +335,10 @@ class CrazyflieSwarm:
         mask (N,) bool and pos, vel, acc (N,3) float must be C-contiguous. If a setpoint is not
         finite nothing is sent: returns False, and finite (N,) says whose are.
         """
-        c = self.commander
-        if not send_full_state(pos, vel, acc, self._wire, finite, mask, self._link_up, self._full_state_modes,
-                               self._full_state_values, cmd.PRIORITY_CRTP, self._t, c.modes, c.values, c.priority,
-                               c.timestamp, self._last_packet, self._accepted):
+        if not send_full_state(pos, vel, acc, self._wire, finite, mask, self._full_state, cmd.PRIORITY_CRTP, self._t,
+                               self.commander.record, self._reception):
             return False
-        self.hl.preempt(self._accepted)
+        self.hl.preempt(self._reception.accepted)
         return True
 
     # ----- high-level commander ---------------------------------------------------------------

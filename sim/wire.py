@@ -3,6 +3,8 @@ D.1 type 6: mm, mm/s, mm/s^2 in int16), and the estimate the drones stream back.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from sim.control_stack import setpoint as sp
@@ -69,15 +71,26 @@ def read_telemetry(state, rotation, truth, link_up, powered, block, live):
     return everyone
 
 
+class Reception(NamedTuple):
+    """The drones' radio side of a delivery: whose link is up (N,), when each last received a packet (N,) s, and
+    whose commander accepted the setpoint (N,), the output."""
+
+    link_up: np.ndarray
+    last_packet: np.ndarray
+    accepted: np.ndarray
+
+
 @inlined_kernel
-def _deliver(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes,
-             stored_values, stored_priority, timestamp, last_packet, accepted):
+def _deliver(mask, position, velocity, acceleration, template, priority, t, commanded, reception):
     """deliver_full_state's work (its docstring)."""
+    modes, values = template
+    stored_modes, stored_values = commanded.modes, commanded.values
+    link_up, last_packet, accepted = reception
     for i in range(mask.shape[0]):
         accepted[i] = False
         if mask[i] and link_up[i]:
             last_packet[i] = t
-            if accept(i, priority, t, stored_priority, timestamp):
+            if accept(i, priority, t, commanded):
                 accepted[i] = True
                 for m in range(sp.N_MODES):
                     stored_modes[i, m] = modes[m]
@@ -90,25 +103,21 @@ def _deliver(mask, link_up, position, velocity, acceleration, modes, values, pri
 
 
 @kernel
-def deliver_full_state(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes,
-                       stored_values, stored_priority, timestamp, last_packet, accepted):
+def deliver_full_state(mask, position, velocity, acceleration, template, priority, t, commanded, reception):
     """Full-state setpoint packets to the drones in mask (N,): those whose link is up receive one at time t.
 
-    A received packet is radio activity (last_packet (N,) := t) and goes to the commander at
-    `priority`; where it is accepted (accepted (N,)) the stored setpoint becomes the row
-    template modes (7,), values (21,) with position, velocity, acceleration (N, 3) filled in.
+    A received packet is radio activity (reception.last_packet := t) and goes to the commander at
+    `priority`; where it is accepted (reception.accepted) the stored setpoint becomes the row
+    template (modes (7,), values (21,)) with position, velocity, acceleration (N, 3) filled in.
     """
-    _deliver(mask, link_up, position, velocity, acceleration, modes, values, priority, t, stored_modes, stored_values,
-             stored_priority, timestamp, last_packet, accepted)
+    _deliver(mask, position, velocity, acceleration, template, priority, t, commanded, reception)
 
 
 @kernel
-def send_full_state(position, velocity, acceleration, wire, finite, mask, link_up, modes, values, priority, t,
-                    stored_modes, stored_values, stored_priority, timestamp, last_packet, accepted):
+def send_full_state(position, velocity, acceleration, wire, finite, mask, template, priority, t, commanded, reception):
     """quantise_full_state, then deliver_full_state of the quantised setpoints, in one call; nothing is delivered
     unless every reference is finite (returns whether they are)."""
     if not _quantise(position, velocity, acceleration, wire, finite):
         return False
-    _deliver(mask, link_up, wire[0], wire[1], wire[2], modes, values, priority, t, stored_modes, stored_values,
-             stored_priority, timestamp, last_packet, accepted)
+    _deliver(mask, wire[0], wire[1], wire[2], template, priority, t, commanded, reception)
     return True

@@ -28,10 +28,12 @@ MANUAL_THRUST_RANGE = 60000.0 - 10001.0
 
 
 class Commanded(NamedTuple):
-    """The setpoints the commander holds (modes (N,7), values (N,21)) and when each was accepted (N,) s."""
+    """The setpoints the commander holds (modes (N,7), values (N,21)), their priorities (N,) and when each was
+    accepted (N,) s."""
 
     modes: np.ndarray
     values: np.ndarray
+    priority: np.ndarray
     timestamp: np.ndarray
 
 
@@ -42,12 +44,11 @@ class Commander:
         self.modes, self.values = sp.null_setpoints(n)
         self.priority = np.full(n, PRIORITY_DISABLE, dtype=np.int64)
         self.timestamp = np.zeros(n)
-        self.record = Commanded(self.modes, self.values, self.timestamp)
+        self.record = Commanded(self.modes, self.values, self.priority, self.timestamp)
 
     def set(self, mask: np.ndarray, modes: np.ndarray, values: np.ndarray, priority: int, t: float) -> np.ndarray:
         """Offer setpoints (rows of modes (N,7), values (N,21)) to the drones in mask (N,); returns the accepted mask."""
-        return _offer(np.ascontiguousarray(mask, dtype=bool), modes, values, int(priority), float(t),
-                      self.modes, self.values, self.priority, self.timestamp)
+        return _offer(np.ascontiguousarray(mask, dtype=bool), modes, values, int(priority), float(t), self.record)
 
     def relax_priority(self, i: int) -> None:
         """notify-setpoint-stop: drop drone i's priority to LOWEST so the high-level commander can take over."""
@@ -55,21 +56,22 @@ class Commander:
 
 
 @inlined_kernel
-def accept(i, priority, t, stored_priority, timestamp):
+def accept(i, priority, t, commanded):
     """Whether drone i's commander takes a setpoint of this priority (>= the stored one); if so it stores priority and time."""
-    if priority < stored_priority[i]:
+    if priority < commanded.priority[i]:
         return False
-    stored_priority[i] = priority
-    timestamp[i] = t
+    commanded.priority[i] = priority
+    commanded.timestamp[i] = t
     return True
 
 
 @kernel
-def _offer(mask, modes, values, priority, t, stored_modes, stored_values, stored_priority, timestamp):
+def _offer(mask, modes, values, priority, t, commanded):
     """Store the offered rows where mask and priority >= the stored priority; returns that accepted mask (N,)."""
+    stored_modes, stored_values = commanded.modes, commanded.values
     accepted = np.zeros(mask.shape[0], dtype=np.bool_)
     for i in range(mask.shape[0]):
-        if mask[i] and accept(i, priority, t, stored_priority, timestamp):
+        if mask[i] and accept(i, priority, t, commanded):
             accepted[i] = True
             for m in range(modes.shape[1]):
                 stored_modes[i, m] = modes[i, m]
