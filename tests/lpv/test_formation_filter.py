@@ -126,3 +126,10 @@ def test_cli_refuses_a_grid_for_the_filter(capsys):
     args = parser.parse_args(["lpv", "synthesize", "--example", "iff", "--grid", "3"])
     assert args.func(args) == 2
     assert "drop --grid" in capsys.readouterr().err
+
+
+def test_the_filter_synthesis_is_deterministic(design, synthesis):
+    again = synthesize_filter(design)
+    assert again.gamma == synthesis.gamma
+    for name in ("A", "B", "C", "D"):
+        assert np.array_equal(getattr(again.filter, name), getattr(synthesis.filter, name))
