@@ -43,7 +43,7 @@ from sim.dynamics import Bodies, Motors
 from sim.imu import ImuState, imu_sample
 from sim.jit import atomic_load, atomic_store, inlined_kernel, kernel
 from sim.kernel_records import borrowed_record
-from sim.lps import KNOWN_POSITIONS, LpsState, measure_tags
+from sim.lps import LpsState, measure_tags
 from sim.params import KernelParams
 
 LOCO_MODE_AUTO = 0
@@ -108,10 +108,11 @@ def half_state(state: LockstepState) -> tuple[LockstepState, list[tuple[np.ndarr
     clock, lps = state.clock, state.lps
     own_clock = clock._replace(tick=clock.tick.copy(), summed_ticks=clock.summed_ticks.copy(),
                                thrust_samples=clock.thrust_samples.copy())
-    own_lps = lps._replace(next_tx=lps.next_tx.copy(), heard=lps.heard.copy(), tags=np.empty_like(lps.tags),
-                           values=np.empty_like(lps.values))
+    own_lps = lps._replace(next_tx=lps.next_tx.copy(), heard_latest=lps.heard_latest.copy(),
+                           heard_ever=lps.heard_ever.copy(), tags=np.empty_like(lps.tags), values=np.empty_like(lps.values))
     pairs = [(own_clock.tick, clock.tick), (own_clock.summed_ticks, clock.summed_ticks),
-             (own_clock.thrust_samples, clock.thrust_samples), (own_lps.next_tx, lps.next_tx), (own_lps.heard, lps.heard)]
+             (own_clock.thrust_samples, clock.thrust_samples), (own_lps.next_tx, lps.next_tx),
+             (own_lps.heard_latest, lps.heard_latest), (own_lps.heard_ever, lps.heard_ever)]
     return state._replace(clock=own_clock, lps=own_lps), pairs
 
 
@@ -269,7 +270,7 @@ def run_lockstep(handoff, state, pool, lo, hi):
                 listening[i] = not out and battery.powered[i] and mode_ok
             count, total = measure_tags(t_end, bodies.pos, listening, lps, pool, lo, hi)
             if total > 0:
-                fuse_tdoa(est, lps.tags, lps.values, count, lps.anchor_positions[KNOWN_POSITIONS], lps.k.firmware_std, scratch)
+                fuse_tdoa(est, lps.tags, lps.values, count, lps.known_anchors, lps.k.firmware_std, scratch)
                 lost = finalize_all(est, lo, hi)
                 if _any(lost, lo, hi):
                     reset_rows(lost, est.initial_positions, est)

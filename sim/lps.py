@@ -15,12 +15,6 @@ from sim.kernel_records import borrowed_record
 from sim.random_pool import RandomPool, next_normal, next_uniform
 
 
-# Rows of the tag-state array heard (2, N, K).
-HEARD_LATEST = 0  # the tag holds anchor k's newest packet
-HEARD_EVER = 1  # the tag has paired a packet of anchor k (its LOCO2 memory marks the anchor valid)
-# Rows of the anchor array (2, K, 3).
-TRUE_POSITIONS = 0
-KNOWN_POSITIONS = 1
 UNIFORMS_PER_RECEPTION = 5  # arrival, partner choice, outlier test, size and sign
 
 
@@ -40,14 +34,18 @@ class LpsConstants(NamedTuple):
 
 
 class LpsState(NamedTuple):
-    """The LPS as the kernel takes it: the anchors' next transmission times (K,), the tags' state heard (2, N, K),
-    the anchor positions (2, K, 3), the multipath field (wavevectors (3, K * F), phases (K * F,)), the constants,
-    the outage windows (W, 2) [start, end) s, and output buffers for the measurements: tags (3, M) int64 (drone,
-    partner anchor, sender anchor) and values (2, M) (distance difference m, arrival time s)."""
+    """The LPS as the kernel takes it: the anchors' next transmission times (K,), the tags' state (N, K) bool (the
+    tag holds anchor k's newest packet; it has ever paired one, so its LOCO2 memory marks the anchor valid), the
+    anchors' true positions and those the tags believe (K, 3), the multipath field (wavevectors (3, K * F), phases
+    (K * F,)), the constants, the outage windows (W, 2) [start, end) s, and output buffers for the measurements:
+    tags (3, M) int64 (drone, partner anchor, sender anchor) and values (2, M) (distance difference m, arrival
+    time s)."""
 
     next_tx: np.ndarray
-    heard: np.ndarray
-    anchor_positions: np.ndarray
+    heard_latest: np.ndarray
+    heard_ever: np.ndarray
+    true_anchors: np.ndarray
+    known_anchors: np.ndarray
     wavevectors: np.ndarray
     phases: np.ndarray
     k: LpsConstants
@@ -120,9 +118,8 @@ class Tdoa3Lps:
         k = anchors.count
         self.anchor_rate_hz = float(np.clip(self.total_rate_hz / k, p.anchor_rate_min_hz, p.anchor_rate_max_hz))
         self._period = 1.0 / self.anchor_rate_hz
-        self.anchor_positions = np.zeros((2, k, 3))  # (2, K, 3): true positions, and those the tags believe
-        self.anchor_positions[TRUE_POSITIONS] = anchors.positions
-        self.anchor_positions[KNOWN_POSITIONS] = anchors.positions
+        self.true_anchors = np.array(anchors.positions, dtype=float)  # (K, 3)
+        self.known_anchors = np.array(anchors.positions, dtype=float)  # (K, 3) the positions the tags believe
         self.next_tx = start_time + rng.uniform(0.0, self._period, k)  # (K,)
         features = p.multipath_features_per_anchor
         wavevectors = rng.normal(0.0, 1.0 / p.multipath_correlation_length_m, (k, features, 3))  # (K, F, 3)
@@ -141,12 +138,13 @@ class Tdoa3Lps:
             noise_on=float(self.noise_on),
             firmware_std=float(self.firmware_std_m),
         )
-        self.heard: np.ndarray | None = None  # (2, N, K) bool tag state, rows HEARD_LATEST and HEARD_EVER
+        self.heard_latest: np.ndarray | None = None  # (N, K) bool tag state (LpsState), created by serve
+        self.heard_ever: np.ndarray | None = None
 
     @property
     def known_positions(self) -> np.ndarray:
         """Anchor positions (K, 3) the tags believe, in the layout's anchor order."""
-        return self.anchor_positions[KNOWN_POSITIONS].copy()
+        return self.known_anchors.copy()
 
     def set_known_positions(self, ids: np.ndarray, positions: np.ndarray) -> None:
         """Make the tags believe anchors `ids` (J,) stand at `positions` (J, 3), as an LPP position packet would."""
@@ -155,22 +153,25 @@ class Tdoa3Lps:
         if positions.shape[0] != ids.shape[0] or not np.all(np.isfinite(positions)):
             raise LpsConfigError("give one finite [x, y, z] position per anchor id")
         index = self._anchor_index(ids)
-        self.anchor_positions[KNOWN_POSITIONS, index] = positions
+        self.known_anchors[index] = positions
 
-    def serve(self, n: int) -> np.ndarray:
-        """The tag state (2, N, K) of n tags, created on first use; LpsConfigError if it serves another number."""
-        if self.heard is None:
-            self.heard = np.zeros((2, n, self.anchors.count), dtype=bool)
-        if self.heard.shape[1] != n:
-            raise LpsConfigError(f"this LPS serves {self.heard.shape[1]} tags; pass positions (N, 3) and outage (N,) for all of them")
-        return self.heard
+    def serve(self, n: int) -> None:
+        """Create the tag state (N, K) of n tags on first use; LpsConfigError if it serves another number."""
+        if self.heard_latest is None:
+            self.heard_latest = np.zeros((n, self.anchors.count), dtype=bool)
+            self.heard_ever = np.zeros((n, self.anchors.count), dtype=bool)
+        if self.heard_latest.shape[0] != n:
+            raise LpsConfigError(
+                f"this LPS serves {self.heard_latest.shape[0]} tags; pass positions (N, 3) and outage (N,) for all of them"
+            )
 
-    def record(self, heard: np.ndarray, outages: np.ndarray, buffer_size: int) -> LpsState:
-        """The kernel's record with this tag state (serve), outage windows (W, 2) and new buffers for buffer_size
+    def record(self, n: int, outages: np.ndarray, buffer_size: int) -> LpsState:
+        """The kernel's record for n tags (serve), with outage windows (W, 2) and new buffers for buffer_size
         measurements."""
+        self.serve(n)
         return LpsState(
-            self.next_tx, heard, self.anchor_positions, self.wavevectors, self.phases, self.k, outages,
-            np.empty((3, buffer_size), dtype=np.int64), np.empty((2, buffer_size)),
+            self.next_tx, self.heard_latest, self.heard_ever, self.true_anchors, self.known_anchors, self.wavevectors,
+            self.phases, self.k, outages, np.empty((3, buffer_size), dtype=np.int64), np.empty((2, buffer_size)),
         )
 
     def max_sends(self, window_s: float) -> int:
@@ -187,18 +188,18 @@ class Tdoa3Lps:
         """
         true_positions = np.ascontiguousarray(true_positions, dtype=float)
         n = true_positions.shape[0]
-        heard = self.serve(n)
+        self.serve(n)
         if true_positions.shape != (n, 3) or np.shape(outage) != (n,):
-            raise LpsConfigError(f"this LPS serves {heard.shape[1]} tags; pass positions (N, 3) and outage (N,) for all of them")
+            raise LpsConfigError(f"this LPS serves {n} tags; pass positions (N, 3) and outage (N,) for all of them")
         until = t + dt
         sends = self.max_sends(max(until - float(self.next_tx.min()), 0.0))
         self.pool.reserve(sends * (1 + UNIFORMS_PER_RECEPTION * n), sends * n)
-        lps = self.record(heard, np.zeros((0, 2)), sends * n)
+        lps = self.record(n, np.zeros((0, 2)), sends * n)
         count, _ = measure_tags(until, true_positions, ~np.ascontiguousarray(outage, dtype=bool), lps, self.pool.record, 0, n)
         tags, values = lps.tags, lps.values
         order = np.argsort(values[1, :count], kind="stable")
         drone, a, b = tags[:, :count][:, order]
-        known = self.anchor_positions[KNOWN_POSITIONS]
+        known = self.known_anchors
         return TdoaBatch(
             drone=drone,
             anchor_a=self.anchors.ids[a],
@@ -296,20 +297,19 @@ def measure_tags(until, positions, listening, lps, pool, lo, hi):
     Writes lps.tags (3, >= M) = (drone, partner anchor a, sender anchor b) and lps.values (2, >= M) =
     (distance difference, arrival time), drone by drone and each drone's in time order. A tag
     listening (N,) receives a packet unless lost; it pairs it with one of the other anchors
-    whose latest packet it holds (heard (2, N, K), updated), picked uniformly (the firmware's
+    whose latest packet it holds (lps.heard_latest and heard_ever updated), picked uniformly (the firmware's
     default random matching). Random numbers come from the pool (uniform, normal, cursor).
     Which packets a tag receives and pairs, and so how many numbers it draws, does not depend on
     its position: every drone's draws and tag state are run, the geometry only for lo..hi-1,
     so each drone gets the same numbers however the swarm is split.
     """
     positions, listening, lps, pool = borrowed(positions), borrowed(listening), borrowed_record(lps), borrowed_record(pool)
-    next_tx, heard, anchor_positions, wavevectors, phases, k, _, tags, values = lps
+    next_tx, heard_latest, heard_ever, truth, _, wavevectors, phases, k, _, tags, values = lps
     uniform, normal, cursor = pool
     n, n_anchors = positions.shape[0], next_tx.shape[0]
     features = phases.shape[0] // n_anchors
     noise_on = k.noise_on != 0.0
     loss, outlier_rate = k.packet_loss, k.outlier_rate
-    truth = anchor_positions[TRUE_POSITIONS]
     times, senders = _schedule(until, next_tx, k, uniform, cursor)
     if times.shape[0] * n > tags.shape[1]:
         raise ValueError("TDoA output buffers too small for this window")
@@ -329,13 +329,13 @@ def measure_tags(until, positions, listening, lps, pool, lo, hi):
             if received:
                 held = 0
                 for a in range(n_anchors):
-                    if a != sender and heard[HEARD_LATEST, i, a]:
+                    if a != sender and heard_latest[i, a]:
                         held += 1
                 if held > 0:
                     pick = min(int(next_uniform(uniform, cursor) * held), held - 1)
                     partner = 0
                     for a in range(n_anchors):
-                        if a != sender and heard[HEARD_LATEST, i, a]:
+                        if a != sender and heard_latest[i, a]:
                             if pick == 0:
                                 partner = a
                                 break
@@ -365,6 +365,6 @@ def measure_tags(until, positions, listening, lps, pool, lo, hi):
                         values[0, count], values[1, count] = difference, times[e]
                         count += 1
                     total += 1
-                    heard[HEARD_EVER, i, sender] = True
-            heard[HEARD_LATEST, i, sender] = received
+                    heard_ever[i, sender] = True
+            heard_latest[i, sender] = received
     return count, total

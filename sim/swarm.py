@@ -40,7 +40,7 @@ from sim.control_stack.high_level_commander import DISABLED, HighLevelCommander
 from sim.imu import NORMALS_PER_DRONE, Imu
 from sim.kernel_records import FixedKernel
 from sim.control_stack.kernel_constants import pack_kernel_constants
-from sim.lps import HEARD_EVER, UNIFORMS_PER_RECEPTION, Tdoa3Lps
+from sim.lps import UNIFORMS_PER_RECEPTION, Tdoa3Lps
 from sim.tdoa_log import TdoaEngineLog
 from sim.params import ParamError, ParamStore
 from sim.random_pool import RandomPool
@@ -136,7 +136,7 @@ class CrazyflieSwarm:
         self._lockstep_state = lockstep.LockstepState(
             self._clock, self.commander.record, self._kernel_params, self._k, self._bodies, self._motors, self._controllers,
             self.imu.record, self.supervisor.record, self.battery.record, self.estimator.record,
-            self.lps.record(self.lps.serve(n), self.faults.lps_outage_windows, sends * n),
+            self.lps.record(n, self.faults.lps_outage_windows, sends * n),
         )
         self._run = FixedKernel(lockstep.run_lockstep)
         self._second_half: SecondHalf | None = None
@@ -442,7 +442,7 @@ class CrazyflieSwarm:
         """Anchor id -> ((x, y, z), valid) as drone i's LOCO2 memory reports it: valid once the tag heard the anchor."""
         known = self.lps.known_positions
         return {
-            int(anchor_id): (tuple(float(v) for v in known[k]), bool(self.lps.heard[HEARD_EVER, i, k]))
+            int(anchor_id): (tuple(float(v) for v in known[k]), bool(self.lps.heard_ever[i, k]))
             for k, anchor_id in enumerate(self.anchors.ids)
         }
 

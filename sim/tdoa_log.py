@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.lps import HEARD_LATEST
 
 SELECTORS = ("tdoaEngine.logId", "tdoaEngine.logOthrId")
 
@@ -28,14 +27,14 @@ class TdoaEngineLog:
         """(N,) the logged TDoA, m, for drones at true positions (N, 3)."""
         ids = [int(a) for a in self.lps.anchors.ids]
         first, other = (np.asarray(self.params.column(name), dtype=np.int64) for name in SELECTORS)
-        heard = self.lps.heard
-        truth = self.lps.anchor_positions[0]
+        heard = self.lps.heard_latest
+        truth = self.lps.true_anchors
         for drone in range(self.params.n):
             a, b = int(first[drone]), int(other[drone])
             if a == b or a not in ids or b not in ids or heard is None:
                 continue
             ka, kb = ids.index(a), ids.index(b)
-            if not (heard[HEARD_LATEST, drone, ka] and heard[HEARD_LATEST, drone, kb]):
+            if not (heard[drone, ka] and heard[drone, kb]):
                 continue
             value = float(np.linalg.norm(positions[drone] - truth[kb]) - np.linalg.norm(positions[drone] - truth[ka]))
             if self.lps.noise_on:

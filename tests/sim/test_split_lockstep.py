@@ -45,7 +45,7 @@ def _fly(split_min_drones: int, weak_drone: int | None = None) -> tuple[list[np.
     arrays = [np.array(a) for a in (
         swarm.truth_position, swarm.truth_velocity, swarm.truth_quaternion, swarm.est_position, swarm.est_velocity,
         swarm.estimator.covariance, swarm.motor_cmd, swarm.vbat, swarm.supervisor_info, swarm.gyro_deg, swarm.acc_g,
-        swarm.lps.heard, swarm.lps.next_tx, swarm._pool.cursor,
+        swarm.lps.heard_latest, swarm.lps.heard_ever, swarm.lps.next_tx, swarm._pool.cursor,
     )]
     return arrays, swarm
 
