@@ -8,8 +8,9 @@ off so results stay bit-identical from run to run.
 numba's on-disk cache checks only the caller's own source file, not the kernels it calls from
 other modules nor the module constants it freezes in, so the cache directory is keyed by a hash
 of every module of sim (control_stack and the other subpackages included), of firmware_params
-(the firmware codes and constants the kernels freeze in) and of cfswarm.jit (the compiler
-options): editing or adding any of them recompiles instead of silently running stale machine code.
+(the firmware codes and constants the kernels freeze in), of cfswarm.jit (the compiler options)
+and of cfswarm.setpoint_wire (the wire's quantiser the radio inlines): editing or adding any of
+them recompiles instead of silently running stale machine code.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 _HERE = Path(__file__).resolve().parent
-_COMPILER = cfswarm.jit.Compiler(_HERE, [Path(firmware_params.__file__).resolve().parent, Path(cfswarm.jit.__file__)])
+_COMPILER = cfswarm.jit.Compiler(_HERE, [Path(firmware_params.__file__).resolve().parent, Path(cfswarm.jit.__file__),
+                                         Path(cfswarm.jit.__file__).with_name("setpoint_wire.py")])
 kernel = _COMPILER.kernel  # the project's one set of compiler options, cached under sim's own directory
 inlined_kernel = _COMPILER.inlined_kernel
 

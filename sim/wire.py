@@ -7,19 +7,18 @@ from typing import NamedTuple
 
 import numpy as np
 
+from cfswarm.setpoint_wire import FULL_STATE_SCALE, wire_step
 from sim.control_stack import setpoint as sp
 from sim.control_stack.commander import accept
 from sim.jit import inlined_kernel, kernel
 
-FULL_STATE_SCALE = 1000.0  # m -> mm on the wire
-INT16_MAX = 32767
 # Rows of the telemetry block (5, N, 3): what states() hands out, the truth, and the transport's own copy of the estimate.
 POSITION, VELOCITY, TRUTH, KEPT_POSITION, KEPT_VELOCITY = range(5)
 
 
 @inlined_kernel
 def _quantise(position, velocity, acceleration, wire, finite):
-    """wire (3, N, 3) := position, velocity, acceleration (N, 3) truncated to the wire's int16 steps, back in SI units;
+    """wire (3, N, 3) := position, velocity, acceleration (N, 3) quantised as cflib sends them (cfswarm.setpoint_wire), back in SI units;
     finite (N,) := whether each drone's nine values are finite. Returns whether all are."""
     n = position.shape[0]
     everyone = True
@@ -30,7 +29,7 @@ def _quantise(position, velocity, acceleration, wire, finite):
                 value = source[i, axis]
                 if not np.isfinite(value):
                     finite[i] = False
-                steps = min(max(np.trunc(value * FULL_STATE_SCALE), -INT16_MAX - 1.0), float(INT16_MAX))
+                steps = wire_step(value)
                 wire[row, i, axis] = steps / FULL_STATE_SCALE
         everyone = everyone and finite[i]
     return everyone
@@ -38,7 +37,7 @@ def _quantise(position, velocity, acceleration, wire, finite):
 
 @kernel
 def quantise_full_state(position, velocity, acceleration, wire, finite):
-    """wire (3, N, 3) := position, velocity, acceleration (N, 3) truncated to the wire's int16 steps, back in SI units.
+    """wire (3, N, 3) := position, velocity, acceleration (N, 3) quantised as cflib sends them (cfswarm.setpoint_wire), back in SI units.
 
     finite (N,) := whether each drone's nine values are finite (the others' rows are not meaningful);
     returns whether all are.

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from cfswarm.setpoint_wire import wire_steps_into
 from cfswarm.swarm_state import References
 
 TYPE_FULL_STATE = 6
-MILLI = 1000.0
-INT16_MIN, INT16_MAX = -32768, 32767
 
 FULL_STATE_DTYPE = np.dtype(
     [
@@ -41,21 +40,24 @@ def compress_yaw_quaternions(yaw_rad: np.ndarray) -> np.ndarray:
     return packed.astype(np.uint32)
 
 
-def _millis(values: np.ndarray) -> np.ndarray:
-    return np.clip(np.rint(np.asarray(values, dtype=float) * MILLI), INT16_MIN, INT16_MAX).astype(np.int16)
+def _steps(values: np.ndarray) -> np.ndarray:
+    steps = np.empty((values.shape[0], 3), dtype=np.int16)
+    wire_steps_into(np.ascontiguousarray(values, dtype=float), steps)
+    return steps
 
 
 def encode_full_state(references: References, yaw_rad: np.ndarray | None = None) -> list[bytes]:
     """One 29-byte generic-commander payload per drone: position mm, velocity mm/s, acceleration mm/s^2, yaw.
 
-    Values beyond the int16 range saturate (more than 32 m is outside any arena); body rates are 0.
+    Values are truncated as cflib truncates them (cfswarm.setpoint_wire) and saturate beyond the int16
+    range (more than 32 m is outside any arena); body rates are 0.
     """
     n = references.n_agents
     records = np.zeros(n, dtype=FULL_STATE_DTYPE)
     records["type"] = TYPE_FULL_STATE
-    records["position_mm"] = _millis(references.position)
-    records["velocity_mm_s"] = _millis(references.velocity)
-    records["acceleration_mm_s2"] = _millis(references.acceleration)
+    records["position_mm"] = _steps(references.position)
+    records["velocity_mm_s"] = _steps(references.velocity)
+    records["acceleration_mm_s2"] = _steps(references.acceleration)
     records["quaternion"] = compress_yaw_quaternions(np.zeros(n) if yaw_rad is None else yaw_rad)
     raw = records.tobytes()
     width = FULL_STATE_DTYPE.itemsize

@@ -25,6 +25,7 @@ from sim.crtp_services.toc import (
     compress_quaternions, decompress_quaternion, toc_crc, toc_item_reply,
 )
 from sim.params import ParamStore
+from sim.wire import quantise_full_state
 
 
 def unit_quaternions(n: int, seed: int) -> np.ndarray:
@@ -93,6 +94,40 @@ def test_full_state_payload_has_cflib_layout_in_mm():
     payload = encode_full_state(refs)[0]
     assert len(payload) == FULL_STATE_DTYPE.itemsize == 29
     assert struct.unpack("<BhhhhhhhhhIhhh", payload)[:10] == (6, 1234, -500, 750, 100, 0, -200, 0, 300, 0)
+
+
+class PacketSink:
+    """Stands where cflib's Commander expects its Crazyflie: keeps the packets cflib's own encoder built."""
+
+    def __init__(self):
+        self.packets = []
+
+    def send_packet(self, packet) -> None:
+        self.packets.append(bytes(packet.data))
+
+
+def test_full_state_payload_is_byte_for_byte_what_cflib_sends():
+    from cflib.crazyflie.commander import Commander
+
+    rng = np.random.default_rng(7)
+    values = rng.uniform(-5.0, 5.0, (200, 3, 3))
+    values[:20] = np.round(values[:20], 3) + 0.0005  # half-millimetre values: truncated, not rounded
+    sink = PacketSink()
+    commander = Commander(sink)
+    for pos, vel, acc in values:
+        commander.send_full_state_setpoint(pos, vel, acc, [0.0, 0.0, 0.0, 1.0], 0.0, 0.0, 0.0)
+    ours = encode_full_state(References(values[:, 0].copy(), values[:, 1].copy(), values[:, 2].copy()))
+    assert ours == sink.packets
+
+
+def test_the_simulated_radio_quantises_as_the_cflib_backend_encodes():
+    rng = np.random.default_rng(8)
+    values = rng.uniform(-3.0, 3.0, (50, 3, 3))
+    wire = np.empty((3, 50, 3))
+    assert quantise_full_state(values[:, 0].copy(), values[:, 1].copy(), values[:, 2].copy(), wire, np.empty(50, bool))
+    payloads = encode_full_state(References(values[:, 0].copy(), values[:, 1].copy(), values[:, 2].copy()))
+    sent = np.array([struct.unpack("<Bhhhhhhhhh", p[:19])[1:] for p in payloads]).reshape(50, 3, 3) / 1000.0
+    assert np.array_equal(sent, np.moveaxis(wire, 0, 1))
 
 
 def test_log_block_packs_id_timestamp_and_values_in_fetch_types():
