@@ -14,7 +14,7 @@ prior (a Levenberg-Marquardt term), which keeps what this tick's readings cannot
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,14 +25,32 @@ MAX_CONDITION = 1e4  # of the equilibrated normal matrix, i.e. 100 on the data m
 # the thesis's fallback is the safer answer
 
 
-@dataclass(frozen=True)
-class FieldEstimate:
+class FieldEstimate(NamedTuple):
     """gradient (N, m), hessian (N, m, m); *_ok (N,) say where the estimate (not a fallback) is used."""
 
     gradient: np.ndarray
     hessian: np.ndarray
     gradient_ok: np.ndarray
     hessian_ok: np.ndarray
+
+
+class FitPoints(NamedTuple):
+    """What a fit sees: points (N, m), the signed field's values there (N,), and the pairs (P, 2) it differences."""
+
+    positions: np.ndarray
+    psi: np.ndarray
+    pairs: np.ndarray
+
+
+class FitOptions(NamedTuple):
+    """How the fit runs: with the Hessian, the neighbours each fit needs (minimum_neighbours), `local` weighting
+    (see _accumulate) and the weight of a prior estimate (0: none, the thesis's fit)."""
+
+    hessian: bool
+    gradient_needed: int
+    hessian_needed: int
+    local: bool
+    prior_weight: float
 
 
 def minimum_neighbours(dimension: int, hessian: bool) -> int:
@@ -75,12 +93,15 @@ def _unit_diagonal_eigh_2x2(b, values, vectors):
 
 
 @inlined_kernel
-def _accumulate(positions, psi, pairs, width, local, normal, rhs, counts):
+def _accumulate(points, width, local, normal, rhs, counts):
     """Add every pair's rows of Phi_i (5.30) to the normal equations and right-hand sides of both its agents.
 
     With `local` each row is weighted 1 / |d|^2, i.e. divided by |d|: every pair then counts as one
     directional derivative, and near points (an agent's own earlier samples) weigh as much as far ones.
     """
+    positions = points.positions
+    psi = points.psi
+    pairs = points.pairs
     m = positions.shape[1]
     d = np.empty(m)
     phi = np.empty(width)
@@ -119,12 +140,15 @@ def _row_weight(squared, local):
 
 
 @inlined_kernel
-def _accumulate_planar_gradient(positions, psi, pairs, local, normal, rhs, counts):
+def _accumulate_planar_gradient(points, local, normal, rhs, counts):
     """_accumulate for the gradient-only fit in the plane, the flight experiment's, in scalars: twice as fast.
 
     Both agents of a pair get the same terms there (d and delta both change sign), as
     _accumulate's flips give them, bit for bit.
     """
+    positions = points.positions
+    psi = points.psi
+    pairs = points.pairs
     for p in range(pairs.shape[0]):
         i = pairs[p, 0]
         j = pairs[p, 1]
@@ -148,22 +172,22 @@ def _accumulate_planar_gradient(positions, psi, pairs, local, normal, rhs, count
 
 
 @kernel
-def _fit_kernel(positions, psi, pairs, width, needed, max_condition, local, prior, prior_ok, prior_weight, theta, ok):
-    """Accumulate the normal equations per agent over the pairs, equilibrate, and solve them by eigh.
+def _fit_kernel(points, width, needed, local, prior, prior_ok, prior_weight, theta, ok):
+    """Accumulate the normal equations per agent over the pairs of points (FitPoints), equilibrate, solve them by eigh.
 
     Where prior_ok, the agent's previous estimate prior (rows, width) joins as a Levenberg-Marquardt
     term prior_weight * diag(normal): data leave it alone only in directions they do not see. An
     agent is ok with at least `needed` neighbours, no empty feature column and a condition
-    number of its equilibrated normal matrix below max_condition; otherwise theta stays 0.
+    number of its equilibrated normal matrix below MAX_CONDITION; otherwise theta stays 0.
     """
-    n, m = positions.shape
+    n, m = points.positions.shape
     normal = np.zeros((n, width, width))
     rhs = np.zeros((n, width))
     counts = np.zeros(n, dtype=np.int64)
     if m == 2 and width == 2:
-        _accumulate_planar_gradient(positions, psi, pairs, local, normal, rhs, counts)
+        _accumulate_planar_gradient(points, local, normal, rhs, counts)
     else:
-        _accumulate(positions, psi, pairs, width, local, normal, rhs, counts)
+        _accumulate(points, width, local, normal, rhs, counts)
     for i in range(n):
         for a in range(width):
             for b in range(a + 1, width):
@@ -196,7 +220,7 @@ def _fit_kernel(positions, psi, pairs, width, needed, max_condition, local, prio
             _unit_diagonal_eigh_2x2(equilibrated[0, 1], eigenvalues, eigenvectors)
         else:
             eigenvalues, eigenvectors = np.linalg.eigh(equilibrated)
-        if not eigenvalues[0] > eigenvalues[width - 1] / max_condition:
+        if not eigenvalues[0] > eigenvalues[width - 1] / MAX_CONDITION:
             continue
         ok[i] = True
         for k in range(width):
@@ -220,60 +244,60 @@ def estimate_field(positions: np.ndarray, psi: np.ndarray, pairs: np.ndarray, he
     Without `hessian` the Hessian is the identity of section 5.4.
     """
     n, m = positions.shape
-    gradient = np.empty((n, m))
-    hess = np.empty((n, m, m))
-    gradient_ok = np.empty(n, dtype=bool)
-    hessian_ok = np.empty(n, dtype=bool)
-    no_prior = np.zeros(0, dtype=bool)
-    estimate_into(np.ascontiguousarray(positions, dtype=float), np.ascontiguousarray(psi, dtype=float),
-                  np.ascontiguousarray(pairs), hessian, minimum_neighbours(m, False), minimum_neighbours(m, True),
-                  False, np.zeros((0, m)), np.zeros((0, m, m)), no_prior, no_prior, 0.0, gradient, hess, gradient_ok,
-                  hessian_ok)
-    return FieldEstimate(gradient, hess, gradient_ok, hessian_ok)
+    points = FitPoints(np.ascontiguousarray(positions, dtype=float), np.ascontiguousarray(psi, dtype=float),
+                       np.ascontiguousarray(pairs))
+    options = FitOptions(hessian, minimum_neighbours(m, False), minimum_neighbours(m, True), False, 0.0)
+    out = empty_estimate(n, m)
+    estimate_into(points, options, empty_estimate(0, m), out)
+    return out
+
+
+def empty_estimate(n: int, m: int) -> FieldEstimate:
+    """An uninitialised FieldEstimate of n agents in m dimensions: the buffers estimate_into fills, or no prior."""
+    return FieldEstimate(np.empty((n, m)), np.empty((n, m, m)), np.empty(n, dtype=bool), np.empty(n, dtype=bool))
 
 
 @kernel
-def estimate_into(positions, psi, pairs, hessian, gradient_needed, hessian_needed, local, prior_gradient, prior_hessian,
-                  prior_gradient_ok, prior_hessian_ok, prior_weight, gradient, hess, gradient_ok, hessian_ok):
-    """estimate_field into gradient (N, m), hess (N, m, m), gradient_ok and hessian_ok (N,); the compiled tick calls it.
+def estimate_into(points, options, prior, out):
+    """estimate_field of points (FitPoints) with options (FitOptions) into out (FieldEstimate, N rows); the tick calls it.
 
-    gradient_needed and hessian_needed are minimum_neighbours of the two fits; `local` weights each
-    pair by 1 / |d|^2 (see _accumulate), for fits that include an agent's own earlier samples. The
-    first rows of positions may carry a prior: their previous gradient (K, m) and Hessian (K, m, m)
-    where prior_*_ok (K,), weighted by prior_weight (0: none, the thesis's fit).
+    `options.local` weights each pair by 1 / |d|^2 (see _accumulate), for fits that include an
+    agent's own earlier samples. The first K rows of points may carry a prior (FieldEstimate, K
+    rows: their previous gradient and Hessian where its *_ok), weighted by options.prior_weight.
     """
-    n, m = positions.shape
-    rows = prior_gradient_ok.shape[0]
+    n, m = points.positions.shape
+    rows = prior.gradient_ok.shape[0]
     width = m + m * (m + 1) // 2
     prior_linear = np.zeros((rows, m))
     prior_theta = np.zeros((rows, width))
     for i in range(rows):
         col = m
         for k in range(m):
-            prior_linear[i, k] = prior_gradient[i, k]
-            prior_theta[i, k] = prior_gradient[i, k]
+            prior_linear[i, k] = prior.gradient[i, k]
+            prior_theta[i, k] = prior.gradient[i, k]
             for l in range(k, m):
-                prior_theta[i, col] = prior_hessian[i, k, l]
+                prior_theta[i, col] = prior.hessian[i, k, l]
                 col += 1
     linear = np.zeros((n, m))
     linear_ok = np.zeros(n, dtype=np.bool_)
-    _fit_kernel(positions, psi, pairs, m, gradient_needed, MAX_CONDITION, local, prior_linear, prior_gradient_ok,
-                prior_weight, linear, linear_ok)
+    _fit_kernel(points, m, options.gradient_needed, options.local, prior_linear, prior.gradient_ok,
+                options.prior_weight, linear, linear_ok)
     theta = np.zeros((n, width))
+    hessian_ok = out.hessian_ok
     hessian_ok[:] = False
-    if hessian:
-        _fit_kernel(positions, psi, pairs, width, hessian_needed, MAX_CONDITION, local, prior_theta, prior_hessian_ok,
-                    prior_weight, theta, hessian_ok)
+    if options.hessian:
+        _fit_kernel(points, width, options.hessian_needed, options.local, prior_theta, prior.hessian_ok,
+                    options.prior_weight, theta, hessian_ok)
     for i in range(n):
-        gradient_ok[i] = linear_ok[i] or hessian_ok[i]
+        out.gradient_ok[i] = linear_ok[i] or hessian_ok[i]
         for k in range(m):
-            gradient[i, k] = theta[i, k] if hessian_ok[i] else linear[i, k]
+            out.gradient[i, k] = theta[i, k] if hessian_ok[i] else linear[i, k]
             for l in range(m):
-                hess[i, k, l] = 1.0 if k == l and not hessian else 0.0
+                out.hessian[i, k, l] = 1.0 if k == l and not options.hessian else 0.0
         if hessian_ok[i]:
             col = m
             for k in range(m):
                 for l in range(k, m):
-                    hess[i, k, l] = theta[i, col]
-                    hess[i, l, k] = theta[i, col]
+                    out.hessian[i, k, l] = theta[i, col]
+                    out.hessian[i, l, k] = theta[i, col]
                     col += 1

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,6 +46,18 @@ def sigma1(z: np.ndarray) -> np.ndarray:
     return z / np.sqrt(1.0 + z * z)
 
 
+class LatticeGains(NamedTuple):
+    """The alpha-lattice's constants of (5.3)-(5.7) as the compiled pair kernel takes them (see PairPotential)."""
+
+    epsilon: float
+    h: float
+    a: float
+    b: float
+    c0: float
+    d_sigma: float
+    r_sigma: float
+
+
 @dataclass(frozen=True)
 class PairPotential:
     """The pairwise potential psi_alpha of (5.4) through its action phi_alpha = d psi_alpha / d s.
@@ -74,6 +87,11 @@ class PairPotential:
         """The shift |a - b| / sqrt(4ab) that puts phi's zero at s = d_s."""
         return float(abs(self.a - self.b) / np.sqrt(4.0 * self.a * self.b))
 
+    @cached_property
+    def lattice(self) -> LatticeGains:
+        """The potential's constants as the compiled kernels take them."""
+        return LatticeGains(self.epsilon, self.h, self.a, self.b, self.c0, self.d_sigma, self.r_sigma)
+
     def action(self, s: np.ndarray) -> np.ndarray:
         """phi_alpha(s) for sigma-distances s (P,): negative = repulsion, positive = attraction."""
         phi = 0.5 * ((self.a + self.b) * sigma1(s - self.d_sigma + self.c0) + (self.a - self.b))
@@ -97,7 +115,7 @@ class PairPotential:
         weights = np.empty(pairs.shape[0])
         interaction_into(
             np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(pairs),
-            self.epsilon, self.h, self.a, self.b, self.c0, self.d_sigma, self.r_sigma, u, weights,
+            self.lattice, u, weights,
         )
         return u, weights
 
@@ -122,9 +140,10 @@ def _bump_scalar(s: float, h: float) -> float:
 
 
 @kernel
-def interaction_into(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights):
+def interaction_into(x, v, pairs, lattice, u, weights):
     """u (K, m) += the pair sums of (5.3), weights (P,) := a_ij; one pass over the pairs (the compiled tick calls it)."""
     m = x.shape[1]
+    epsilon = lattice.epsilon
     for p in range(pairs.shape[0]):
         i = pairs[p, 0]
         j = pairs[p, 1]
@@ -134,9 +153,9 @@ def interaction_into(x, v, pairs, epsilon, h, a, b, c0, d_sigma, r_sigma, u, wei
             squared += dz * dz
         root = math.sqrt(1.0 + epsilon * squared)
         s = (root - 1.0) / epsilon
-        weight = _bump_scalar(s / r_sigma, h)
-        shifted = s - d_sigma + c0
-        phi = 0.5 * ((a + b) * shifted / math.sqrt(1.0 + shifted * shifted) + (a - b))
+        weight = _bump_scalar(s / lattice.r_sigma, lattice.h)
+        shifted = s - lattice.d_sigma + lattice.c0
+        phi = 0.5 * ((lattice.a + lattice.b) * shifted / math.sqrt(1.0 + shifted * shifted) + (lattice.a - lattice.b))
         along = weight * phi / root  # phi_alpha(s) times the length of n_ij = z / root
         weights[p] = weight
         for k in range(m):

@@ -18,15 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from cfswarm.jit import inlined_kernel, kernel
-from cfswarm.estimation import estimate_into, minimum_neighbours
+from cfswarm.estimation import FieldEstimate, FitOptions, FitPoints, estimate_into, minimum_neighbours
 from cfswarm.fields import ScalarField
-from cfswarm.flocking import PairPotential, interaction_into
+from cfswarm.flocking import LatticeGains, PairPotential, interaction_into
 from cfswarm.graph import NO_PAIRS, neighbour_pairs, squared_distance
-from cfswarm.navigation import GammaAgent, MissionLaw, add_accelerations, follow_gamma_agent
+from cfswarm.navigation import GammaAgent, GammaFollowing, LawGains, MissionLaw, add_accelerations, follow_gamma_agent
 from cfswarm.peer_radio import PeerRadio, PeerRadioConfig
 from cfswarm.swarm_state import References, SwarmState
 
@@ -68,6 +69,64 @@ class FilterOutput:
     gradient_ok: np.ndarray
 
 
+class FilterGains(NamedTuple):
+    """The filter's constants for a flight as the compiled tick takes them (FlockingParams, modes as indices).
+
+    r is the alpha range (pairs within it interact) and the shared gamma-agent's leash; height is
+    where planar missions fly; sign that of the field the navigation minimises (Remark 5.1).
+    """
+
+    estimate: bool
+    hessian_mode: int
+    per_agent: bool
+    gradient_needed: int
+    hessian_needed: int
+    prior_weight: float
+    r: float
+    c: float
+    c1: float
+    c2: float
+    max_speed: float
+    height: float
+    sign: float
+
+
+class TickArrays(NamedTuple):
+    """One tick's arrays: what it starts from and the buffers it writes.
+
+    In: the K agents with a valid state (x, v (K, m), signed psi (K,), their agent numbers index
+    (K,)), the candidate alpha pairs (P, 2) among them, the points of their gradient fit
+    (FitPoints' fields), and the signed field's gradient (K, m) and Hessian (K, m, m), true where
+    the mission grants them, else buffers the tick fills. Out: the alpha pairs (P, 2) and their
+    a_ij (P,) (the first `count` rows), the position, velocity and acceleration references and
+    sign * gradient (4, N, 3), and gradient_ok (N,), by agent.
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    signed_psi: np.ndarray
+    index: np.ndarray
+    candidates: np.ndarray
+    fit_positions: np.ndarray
+    fit_psi: np.ndarray
+    fit_pairs: np.ndarray
+    gradient: np.ndarray
+    hessian: np.ndarray
+    pairs: np.ndarray
+    weights: np.ndarray
+    block: np.ndarray
+    gradient_ok: np.ndarray
+
+
+class FilterState(NamedTuple):
+    """The virtual layer's (q, p) (N, m) and the agents' own earlier samples (OwnMemory's (S, N, m) and (S, N))."""
+
+    q: np.ndarray
+    p: np.ndarray
+    memory_positions: np.ndarray
+    memory_psi: np.ndarray
+
+
 class FlockingFilter:
     """The two-layer flocking filter of (5.27) for N agents in m = 2 (planar, at `height`) or 3 dimensions."""
 
@@ -79,11 +138,18 @@ class FlockingFilter:
         self.q: np.ndarray | None = None  # (N, m)
         self.p: np.ndarray | None = None  # (N, m)
         self.gamma: GammaAgent | None = None
-        self._hessian_mode = HESSIAN_MODES.index(params.hessian)
-        self._needed = (minimum_neighbours(params.dimension, False), minimum_neighbours(params.dimension, True))
         self.memory: OwnMemory | None = None  # set by reset, with no samples when memory_s is 0
         self.prior: EstimatePrior | None = None  # set by reset
         self.radio: PeerRadio | None = None
+        self.state: FilterState | None = None  # set by reset: q, p and the memory's arrays
+        self.law_gains = law.gains
+        pot = params.potential
+        self.gains = FilterGains(
+            params.gradient == "estimated", HESSIAN_MODES.index(params.hessian), params.navigation == "per_agent",
+            minimum_neighbours(params.dimension, False), minimum_neighbours(params.dimension, True),
+            params.prior_weight, pot.r, params.c, params.c1, params.c2, params.max_speed, height, field.sign,
+        )
+        self._resident: tuple[tuple, ...] = ()  # set by reset: the records that live all flight, as _tick takes them
 
     @property
     def dimension(self) -> int:
@@ -101,8 +167,11 @@ class FlockingFilter:
         estimate = params.gradient == "estimated"
         own = OWN_SAMPLES if estimate and params.memory_s > 0 else 0  # none: the tick's arguments keep one type
         self.memory = OwnMemory(state.n_agents, m, own, params.memory_s)
-        self.prior = EstimatePrior(state.n_agents, m)
+        self.prior = EstimatePrior.zeros(state.n_agents, m)
         self.radio = PeerRadio(params.peer_radio, state.n_agents, m, state.t) if estimate and params.peer_radio else None
+        self.state = FilterState(self.q, self.p, self.memory.positions, self.memory.psi)
+        resident = (self.state, self.prior, self.gamma, self.gains, params.potential.lattice, self.law_gains)
+        self._resident = tuple(tuple(record) for record in resident)  # _tick's records after dt and the tick
 
     def step(self, dt: float, state: SwarmState) -> FilterOutput:
         """One tick of (5.27) from the measured state (psi filled in); returns the references for every agent."""
@@ -119,7 +188,7 @@ class FlockingFilter:
         pot = params.potential
         sign = self.field.sign
         signed_psi = np.ascontiguousarray(sign * state.psi[rows], dtype=float)
-        estimate = params.gradient == "estimated"
+        estimate = self.gains.estimate
         comm_pairs = neighbour_pairs(x, params.comm_range) if estimate else NO_PAIRS
         # the alpha pairs are those within r; when r is inside the communication range they are among its pairs
         candidates = comm_pairs if estimate and params.comm_range >= pot.r else neighbour_pairs(x, pot.r)
@@ -128,22 +197,17 @@ class FlockingFilter:
         if self.radio is not None:  # the neighbours' values as their last P2P packets, each agent's own points
             self.radio.tick(state.t, x, signed_psi, index)
             fit_x, fit_psi, fit_pairs = self.radio.extend(x, signed_psi, index, params.comm_range)
-        pairs = np.empty(candidates.shape, dtype=np.intp)
-        weights = np.empty(candidates.shape[0])
-        block = np.zeros((4, n, 3))  # position, velocity, acceleration references and gradient in one allocation
-        ok_full = np.zeros(n, dtype=bool)
-        count = _tick(
-            x, v, signed_psi, fit_x, fit_psi, fit_pairs, self.memory.positions, self.memory.psi, *self.prior.arrays(),
-            params.prior_weight, candidates, pot.r * pot.r, pairs, estimate, self._hessian_mode,
-            self._needed[0], self._needed[1], gradient, hessian, pot.epsilon, pot.h, pot.a, pot.b, pot.c0, pot.d_sigma,
-            pot.r_sigma, weights, params.navigation == "per_agent", *self.law.gains, self.gamma.position,
-            self.gamma.velocity, pot.r, params.c1, params.c2, params.c, params.max_speed, self.q, self.p, index, dt,
-            self.height, sign, block, ok_full,
-        )
+        # position, velocity, acceleration references and gradient in one allocation: block
+        tick = TickArrays(x, v, signed_psi, index, candidates, fit_x, fit_psi, fit_pairs, gradient, hessian,
+                          np.empty(candidates.shape, dtype=np.intp), np.empty(candidates.shape[0]),
+                          np.zeros((4, n, 3)), np.zeros(n, dtype=bool))
+        count = _tick(dt, tuple(tick), *self._resident)
         self.memory.remember(state.t, x, signed_psi, index)  # after the fit used the older samples
-        pairs = pairs[:count]
+        pairs = tick.pairs[:count]
+        block = tick.block
         references = References(block[0], block[1], block[2])
-        return FilterOutput(references, block[3], pairs if everyone else index[pairs], weights[:count], ok_full)
+        return FilterOutput(references, block[3], pairs if everyone else index[pairs], tick.weights[:count],
+                            tick.gradient_ok)
 
     def _known_field(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The signed field's true gradient (K, m) and Hessian (K, m, m) where the mission grants them, else buffers for the tick."""
@@ -196,29 +260,32 @@ class OwnMemory:
         self.slot = (self.slot + 1) % samples
 
 
-class EstimatePrior:
-    """Each agent's last fitted gradient and Hessian and where it stood, kept on board for its next fit.
+class EstimatePrior(NamedTuple):
+    """Each agent's last fitted gradient (N, m) and Hessian (N, m, m), where they were fitted (N,), and where it stood
+    (N, m), kept on board for its next fit.
 
     On a level curve every reading is the same, so a fit of that tick alone sees no slope across
     the curve; an agent that keeps its previous estimate (its gradient carried by its Hessian to
     where it now is) keeps what the data no longer show and lets them correct the rest.
     """
 
-    def __init__(self, n_agents: int, dimension: int):
-        self.gradient = np.zeros((n_agents, dimension))
-        self.hessian = np.zeros((n_agents, dimension, dimension))
-        self.gradient_ok = np.zeros(n_agents, dtype=bool)
-        self.hessian_ok = np.zeros(n_agents, dtype=bool)
-        self.position = np.zeros((n_agents, dimension))
+    gradient: np.ndarray
+    hessian: np.ndarray
+    gradient_ok: np.ndarray
+    hessian_ok: np.ndarray
+    position: np.ndarray
 
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The state as the compiled tick takes and updates it."""
-        return self.gradient, self.hessian, self.gradient_ok, self.hessian_ok, self.position
+    @classmethod
+    def zeros(cls, n_agents: int, dimension: int) -> EstimatePrior:
+        """No estimate yet for any of n_agents agents."""
+        return cls(np.zeros((n_agents, dimension)), np.zeros((n_agents, dimension, dimension)),
+                   np.zeros(n_agents, dtype=bool), np.zeros(n_agents, dtype=bool), np.zeros((n_agents, dimension)))
 
 
 @inlined_kernel
-def _carried_prior(gradient, hessian, gradient_ok, hessian_ok, position, x, index):
-    """The K agents' previous estimates at their present positions x (K, m): g + H (x - x_prev) where H was fitted."""
+def _carried_prior(prior, x, index):
+    """The K agents' previous estimates (EstimatePrior) at their present positions x (K, m): g + H (x - x_prev) where
+    H was fitted; a FieldEstimate of K rows."""
     k, m = x.shape
     g = np.zeros((k, m))
     h = np.zeros((k, m, m))
@@ -226,48 +293,49 @@ def _carried_prior(gradient, hessian, gradient_ok, hessian_ok, position, x, inde
     h_ok = np.zeros(k, dtype=np.bool_)
     for row in range(k):
         i = index[row]
-        g_ok[row] = gradient_ok[i]
-        h_ok[row] = hessian_ok[i]
+        g_ok[row] = prior.gradient_ok[i]
+        h_ok[row] = prior.hessian_ok[i]
         for a in range(m):
-            g[row, a] = gradient[i, a]
+            g[row, a] = prior.gradient[i, a]
             for b in range(m):
-                h[row, a, b] = hessian[i, a, b]
-                if hessian_ok[i]:
-                    g[row, a] += hessian[i, a, b] * (x[row, b] - position[i, b])
-    return g, h, g_ok, h_ok
+                h[row, a, b] = prior.hessian[i, a, b]
+                if prior.hessian_ok[i]:
+                    g[row, a] += prior.hessian[i, a, b] * (x[row, b] - prior.position[i, b])
+    return FieldEstimate(g, h, g_ok, h_ok)
 
 
 @inlined_kernel
-def _keep_estimate(gradient, hessian, gradient_ok, hessian_ok, x, index, kept_gradient, kept_hessian, kept_gradient_ok,
-                   kept_hessian_ok, kept_position):
-    """Store the K agents' fitted estimates (the first K rows) and their positions as each agent's prior for the next tick."""
+def _keep_estimate(fitted, x, index, prior):
+    """Store the K agents' fitted estimates (FieldEstimate, the first K rows) and their positions x (K, m) as each
+    agent's prior (EstimatePrior, in place) for the next tick."""
     k, m = x.shape
     for row in range(k):
         i = index[row]
-        kept_gradient_ok[i] = gradient_ok[row]
-        kept_hessian_ok[i] = hessian_ok[row]
+        prior.gradient_ok[i] = fitted.gradient_ok[row]
+        prior.hessian_ok[i] = fitted.hessian_ok[row]
         for axis in range(m):
-            kept_gradient[i, axis] = gradient[row, axis]
-            kept_position[i, axis] = x[row, axis]
+            prior.gradient[i, axis] = fitted.gradient[row, axis]
+            prior.position[i, axis] = x[row, axis]
             for other in range(m):
-                kept_hessian[i, axis, other] = hessian[row, axis, other]
+                prior.hessian[i, axis, other] = fitted.hessian[row, axis, other]
 
 
 @inlined_kernel
-def with_own_samples(x, signed_psi, pairs, positions, psi, index):
-    """The fit's points, values and pairs: x, signed_psi and pairs (the K agents of this tick first, then any other
-    points of the fit), then the stored samples (S, N) of the K agents in index, each paired with its agent alone."""
-    total, m = x.shape
+def with_own_samples(fit, positions, psi, index):
+    """The fit's points (FitPoints: the K agents of this tick first, then any other points of the fit), then the
+    stored samples positions (S, N, m), psi (S, N) of the K agents in index, each paired with its agent alone."""
+    total, m = fit.positions.shape
     held = 0
     for sample in range(psi.shape[0]):
         for row in range(index.size):
             if math.isfinite(psi[sample, index[row]]):
                 held += 1
+    pairs = fit.pairs
     points = np.empty((total + held, m))
     values = np.empty(total + held)
     out = np.empty((pairs.shape[0] + held, 2), dtype=pairs.dtype)
-    points[:total] = x
-    values[:total] = signed_psi
+    points[:total] = fit.positions
+    values[:total] = fit.psi
     out[:pairs.shape[0]] = pairs
     point = total
     pair = pairs.shape[0]
@@ -281,28 +349,40 @@ def with_own_samples(x, signed_psi, pairs, positions, psi, index):
                 out[pair, 1] = point
                 point += 1
                 pair += 1
-    return points, values, out
+    return FitPoints(points, values, out)
 
 
 @kernel
-def _tick(x, v, signed_psi, fit_x, fit_psi, fit_pairs, memory_positions, memory_psi, prior_gradient, prior_hessian,
-          prior_gradient_ok, prior_hessian_ok, prior_position, prior_weight, candidates, squared_r, pairs, estimate, hessian_mode, gradient_needed,
-          hessian_needed, gradient, hessian, epsilon, h, a, b, c0, d_sigma, r_sigma, weights, per_agent, kind, mu,
-          beta, psi_ref, speed, gamma_position, gamma_velocity, leash, c1, c2, c, max_speed, q, p, index, dt, height,
-          sign, block, ok_full):
-    """One filter step for the K agents with a valid state (x, v (K, m), signed_psi (K,)), see FlockingFilter.step.
+def _tick(dt, tick, state, prior, gamma, gains, lattice, law):
+    """FlockingFilter.step's compiled entry: each record as a plain tuple of its fields, named here again.
+
+    numba's dispatcher types a plain tuple of arrays in C but a named tuple in Python, some
+    microseconds per record and call, a tenth of a tick of three agents; see _step for the tick.
+    """
+    return _step(dt, TickArrays(*tick), FilterState(*state), EstimatePrior(*prior), GammaAgent(*gamma),
+                 FilterGains(*gains), LatticeGains(*lattice), LawGains(*law))
+
+
+@inlined_kernel
+def _step(dt, tick, state, prior, gamma, gains, lattice, law):
+    """One filter step for the K agents with a valid state (TickArrays), see FlockingFilter.step.
 
     The field knowledge: the gradient (and with hessian_mode "estimated" the Hessian) fitted over
-    fit_pairs of the points fit_x with values fit_psi (the agents first) and the agents' own
-    earlier samples memory_positions / memory_psi (S, N; S = 0 without memory, which also makes
-    the fit unweighted) and each agent's previous estimate prior_* (N, ...; weighted by prior_weight,
-    updated in place) when `estimate`, else the true values already in gradient and hessian; the
-    identity stands in for the Hessian with "identity" (and with "estimated" when nothing is
-    fitted). Then the alpha pairs: the candidate pairs within sqrt(squared_r), written into pairs,
-    with their a_ij into weights; returns how many. Then the alpha-lattice terms over them (5.3),
-    the navigation (per agent or the shared gamma-agent) and the Euler step into block and ok_full.
+    the fit's points (the agents first) and the agents' own earlier samples in `state` (S = 0
+    without memory, which also makes the fit unweighted) and each agent's previous estimate
+    `prior` (weighted by gains.prior_weight, updated in place) when gains.estimate, else the
+    true values already in `tick`; the identity stands in for the Hessian with "identity" (and
+    with "estimated" when nothing is fitted). Then the alpha pairs: the candidate pairs within r,
+    written into tick.pairs, with their a_ij into tick.weights; returns how many. Then the
+    alpha-lattice terms over them (5.3), the navigation (per agent or the shared gamma-agent)
+    and the Euler step into tick.block and tick.gradient_ok.
     """
+    x = tick.x
+    v = tick.v
     k, m = x.shape
+    candidates = tick.candidates
+    pairs = tick.pairs
+    squared_r = gains.r * gains.r
     count = 0
     for candidate in range(candidates.shape[0]):
         i = candidates[candidate, 0]
@@ -311,68 +391,72 @@ def _tick(x, v, signed_psi, fit_x, fit_psi, fit_pairs, memory_positions, memory_
             pairs[count, 0] = i
             pairs[count, 1] = j
             count += 1
+    gradient = tick.gradient
+    hessian = tick.hessian
     gradient_ok = np.ones(k, dtype=np.bool_)
-    if estimate:
-        points, values, links = with_own_samples(fit_x, fit_psi, fit_pairs, memory_positions, memory_psi, index)
-        total = points.shape[0]
-        fit_hessian = hessian_mode == HESSIAN_ESTIMATED
-        fitted_gradient = np.empty((total, m))
-        fitted_hessian = np.empty((total, m, m))
-        fitted_ok = np.empty(total, dtype=np.bool_)
-        hessian_ok = np.empty(total, dtype=np.bool_)
-        if prior_weight > 0.0:
-            carried = _carried_prior(prior_gradient, prior_hessian, prior_gradient_ok, prior_hessian_ok,
-                                     prior_position, x, index)
+    if gains.estimate:
+        fit = FitPoints(tick.fit_positions, tick.fit_psi, tick.fit_pairs)
+        points = with_own_samples(fit, state.memory_positions, state.memory_psi, tick.index)
+        total = points.positions.shape[0]
+        options = FitOptions(gains.hessian_mode == HESSIAN_ESTIMATED, gains.gradient_needed, gains.hessian_needed,
+                             state.memory_psi.shape[0] > 0, gains.prior_weight)
+        fitted = FieldEstimate(np.empty((total, m)), np.empty((total, m, m)), np.empty(total, dtype=np.bool_),
+                               np.empty(total, dtype=np.bool_))
+        if gains.prior_weight > 0.0:
+            carried = _carried_prior(prior, x, tick.index)
         else:  # the thesis's fit: no prior rows, nothing carried or kept
-            carried = (np.zeros((0, m)), np.zeros((0, m, m)), np.zeros(0, dtype=np.bool_), np.zeros(0, dtype=np.bool_))
-        estimate_into(points, values, links, fit_hessian, gradient_needed, hessian_needed, memory_psi.shape[0] > 0,
-                      carried[0], carried[1], carried[2], carried[3], prior_weight, fitted_gradient, fitted_hessian,
-                      fitted_ok, hessian_ok)
-        if prior_weight > 0.0:
-            _keep_estimate(fitted_gradient, fitted_hessian, fitted_ok, hessian_ok, x, index, prior_gradient,
-                           prior_hessian, prior_gradient_ok, prior_hessian_ok, prior_position)
-        gradient[:] = fitted_gradient[:k]
-        gradient_ok[:] = fitted_ok[:k]
-        if fit_hessian:  # a true Hessian is not overwritten
-            hessian[:] = fitted_hessian[:k]
-    if hessian_mode == HESSIAN_IDENTITY or (hessian_mode == HESSIAN_ESTIMATED and not estimate):
+            carried = FieldEstimate(np.zeros((0, m)), np.zeros((0, m, m)), np.zeros(0, dtype=np.bool_),
+                                    np.zeros(0, dtype=np.bool_))
+        estimate_into(points, options, carried, fitted)
+        if gains.prior_weight > 0.0:
+            _keep_estimate(fitted, x, tick.index, prior)
+        gradient[:] = fitted.gradient[:k]
+        gradient_ok[:] = fitted.gradient_ok[:k]
+        if options.hessian:  # a true Hessian is not overwritten
+            hessian[:] = fitted.hessian[:k]
+    if gains.hessian_mode == HESSIAN_IDENTITY or (gains.hessian_mode == HESSIAN_ESTIMATED and not gains.estimate):
         for i in range(k):
             for row in range(m):
                 for col in range(m):
                     hessian[i, row, col] = 1.0 if row == col else 0.0
     u = np.zeros((k, m))
-    interaction_into(x, v, pairs[:count], epsilon, h, a, b, c0, d_sigma, r_sigma, u, weights[:count])
-    if per_agent:
-        add_accelerations(kind, mu, beta, psi_ref, speed, signed_psi, gradient, hessian, v, u)
+    interaction_into(x, v, pairs[:count], lattice, u, tick.weights[:count])
+    if gains.per_agent:
+        add_accelerations(law, tick.signed_psi, gradient, hessian, v, u)
     elif k > 0:  # the shared gamma-agent needs at least one measurement to move on
-        follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gradient, hessian,
-                           hessian_mode != HESSIAN_IDENTITY, leash, c1, c2, max_speed, gamma_position, gamma_velocity, u)
-    _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_ok, sign, block, ok_full)
+        following = GammaFollowing(gains.c1, gains.c2, gains.r, gains.max_speed, gains.hessian_mode != HESSIAN_IDENTITY)
+        follow_gamma_agent(dt, law, following, gamma, x, v, tick.signed_psi, gradient, hessian, u)
+    _integrate(dt, tick, gradient_ok, u, state, gains)
     return count
 
 
 @inlined_kernel
-def _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_ok, sign, block, ok_full):
-    """Euler step of the virtual layer: p += dt (u - c v) for the agents in index (speed capped), q += dt p for all.
+def _integrate(dt, tick, gradient_ok, u, state, gains):
+    """Euler step of the virtual layer: p += dt (u - c v) for the agents of the tick (speed capped), q += dt p for all.
 
-    Agents without a usable state this tick coast on their last reference velocity. Fills block
+    Agents without a usable state this tick coast on their last reference velocity. Fills tick.block
     (4, N, 3) with the position, velocity and acceleration references (planar missions at
-    `height`, at rest vertically) and sign * gradient, and ok_full with gradient_ok, by agent.
+    gains.height, at rest vertically) and sign * gradient, and tick.gradient_ok with gradient_ok, by agent.
     """
+    q = state.q
+    p = state.p
+    index = tick.index
+    v = tick.v
+    block = tick.block
     n, m = q.shape
     for row in range(index.size):
         i = index[row]
-        ok_full[i] = gradient_ok[row]
+        tick.gradient_ok[i] = gradient_ok[row]
         for k in range(m):
-            block[3, i, k] = sign * gradient[row, k]
+            block[3, i, k] = gains.sign * tick.gradient[row, k]
         squared = 0.0
         for k in range(m):
-            new = p[i, k] + dt * (u[row, k] - c * v[row, k])
+            new = p[i, k] + dt * (u[row, k] - gains.c * v[row, k])
             block[1, i, k] = new
             squared += new * new
         speed = math.sqrt(squared)
-        if speed > max_speed:
-            factor = max_speed / speed
+        if speed > gains.max_speed:
+            factor = gains.max_speed / speed
             for k in range(m):
                 block[1, i, k] *= factor
         for k in range(m):
@@ -384,4 +468,4 @@ def _integrate(q, p, index, u, v, c, dt, max_speed, height, gradient, gradient_o
             block[0, i, k] = q[i, k]
             block[1, i, k] = p[i, k]
         if m == 2:
-            block[0, i, 2] = height
+            block[0, i, 2] = gains.height

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -24,6 +25,16 @@ _SOURCE_CODE = MISSION_KINDS.index(SOURCE_SEEKING)  # the kind as the compiled l
 _TRACKING_CODE = MISSION_KINDS.index(LEVEL_TRACKING)
 
 
+class LawGains(NamedTuple):
+    """A gamma-agent law as the compiled kernels take it: the kind's index in MISSION_KINDS and its gains."""
+
+    kind: int
+    mu: float
+    beta: float
+    psi_ref: float
+    speed: float
+
+
 @dataclass(frozen=True)
 class MissionLaw:
     """One gamma-agent law with its gains: mu, beta, and for level missions psi_ref (signed) and speed alpha."""
@@ -35,14 +46,14 @@ class MissionLaw:
     speed: float = 0.0
 
     @property
-    def gains(self) -> tuple[int, float, float, float, float]:
-        """(kind code, mu, beta, psi_ref, speed): the law as the compiled kernels take it."""
-        return MISSION_KINDS.index(self.kind), self.mu, self.beta, self.psi_ref, self.speed
+    def gains(self) -> LawGains:
+        """The law as the compiled kernels take it."""
+        return LawGains(MISSION_KINDS.index(self.kind), self.mu, self.beta, self.psi_ref, self.speed)
 
     def acceleration(self, psi: np.ndarray, gradient: np.ndarray, hessian: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """u_r of the mission's law at states (psi (N,), grad (N, m), H (N, m, m), p (N, m)); (N, m)."""
         out = np.zeros(gradient.shape)
-        add_accelerations(*self.gains, np.asarray(psi, dtype=float), gradient, hessian, velocity, out)
+        add_accelerations(self.gains, np.asarray(psi, dtype=float), gradient, hessian, velocity, out)
         return out
 
 
@@ -91,28 +102,37 @@ def _law(kind, mu, beta, psi_ref, speed, psi, gradient, hessian, velocity, out):
 
 
 @kernel
-def add_accelerations(kind, mu, beta, psi_ref, speed, psi, gradient, hessian, velocity, u):
-    """u (N, m) += the law of every agent at its own state; the gains as MissionLaw.gains gives them."""
+def add_accelerations(law, psi, gradient, hessian, velocity, u):
+    """u (N, m) += the law (LawGains) of every agent at its own state."""
     m = gradient.shape[1]
     own = np.empty(m)
     for i in range(gradient.shape[0]):
-        _law(kind, mu, beta, psi_ref, speed, psi[i], gradient[i], hessian[i], velocity[i], own)
+        _law(law.kind, law.mu, law.beta, law.psi_ref, law.speed, psi[i], gradient[i], hessian[i], velocity[i], own)
         for k in range(m):
             u[i, k] += own[k]
 
 
-@dataclass
-class GammaAgent:
+class GammaAgent(NamedTuple):
     """A shared virtual gamma-agent (5.8): one (q_r, p_r) the whole flock follows, integrated by the ground station."""
 
     position: np.ndarray  # (m,)
     velocity: np.ndarray  # (m,)
 
 
+class GammaFollowing(NamedTuple):
+    """How the flock follows the shared gamma-agent: the feedback gains c1, c2 of (5.10), the leash, the speed cap,
+    and whether the flock's estimates are carried to q_r by a first-order Taylor step."""
+
+    c1: float
+    c2: float
+    leash: float
+    max_speed: float
+    taylor: bool
+
+
 @kernel
-def follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gradient, hessian, taylor, leash, c1,
-                       c2, max_speed, position, velocity, u):
-    """Advance the shared gamma-agent (position, velocity (m,), in place) one tick and add (5.10) to u (K, m).
+def follow_gamma_agent(dt, law, following, gamma, x, v, signed_psi, gradient, hessian, u):
+    """Advance the shared gamma-agent (GammaAgent, its arrays (m,) in place) one tick and add (5.10) to u (K, m).
 
     The flock's mean psi and gradient, taken at its centroid, are carried to q_r by a first-order
     Taylor step when `taylor` (a known Hessian; with the identity stand-in that step would have
@@ -121,6 +141,9 @@ def follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gra
     `leash` of the centroid: nobody measures the field farther out, and a gamma-agent that ran
     ahead of a lagging flock would otherwise coast past the source on the flock's gradient.
     """
+    position = gamma.position
+    velocity = gamma.velocity
+    taylor = following.taylor
     k, m = x.shape
     centroid = np.zeros(m)
     mean_gradient = np.zeros(m)
@@ -150,16 +173,16 @@ def follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gra
                 carried[a] += mean_hessian[a, b] * (position[b] - centroid[b])
         mean_gradient[:] = carried
     u_r = np.empty(m)
-    _law(kind, mu, beta, psi_ref, speed, psi, mean_gradient, mean_hessian, velocity, u_r)
+    _law(law.kind, law.mu, law.beta, law.psi_ref, law.speed, psi, mean_gradient, mean_hessian, velocity, u_r)
     new_velocity = np.empty(m)
     squared = 0.0
     for a in range(m):
         new_velocity[a] = velocity[a] + dt * u_r[a]
         squared += new_velocity[a] * new_velocity[a]
     speed_now = math.sqrt(squared)
-    if speed_now > max_speed:
+    if speed_now > following.max_speed:
         for a in range(m):
-            new_velocity[a] *= max_speed / speed_now
+            new_velocity[a] *= following.max_speed / speed_now
     squared = 0.0
     for a in range(m):
         u_r[a] = (new_velocity[a] - velocity[a]) / dt
@@ -167,9 +190,9 @@ def follow_gamma_agent(dt, kind, mu, beta, psi_ref, speed, x, v, signed_psi, gra
         position[a] += dt * velocity[a]
         squared += (position[a] - centroid[a]) ** 2
     distance = math.sqrt(squared)
-    if distance > leash:
+    if distance > following.leash:
         for a in range(m):
-            position[a] = centroid[a] + (position[a] - centroid[a]) * (leash / distance)
+            position[a] = centroid[a] + (position[a] - centroid[a]) * (following.leash / distance)
     for i in range(k):
         for a in range(m):
-            u[i, a] += -c1 * (x[i, a] - position[a]) - c2 * (v[i, a] - velocity[a]) + u_r[a]
+            u[i, a] += -following.c1 * (x[i, a] - position[a]) - following.c2 * (v[i, a] - velocity[a]) + u_r[a]

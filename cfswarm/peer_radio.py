@@ -32,6 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfswarm.estimation import FitPoints
+
 DEFAULT_RATE_HZ = 10.0  # ASSUMPTION, no published figure: 10 broadcasts/s per drone, 16 bytes each; three
 # drones then send 30 packets/s, a small share of the air time the advised rate_limit=100 leaves for P2P
 DEFAULT_LATENCY_S = 0.02  # ASSUMPTION from the nearest measurement: a packet is < 1 ms on air at 2 Mbit/s;
@@ -115,10 +117,9 @@ class PeerRadio:
         the time since that broadcast was delivered."""
         return t - self.held_sent
 
-    def extend(self, x: np.ndarray, signed_psi: np.ndarray, index: np.ndarray,
-               comm_range: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def extend(self, x: np.ndarray, signed_psi: np.ndarray, index: np.ndarray, comm_range: float) -> FitPoints:
         """The fit's points: the K agents of this tick (x (K, m), signed_psi), then every packet an agent holds
-        from a neighbour, paired with that agent only: (points, values, pairs (P, 2) of rows).
+        from a neighbour, paired with that agent only (pairs (P, 2) of rows).
 
         A neighbour is a sender whose last packet places it within comm_range of the receiver's own
         position now, which the receiver can tell on board; senders never heard from are left out.
@@ -132,4 +133,4 @@ class PeerRadio:
         points = np.concatenate([x, held[row, sender]])
         values = np.concatenate([signed_psi, self.held_psi[index[row], sender]])
         pairs = np.column_stack([row, k + np.arange(row.size)]).astype(np.intp)
-        return np.ascontiguousarray(points), np.ascontiguousarray(values), pairs
+        return FitPoints(np.ascontiguousarray(points), np.ascontiguousarray(values), pairs)

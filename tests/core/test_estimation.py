@@ -71,7 +71,7 @@ def test_isolated_agent_gets_the_fallback_while_the_others_estimate():
 
 
 def test_own_samples_make_three_agents_fit_their_own_local_gradient_not_one_shared_plane():
-    from cfswarm.estimation import estimate_into
+    from cfswarm.estimation import FieldEstimate, FitOptions, FitPoints, empty_estimate, estimate_into
     from cfswarm.flocking_filter import OwnMemory, with_own_samples
 
     def psi(q):
@@ -88,21 +88,17 @@ def test_own_samples_make_three_agents_fit_their_own_local_gradient_not_one_shar
     for k in range(4, 0, -1):
         earlier = x - 0.1 * k * heading
         memory.remember(float(4 - k), earlier, psi(earlier), index)
-    points, values, fit_pairs = with_own_samples(x, psi(x), pairs, memory.positions, memory.psi, index)
-    assert fit_pairs.shape == (3 + 12, 2) and points.shape == (15, 2)
+    points = with_own_samples(FitPoints(x, psi(x), pairs), memory.positions, memory.psi, index)
+    assert points.pairs.shape == (3 + 12, 2) and points.positions.shape == (15, 2)
 
-    def fit(points, values, fit_pairs, local):
-        n = points.shape[0]
-        gradient, hessian = np.empty((n, 2)), np.empty((n, 2, 2))
-        ok, hessian_ok = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
-        none = np.zeros(0, dtype=bool)
-        estimate_into(points, values, fit_pairs, False, 2, 5, local, np.zeros((0, 2)), np.zeros((0, 2, 2)), none, none,
-                      0.0, gradient, hessian, ok, hessian_ok)
-        return gradient[:3]
+    def fit(points, local):
+        out = empty_estimate(points.positions.shape[0], 2)
+        estimate_into(points, FitOptions(False, 2, 5, local, 0.0), empty_estimate(0, 2), out)
+        return out.gradient[:3]
 
-    shared = fit(x, psi(x), pairs, False)
+    shared = fit(FitPoints(x, psi(x), pairs), False)
     np.testing.assert_allclose(shared, np.repeat(shared[:1], 3, axis=0))  # one plane for all three
-    local = fit(points, values, fit_pairs, True)
+    local = fit(points, True)
     assert np.linalg.norm(local - local[:1], axis=1).max() > 1.0  # no longer one plane
     truth = true_gradient(x)
     along = heading / np.linalg.norm(heading, axis=1, keepdims=True)
@@ -114,7 +110,7 @@ def test_own_samples_make_three_agents_fit_their_own_local_gradient_not_one_shar
 
 
 def test_on_a_level_curve_the_previous_estimate_keeps_the_slope_across_it_that_the_readings_cannot_show():
-    from cfswarm.estimation import estimate_into
+    from cfswarm.estimation import FieldEstimate, FitOptions, FitPoints, empty_estimate, estimate_into
     from cfswarm.flocking_filter import OwnMemory, with_own_samples
 
     def on_curve(angle):  # Psi = (qx - 2)^2 + 2 (qy - 1.5)^2 = 1
@@ -126,17 +122,15 @@ def test_on_a_level_curve_the_previous_estimate_keeps_the_slope_across_it_that_t
     memory = OwnMemory(3, 2, 4, 4.0)
     for k in range(4, 0, -1):
         memory.remember(float(4 - k), on_curve(angles - 0.15 * k), np.ones(3), np.arange(3))
-    points, values, links = with_own_samples(x, np.ones(3), pairs, memory.positions, memory.psi, np.arange(3))
+    points = with_own_samples(FitPoints(x, np.ones(3), pairs), memory.positions, memory.psi, np.arange(3))
     truth = np.column_stack([2.0 * (x[:, 0] - 2.0), 4.0 * (x[:, 1] - 1.5)])
     hessian_truth = np.repeat(np.diag([2.0, 4.0])[None], 3, axis=0)
 
     def fit(prior_gradient, prior_ok, weight):
-        n = points.shape[0]
-        gradient, hessian = np.empty((n, 2)), np.empty((n, 2, 2))
-        ok, hessian_ok = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
-        estimate_into(points, values, links, True, 2, 5, True, prior_gradient, hessian_truth, prior_ok, prior_ok,
-                      weight, gradient, hessian, ok, hessian_ok)
-        return gradient[:3], hessian_ok[:3]
+        out = empty_estimate(points.positions.shape[0], 2)
+        estimate_into(points, FitOptions(True, 2, 5, True, weight), FieldEstimate(prior_gradient, hessian_truth,
+                      prior_ok, prior_ok), out)
+        return out.gradient[:3], out.hessian_ok[:3]
 
     _, fitted = fit(np.zeros((3, 2)), np.zeros(3, dtype=bool), 0.0)
     assert not fitted.any()  # every reading is 1: the quadratic fit is singular, the thesis's fit falls back

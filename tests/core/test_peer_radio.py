@@ -42,10 +42,12 @@ def test_off_by_default_the_fit_uses_the_ground_stations_values_and_communicatio
     seen = []
     tick = flocking_filter._tick
 
-    def spy(x, v, signed_psi, fit_x, fit_psi, fit_pairs, *rest):
-        seen.append((x.copy(), signed_psi.copy(), fit_x[: x.shape[0]].copy(), fit_psi[: x.shape[0]].copy(),
-                     fit_pairs.copy()))
-        return tick(x, v, signed_psi, fit_x, fit_psi, fit_pairs, *rest)
+    def spy(dt, arrays, *rest):
+        named = flocking_filter.TickArrays(*arrays)
+        k = named.x.shape[0]
+        seen.append((named.x.copy(), named.signed_psi.copy(), named.fit_positions[:k].copy(), named.fit_psi[:k].copy(),
+                     named.fit_pairs.copy()))
+        return tick(dt, arrays, *rest)
 
     monkeypatch.setattr(flocking_filter, "_tick", spy)
     loop = ControlLoop(mission)
