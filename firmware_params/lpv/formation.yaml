@@ -34,7 +34,8 @@ information_flow_filter:
   # F(z) of thesis (4.22), the filter the thesis reports, kept to compare the synthesised one with
   thesis_filter: {b0: 0.1182, b1: 1.821e-5, a1: -1.0}
 coupled:
-  thesis_gamma: 2.82           # thesis 4.4, gamma_c of the closed-loop modal subsystem
+  thesis_gamma: 2.82           # thesis 4.4, gamma_c of the closed-loop modal subsystem; with unicycle.yaml's
+                               # d = 0.125 m (calibrated on gamma_g) Algorithm 1 gives 3.09, with 0.13 m 2.80
   # thesis (4.24): formation error, tracking error and local control effort
   w_f: {b0: 0.002, b1: 0.0, a1: -1.0}
   w_t: {b0: 0.0021, b1: 0.0021, a1: -0.9998}
