@@ -172,16 +172,6 @@ def synthesize_filter(design: FormationDesign, solver: str = DEFAULT_SOLVER) -> 
     return FilterSynthesis(result.gamma, f, result.report)
 
 
-def first_order_coefficients(system: StateSpace) -> tuple[float, float, float]:
-    """(b0, b1, a1) of a first-order SISO system as (b0 + b1 z^-1) / (1 + a1 z^-1)."""
-    if system.A.shape != (1, 1):
-        raise ValueError(f"expected a first-order system, got {system.n_states} states")
-    a = float(system.A[0, 0])
-    d, k = float(system.D[0, 0]), float(system.C[0, 0] * system.B[0, 0])
-    # d + k / (z - a) = (d + (k - a d) z^-1) / (1 - a z^-1)
-    return d, k - a * d, -a
-
-
 # --- the coupled design: one LPV controller for the modal subsystem (4.19) ---------------------------
 
 
