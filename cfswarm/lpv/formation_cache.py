@@ -1,6 +1,6 @@
 """The coupled formation controller kept as data in firmware_params/lpv/, valid for the exact design files it came from.
 
-Its synthesis takes minutes (24x24 Lyapunov matrices, a 12-state full-order controller), so
+Its synthesis takes about a minute (24x24 Lyapunov matrices, a 12-state full-order controller), so
 missions and tests read the stored vertex matrices; a changed design file makes it stale.
 """
 

@@ -3,7 +3,9 @@
 Separated: the filter F of the virtual network loop (Figure 4.3), robust for every normalized
 Laplacian (eigenvalues in the Perron disc |lambda - 1| <= 1), designed apart from the agents.
 Coupled: one DT LPV controller K_C(rho) with inputs [e_f; e_t] and outputs [p; u_t] (Figure 4.4),
-designed on the modal subsystem (4.19) at lambda_2 and lambda_N by Algorithm 1 (Theorem 4.2).
+designed on the modal subsystem (4.19) by Algorithm 1 (Theorem 4.2): certified at lambda_N, where
+the LMIs solve, and checked on the frozen loops of every other eigenvalue (Corollary 4.1 asks for
+lambda_2 too; its LMIs stop on numerical errors, README, LPV agents).
 """
 
 from __future__ import annotations
