@@ -1,10 +1,10 @@
-"""No function of the ground station takes more than 12 parameters (issue 16): compiled calls take named records."""
+"""No function in the project takes more than 12 parameters (issue 16): compiled calls take named records."""
 
 import ast
 from pathlib import Path
 
-import cfswarm
-
+ROOT = Path(__file__).resolve().parents[2]
+PARTS = ("cfswarm", "sim", "firmware_params", "scripts", "tests", "docs")
 LIMIT = 12
 
 
@@ -28,11 +28,12 @@ def test_the_scan_counts_every_kind_of_parameter_and_leaves_out_self():
     assert sorted(count for _, _, count in parameter_counts(tree)) == [1, 5]
 
 
-def test_no_function_in_cfswarm_takes_more_than_twelve_parameters():
-    root = Path(cfswarm.__file__).resolve().parent
+def test_no_function_in_the_project_takes_more_than_twelve_parameters():
+    sources = sorted(path for part in PARTS for path in (ROOT / part).rglob("*.py"))
+    assert any(path.parts[-2:] == ("sim", "lockstep.py") for path in sources)  # the scan sees every package
     too_many = [
-        f"{path.relative_to(root)}:{line} {name} takes {count}"
-        for path in sorted(root.rglob("*.py"))
+        f"{path.relative_to(ROOT)}:{line} {name} takes {count}"
+        for path in sources
         for line, name, count in parameter_counts(ast.parse(path.read_text(encoding="utf-8")))
         if count > LIMIT
     ]

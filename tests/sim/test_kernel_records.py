@@ -1,18 +1,14 @@
-"""The compiled kernels take named records: few parameters, arrays written through the record, calls typed once."""
+"""The compiled kernels take named records: arrays written through the record, calls typed once (the parameter limit:
+tests/core/test_parameter_count.py)."""
 
 from __future__ import annotations
 
-import ast
-from pathlib import Path
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from sim.kernel_records import FixedKernel, borrowed_record
-
-SIM = Path(__file__).resolve().parents[2] / "sim"
-MAX_PARAMETERS = 12
 
 
 class _Gains(NamedTuple):
@@ -33,18 +29,6 @@ def _settle(axis: _Axis, target: float, lo: int, hi: int) -> float:
         axis.velocity[i] = axis.gains.kp * (target - axis.position[i]) - axis.gains.kd * axis.velocity[i]
         axis.position[i] += 0.1 * axis.velocity[i]
     return axis.position[lo:hi].sum()
-
-
-def test_no_function_in_sim_takes_more_than_twelve_parameters():
-    crowded = []
-    for path in sorted(SIM.rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                a = node.args
-                count = len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs) + (a.vararg is not None) + (a.kwarg is not None)
-                if count > MAX_PARAMETERS:
-                    crowded.append(f"{path.relative_to(SIM.parent)}:{node.lineno} {node.name} ({count})")
-    assert not crowded
 
 
 def test_a_fixed_kernel_writes_through_its_records_as_the_kernel_does():
