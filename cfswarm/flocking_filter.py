@@ -27,11 +27,13 @@ from cfswarm.estimation import FieldEstimate, FitOptions, FitPoints, estimate_in
 from cfswarm.fields import ScalarField
 from cfswarm.flocking import LatticeGains, PairPotential, interaction_into
 from cfswarm.graph import NO_PAIRS, neighbour_pairs, squared_distance
-from cfswarm.navigation import GammaAgent, GammaFollowing, LawGains, MissionLaw, add_accelerations, follow_gamma_agent
+from cfswarm.navigation import (GammaAgent, GammaFollowing, LawGains, MissionLaw, add_accelerations, circulation_frame,
+                                follow_gamma_agent)
 from cfswarm.peer_radio import PeerRadio, PeerRadioConfig
 from cfswarm.swarm_state import References, SwarmState
 
 NAVIGATION_MODES = ("per_agent", "shared")
+ALIGNMENT_MODES = ("velocity", "reference")  # what (5.3) matches: velocities, or each one relative to its own p_ref
 OWN_SAMPLES = 4  # an agent's own readings kept for its fit, spaced memory_s / OWN_SAMPLES apart
 GRADIENT_MODES = ("estimated", "true")
 HESSIAN_MODES = ("identity", "estimated", "true")
@@ -56,6 +58,7 @@ class FlockingParams:
     memory_s: float = 0.0  # how far back an agent's own measurements join its fit (0: neighbours only)
     prior_weight: float = 0.0  # weight of an agent's previous estimate in its fit (0: none, the thesis's fit)
     peer_radio: PeerRadioConfig | None = None  # None: the fit uses the neighbours' values as the ground station holds them
+    alignment: str = "velocity"  # "reference": level monitoring matches velocities relative to each agent's own p_ref
 
 
 @dataclass(frozen=True)
@@ -79,6 +82,7 @@ class FilterGains(NamedTuple):
     estimate: bool
     hessian_mode: int
     per_agent: bool
+    relative_alignment: bool  # per agent: (5.3) matches velocities relative to each agent's own p_ref
     gradient_needed: int
     hessian_needed: int
     prior_weight: float
@@ -146,7 +150,8 @@ class FlockingFilter:
         pot = params.potential
         self.gains = FilterGains(
             params.gradient == "estimated", HESSIAN_MODES.index(params.hessian), params.navigation == "per_agent",
-            minimum_neighbours(params.dimension, False), minimum_neighbours(params.dimension, True),
+            params.alignment == "reference", minimum_neighbours(params.dimension, False),
+            minimum_neighbours(params.dimension, True),
             params.prior_weight, pot.r, params.c, params.c1, params.c2, params.max_speed, height, field.sign,
         )
         self._resident: tuple[tuple, ...] = ()  # set by reset: the records that live all flight, as _tick takes them
@@ -374,8 +379,9 @@ def _step(dt, tick, state, prior, gamma, gains, lattice, law):
     true values already in `tick`; the identity stands in for the Hessian with "identity" (and
     with "estimated" when nothing is fitted). Then the alpha pairs: the candidate pairs within r,
     written into tick.pairs, with their a_ij into tick.weights; returns how many. Then the
-    alpha-lattice terms over them (5.3), the navigation (per agent or the shared gamma-agent)
-    and the Euler step into tick.block and tick.gradient_ok.
+    alpha-lattice terms over them (5.3) (with gains.relative_alignment, per agent, matching velocities
+    relative to each agent's own p_ref: navigation.circulation_frame), the navigation (per agent or
+    the shared gamma-agent) and the Euler step into tick.block and tick.gradient_ok.
     """
     x = tick.x
     v = tick.v
@@ -420,7 +426,8 @@ def _step(dt, tick, state, prior, gamma, gains, lattice, law):
                 for col in range(m):
                     hessian[i, row, col] = 1.0 if row == col else 0.0
     u = np.zeros((k, m))
-    interaction_into(x, v, pairs[:count], lattice, u, tick.weights[:count])
+    matched = circulation_frame(law, gradient, v) if gains.per_agent and gains.relative_alignment else v  # (5.3)'s
+    interaction_into(x, matched, pairs[:count], lattice, u, tick.weights[:count])
     if gains.per_agent:
         add_accelerations(law, tick.signed_psi, gradient, hessian, v, u)
     elif k > 0:  # the shared gamma-agent needs at least one measurement to move on

@@ -17,9 +17,10 @@ import numpy as np
 from cfswarm.estimation import minimum_neighbours
 from cfswarm.fields import GaussianField, QuadraticField, ScalarField, SumField
 from cfswarm.flocking import PairPotential
-from cfswarm.flocking_filter import GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, OWN_SAMPLES, FlockingParams
+from cfswarm.flocking_filter import (ALIGNMENT_MODES, GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, OWN_SAMPLES,
+                                     FlockingParams)
 from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
-from cfswarm.peer_radio import DEFAULT_LATENCY_S, DEFAULT_LOSS, DEFAULT_RATE_HZ, PeerRadioConfig
+from cfswarm.sim_config import DEFAULT_LATENCY_S, DEFAULT_LOSS, DEFAULT_RATE_HZ, PeerRadioConfig
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from cfswarm.toml_limits import check_toml_text
 from cfswarm.verdict import CRITERIA_KEYS, SuccessCriteria, default_criteria
@@ -166,7 +167,8 @@ class Mission:
         return {"navigation": f.navigation, "gradient": f.gradient, "hessian": f.hessian, "comm_range": f.comm_range,
                 "d": pot.d, "r": pot.r, "epsilon": pot.epsilon, "h": pot.h, "a": pot.a, "b": pot.b, "c": f.c,
                 "c1": f.c1, "c2": f.c2, "mu": self.law.mu, "beta": self.law.beta, "max_speed": f.max_speed,
-                "memory_s": f.memory_s, "prior_weight": f.prior_weight, **_peer_radio_in_force(self.sim.peer_radio)}
+                "memory_s": f.memory_s, "prior_weight": f.prior_weight, "alignment": f.alignment,
+                **_peer_radio_in_force(self.sim.peer_radio)}
 
     def with_overrides(self, *, seed: int | None = None, duration_s: float | None = None,
                        agent_model: str | None = None) -> "Mission":
@@ -462,7 +464,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     field_ = _parse_field(source, raw, arena_min, arena_max, height)
 
     fsec = _sub(source, raw, "flocking", {"d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range",
-                                          "memory_s", "prior_weight"})
+                                          "memory_s", "prior_weight", "alignment"})
     d = fsec.number("d", positive=True)
     r = fsec.number("r", 1.5 * d, positive=True)
     if r < d:
@@ -491,6 +493,10 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     beta = fsec.number("beta", 0.5, low=0.0)
     memory_s = fsec.optional_number("memory_s", low=0.0, high=60.0)
     prior_weight = fsec.number("prior_weight", 0.0, low=0.0)
+    alignment = fsec.choice("alignment", ALIGNMENT_MODES, "velocity")
+    if alignment == "reference" and (kind != LEVEL_MONITORING or navigation != "per_agent"):
+        raise fsec.error("alignment", "'reference' matches velocities relative to each agent's own p_ref of (5.21): "
+                                      "it needs mission.kind = 'level_monitoring' and navigation = 'per_agent'")
 
     ssec = _sub(source, raw, "safety", set(SafetyLimits.__dataclass_fields__))
     defaults = SafetyLimits()
@@ -561,7 +567,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
                                     "Algorithm 2): every agent would fly on the identity stand-in; use 'identity', add "
                                     "agents or set flocking.memory_s")
     flocking = FlockingParams(**{**flocking.__dict__, "memory_s": memory_s, "prior_weight": prior_weight,
-                                 "peer_radio": sim.peer_radio})
+                                 "peer_radio": sim.peer_radio, "alignment": alignment})
     if mu is None:
         mu = default_mu(kind, field_, starts_arr, height, flocking.c + beta, safety.max_speed_mps, psi_ref)
     law = MissionLaw(kind, mu, beta, field_.sign * (psi_ref or 0.0), speed)

@@ -23,6 +23,7 @@ MISSION_KINDS = (SOURCE_SEEKING, LEVEL_TRACKING, LEVEL_MONITORING)
 GRADIENT_FLOOR = 1e-9
 _SOURCE_CODE = MISSION_KINDS.index(SOURCE_SEEKING)  # the kind as the compiled laws take it
 _TRACKING_CODE = MISSION_KINDS.index(LEVEL_TRACKING)
+MONITORING_CODE = MISSION_KINDS.index(LEVEL_MONITORING)
 
 
 class LawGains(NamedTuple):
@@ -110,6 +111,25 @@ def add_accelerations(law, psi, gradient, hessian, velocity, u):
         _law(law.kind, law.mu, law.beta, law.psi_ref, law.speed, psi[i], gradient[i], hessian[i], velocity[i], own)
         for k in range(m):
             u[i, k] += own[k]
+
+
+@kernel
+def circulation_frame(law, gradient, velocity):
+    """Velocities (K, m) relative to each agent's own reference p_ref = alpha R g / |g| of (5.21) in level monitoring.
+
+    Agents spread round a closed curve each follow their own p_ref, so their velocities differ in
+    direction; velocity matching (5.3) on these relative velocities keeps its consensus and no longer
+    brakes the circulation. Where the gradient vanishes p_ref does too; other missions keep velocity.
+    """
+    if law.kind != MONITORING_CODE:
+        return velocity
+    relative = velocity.copy()
+    for i in range(gradient.shape[0]):
+        norm = math.sqrt(gradient[i, 0] * gradient[i, 0] + gradient[i, 1] * gradient[i, 1])
+        if norm > GRADIENT_FLOOR:
+            relative[i, 0] += law.speed * gradient[i, 1] / norm
+            relative[i, 1] -= law.speed * gradient[i, 0] / norm
+    return relative
 
 
 class GammaAgent(NamedTuple):

@@ -29,8 +29,10 @@ def test_flight_experiment_gathers_at_the_source_on_point_masses(source_seeking_
 def test_level_monitoring_puts_every_point_mass_on_psi_1_each_on_its_own_estimate(level_monitoring_raw):
     result = fly(point_mass(level_monitoring_raw))
     assert result.completed
-    np.testing.assert_allclose(result.final_psi, 1.0, atol=0.1)  # each agent on the curve, not the flock's mean
-    assert np.all((result.final_speed > 0.2) & (result.final_speed < 0.45))  # alpha = 0.4, braked by the alignment
+    judged = result.verdict.values()  # over the last 30 s, on the true positions
+    assert judged["level_error"] < 0.15  # each agent on the curve, not the flock's mean
+    assert 0.3 <= judged["curve_speed_mps"] <= 0.5  # alpha = 0.4: the alignment, relative to p_ref, does not brake
+    assert judged["connected_fraction"] >= 0.95
     assert result.min_separation_m > 0.5 and result.final_lambda2 > 0.0
 
 

@@ -59,11 +59,18 @@ def test_the_experiment_with_only_d_given_flies_to_the_same_targets_on_derived_d
     assert flight.result.verdict.met, flight.result.verdict.line()
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
-def test_level_monitoring_experiment_each_drone_circles_psi_1_on_its_own_estimate(tmp_path, seed):
-    """Per-agent (5.21) on Algorithm 2 with own readings and the carried prior: every drone holds the curve and
-    circles it counter-clockwise. The speed (0.25-0.28 m/s, alpha = 0.4) and connectivity targets are still missed
-    (README, Outcomes); the verdict says so and this test pins what the flight does achieve."""
+def speed_along_the_ellipse(t, truth):
+    """Each drone's mean speed along Psi = 1 (N,): its eccentric angle's advance times the ellipse's arc rate there."""
+    theta = np.unwrap(np.arctan2(np.sqrt(2.0) * (truth[..., 1] - 1.5), truth[..., 0] - 2.0), axis=0)
+    middle = 0.5 * (theta[1:] + theta[:-1])
+    arc = np.sqrt(np.sin(middle) ** 2 + 0.5 * np.cos(middle) ** 2) * np.diff(theta, axis=0)  # |dP/dtheta| dtheta
+    return arc.sum(axis=0) / (t[-1] - t[0])
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+def test_level_monitoring_experiment_meets_its_targets_on_crazyflies_for_every_seed(tmp_path, seed):
+    """Per-agent (5.21) on Algorithm 2, velocity matching relative to each drone's own p_ref: issue 12's targets
+    on the recorded truth, measured here independently of the verdict that also judges them."""
     raw = builtin("level-monitoring")
     raw["sim"]["seed"] = seed
     flight = fly_in_process(raw, tmp_path / "lm.arrows")
@@ -74,8 +81,14 @@ def test_level_monitoring_experiment_each_drone_circles_psi_1_on_its_own_estimat
     late = t > t[-1] - 30.0
     points = np.concatenate([truth, np.full(truth.shape[:2] + (1,), 0.5)], -1)
     level_error = np.abs(flight.mission.field.value(points)[late] - 1.0).mean(axis=0)
-    assert np.all(level_error < 0.3), level_error
-    angle = np.unwrap(np.arctan2(np.sqrt(2.0) * (truth[late, :, 1] - 1.5), truth[late, :, 0] - 2.0), axis=0)
-    assert np.all(angle[-1] - angle[0] > 2.0 * np.pi), angle[-1] - angle[0]  # every drone, a lap and more in 30 s
-    assert flight.result.min_true_separation_m > 0.5
-    assert not flight.result.verdict.met  # honest: speed and connectivity are below their targets
+    assert np.all(level_error < 0.25), level_error
+    speed = speed_along_the_ellipse(t[late], truth[late])
+    assert np.all((speed >= 0.3) & (speed <= 0.5)), speed  # counter-clockwise at alpha = 0.4 +- 0.1
+    table = read(flight.record)
+    n = flight.mission.n_agents
+    lambda2 = table.column("lambda2").to_numpy().reshape(-1, n)[:, 0]
+    flocking = table.column("phase").to_numpy(zero_copy_only=False).reshape(-1, n)[:, 0] == "flock"
+    assert np.mean(lambda2[flocking] > 1e-9) >= 0.95
+    events = np.array(table.column("event").to_pylist(), dtype=object).reshape(-1, n)[flocking]
+    assert not any("geofence" in (text or "") for text in events.ravel()), "the geofence held a drone while flocking"
+    assert flight.result.verdict.met, flight.result.verdict.line()
