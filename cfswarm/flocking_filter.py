@@ -29,7 +29,8 @@ from cfswarm.flocking import LatticeGains, PairPotential, interaction_into
 from cfswarm.graph import NO_PAIRS, neighbour_pairs, squared_distance
 from cfswarm.navigation import (GammaAgent, GammaFollowing, LawGains, MissionLaw, add_accelerations, circulation_frame,
                                 follow_gamma_agent)
-from cfswarm.peer_radio import PeerRadio, PeerRadioConfig
+from cfswarm.peer_radio import PeerRadio
+from cfswarm.sim_config import PeerRadioConfig
 from cfswarm.swarm_state import References, SwarmState
 
 NAVIGATION_MODES = ("per_agent", "shared")

@@ -7,7 +7,7 @@ probability `loss`, independently per receiver and packet; and agent i fits its 
 LAST packet it holds from each neighbour, however old. That is what an on-board, distributed
 deployment like the thesis's would see.
 
-The public figures behind the defaults (Bitcraze's Peer to Peer API page of the crazyflie-firmware
+The public figures behind the defaults (cfswarm.sim_config's DEFAULT_*; Bitcraze's Peer to Peer API page of the crazyflie-firmware
 documentation, docs/functional-areas/p2p_api.md, and the threads it links):
 - P2P packets are broadcast only and unacknowledged (`radiolinkSendP2PPacketBroadcast`, no
   unicast, no retry), carry at most P2P_MAX_DATA_SIZE = 60 bytes of payload (x, y, z, psi as four
@@ -28,36 +28,13 @@ therefore assumptions, each said where it is set.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from cfswarm.estimation import FitPoints
+from cfswarm.sim_config import PeerRadioConfig
 
-DEFAULT_RATE_HZ = 10.0  # ASSUMPTION, no published figure: 10 broadcasts/s per drone, 16 bytes each; three
-# drones then send 30 packets/s, a small share of the air time the advised rate_limit=100 leaves for P2P
-DEFAULT_LATENCY_S = 0.02  # ASSUMPTION from the nearest measurement: a packet is < 1 ms on air at 2 Mbit/s;
-# the STM32 -> nRF51 UART -> air -> nRF51 -> STM32 path is the one a CRTP echo takes, < 10 ms expected
-# (crazyflie-firmware #435); 20 ms is one control tick at 50 Hz, the 80-90 ms echo outliers are not modelled
-DEFAULT_LOSS = 0.1  # ASSUMPTION, no published figure: unacknowledged broadcasts on a channel shared with the
-# Crazyradio's 100 Hz polling and the other drones' unsynchronised broadcasts (the DTR docs: collisions lose
-# packets); 10 % per packet and receiver, independent
 SEED_STREAM = 0x9E2B  # the channel's own numpy stream, independent of the simulator's and the field sensor's
 DUE_TOLERANCE_S = 1e-9  # a broadcast or delivery time equal to a tick's time, up to rounding, falls on that tick
-
-
-@dataclass(frozen=True)
-class PeerRadioConfig:
-    """`[sim.peer_radio]`: broadcasts per second per agent, delivery latency (s), loss per packet and receiver.
-
-    `seed` is the mission's seed (sim.seed); the channel draws its losses and broadcast phases from
-    SeedSequence([seed, SEED_STREAM]), so a live flight and its replay see the same packets.
-    """
-
-    rate_hz: float = DEFAULT_RATE_HZ
-    latency_s: float = DEFAULT_LATENCY_S
-    loss: float = DEFAULT_LOSS
-    seed: int = 1
 
 
 class PeerRadio:

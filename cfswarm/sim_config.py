@@ -4,7 +4,29 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from cfswarm.peer_radio import PeerRadioConfig
+# The peer radio's defaults: the public figures behind them are in cfswarm/peer_radio.py's docstring.
+DEFAULT_RATE_HZ = 10.0  # ASSUMPTION, no published figure: 10 broadcasts/s per drone, 16 bytes each; three
+# drones then send 30 packets/s, a small share of the air time the advised rate_limit=100 leaves for P2P
+DEFAULT_LATENCY_S = 0.02  # ASSUMPTION from the nearest measurement: a packet is < 1 ms on air at 2 Mbit/s;
+# the STM32 -> nRF51 UART -> air -> nRF51 -> STM32 path is the one a CRTP echo takes, < 10 ms expected
+# (crazyflie-firmware #435); 20 ms is one control tick at 50 Hz, the 80-90 ms echo outliers are not modelled
+DEFAULT_LOSS = 0.1  # ASSUMPTION, no published figure: unacknowledged broadcasts on a channel shared with the
+# Crazyradio's 100 Hz polling and the other drones' unsynchronised broadcasts (the DTR docs: collisions lose
+# packets); 10 % per packet and receiver, independent
+
+
+@dataclass(frozen=True)
+class PeerRadioConfig:
+    """`[sim.peer_radio]`: broadcasts per second per agent, delivery latency (s), loss per packet and receiver.
+
+    `seed` is the mission's seed (sim.seed); the channel draws its losses and broadcast phases from
+    SeedSequence([seed, cfswarm.peer_radio.SEED_STREAM]), so a live flight and its replay see the same packets.
+    """
+
+    rate_hz: float = DEFAULT_RATE_HZ
+    latency_s: float = DEFAULT_LATENCY_S
+    loss: float = DEFAULT_LOSS
+    seed: int = 1
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,6 @@ CONTRACT = frozenset({
     "cfswarm.transport",
     "cfswarm.swarm_state",
     "cfswarm.sim_config",
-    "cfswarm.peer_radio",  # SimConfig holds its PeerRadioConfig
     "cfswarm.jit",  # the compiler options both packages' kernels share
     "cfswarm.setpoint_wire",  # the setpoint quantiser, as cflib encodes: the cflib backend's and the radio's
 })

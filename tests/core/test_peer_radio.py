@@ -10,7 +10,8 @@ import cfswarm.flocking_filter as flocking_filter
 from cfswarm.control_loop import ControlLoop
 from cfswarm.graph import neighbour_pairs
 from cfswarm.mission import parse_mission
-from cfswarm.peer_radio import DEFAULT_LATENCY_S, DEFAULT_LOSS, DEFAULT_RATE_HZ, PeerRadio, PeerRadioConfig
+from cfswarm.peer_radio import PeerRadio
+from cfswarm.sim_config import DEFAULT_LATENCY_S, DEFAULT_LOSS, DEFAULT_RATE_HZ, PeerRadioConfig
 from cfswarm.record import Recorder, metadata, read
 from cfswarm.replay import check_record
 from cfswarm.swarm_state import SwarmState
