@@ -6,6 +6,7 @@ import socket
 import threading
 
 import pytest
+from cflib.crazyflie.log import LogConfig
 
 from cfswarm.cflib_backend.transport import CflibTransport
 from cfswarm.transport import TransportError
@@ -80,18 +81,22 @@ def test_scan_probe_of_cflibs_udp_driver_gets_an_answer(one_drone):
         probe.close()
 
 
+def logged_heights(link) -> list[float]:
+    """stateEstimate.z as the drone logs it every 20 ms, appended as it arrives (after the first sample)."""
+    samples: list[float] = []
+    config = LogConfig("heights", 20)
+    config.add_variable("stateEstimate.z", "float")
+    config.data_received_cb.add_callback(lambda _t, data, _c: samples.append(data["stateEstimate.z"]))
+    link.cf.log.add_config(config)
+    config.start()
+    assert wait_until(lambda: samples, 5.0), "no log data"
+    return samples
+
+
 def test_a_quiet_client_keeps_its_log_stream_and_a_closed_one_loses_it(one_drone, cache_dir):
     """cflib's UDP driver sends nothing while idle (a Crazyradio would poll): silence is not a lost link."""
-    from cflib.crazyflie.log import LogConfig
-
-    samples: list[float] = []
     with linked(one_drone.uris, cache_dir) as [link]:
-        config = LogConfig("quiet", 20)
-        config.add_variable("stateEstimate.z", "float")
-        config.data_received_cb.add_callback(lambda _t, data, _c: samples.append(data["stateEstimate.z"]))
-        link.cf.log.add_config(config)
-        config.start()
-        assert wait_until(lambda: samples, 5.0), "no log data"
+        samples = logged_heights(link)
         quiet_from = float(one_drone.swarm.t)
         assert wait_until(lambda: float(one_drone.swarm.t) > quiet_from + 3.0, 20.0)
         received = len(samples)
@@ -103,16 +108,8 @@ def test_a_quiet_client_keeps_its_log_stream_and_a_closed_one_loses_it(one_drone
 
 def test_a_scan_probe_is_answered_without_taking_the_link_from_its_client(one_drone, cache_dir):
     """cfclient's scan probes every port; a drone in use answers it and keeps streaming to the client it has."""
-    from cflib.crazyflie.log import LogConfig
-
-    samples: list[float] = []
     with linked(one_drone.uris, cache_dir) as [link]:
-        config = LogConfig("scanned", 20)
-        config.add_variable("stateEstimate.z", "float")
-        config.data_received_cb.add_callback(lambda _t, data, _c: samples.append(data["stateEstimate.z"]))
-        link.cf.log.add_config(config)
-        config.start()
-        assert wait_until(lambda: samples, 5.0), "no log data"
+        samples = logged_heights(link)
         client = one_drone.clients[0]
         probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         probe.settimeout(5.0)
