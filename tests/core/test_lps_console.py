@@ -210,10 +210,15 @@ def test_bad_arguments_exit_2_naming_the_option(args, phrase, capsys):
     assert phrase in capsys.readouterr().err
 
 
+def interruptible() -> None:
+    """In the child before exec: SIGINT as a terminal starts it, even if this test run was started ignoring it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sim_lps_node_serves_a_node_on_a_pty_until_ctrl_c():
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     server = subprocess.Popen([sys.executable, "-m", "cfswarm.cli", "sim", "lps-node", "--id", "11", "--mode", "3"],
-                              stdout=subprocess.PIPE, text=True, env=env)
+                              stdout=subprocess.PIPE, text=True, env=env, preexec_fn=interruptible)
     try:
         first = server.stdout.readline()
         path = first.split(" on ")[1].strip()

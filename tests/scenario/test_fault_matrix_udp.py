@@ -26,6 +26,7 @@ MISSIONS = Path(__file__).resolve().parent.parent / "data" / "missions"
 MIN_TRUE_SEPARATION_M = 0.15
 GROUND_Z_M = 0.05
 FLIGHT_TIMEOUT_S = 120.0
+FLIGHT_WALL_CAP_S = 60.0  # wall seconds beyond a flight-time wait after which the emulator counts as stopped
 
 
 class TruthWatch:
@@ -97,11 +98,16 @@ def wait_for_line(process: subprocess.Popen, text: str, timeout_s: float) -> flo
     raise AssertionError(f"the ground station never printed {text!r}; it said:\n{''.join(seen)}{err}{out}")
 
 
-def wait_on_ground(server, timeout_s: float = 6.0) -> np.ndarray:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        z = np.array(server.swarm.truth_position)[:, 2]
-        if np.all(z < GROUND_Z_M):
+def wait_on_ground(server, flight_s: float = 6.0) -> np.ndarray:
+    """The drones' true positions once all are on the ground or they have flown flight_s more seconds.
+
+    Flight time, not wall time: a busy machine's emulator falls behind the wall clock, and a watchdog
+    or a landing takes its time in the drone's clock.
+    """
+    start = float(server.swarm.t)
+    deadline = time.monotonic() + flight_s + FLIGHT_WALL_CAP_S
+    while float(server.swarm.t) - start < flight_s and time.monotonic() < deadline:
+        if np.all(np.array(server.swarm.truth_position)[:, 2] < GROUND_Z_M):
             break
         time.sleep(0.1)
     return np.array(server.swarm.truth_position)
