@@ -17,7 +17,7 @@ from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.transport import Transport, TransportError
 from firmware_params import AnchorLayout, load_crazyflie_constants
 from sim.faults import FaultInjector
-from sim.control_stack.trajectory import Segments
+from sim.control_stack.planner import Segments
 
 PHYSICS_DT = 0.01
 KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (zeta = 1)
@@ -48,7 +48,7 @@ class PointMassTransport(Transport):
         self.position = starts.astype(float).copy()  # (N, 3)
         self.velocity = np.zeros((self.n_agents, 3))
         self.mode = np.full(self.n_agents, GROUND)
-        self.segments = Segments(self.n_agents)
+        self.segments = Segments(self.n_agents, self.position)  # the firmware planner's rest-to-rest segments
         self.reference = References.hold(self.position)
         self.last_setpoint = np.zeros(self.n_agents)
         self.link_up = np.ones(self.n_agents, dtype=bool)
@@ -77,17 +77,21 @@ class PointMassTransport(Transport):
 
     def takeoff(self, height_m: float, duration_s: float) -> None:
         mask = (self.mode == GROUND) & self.link_up & self.powered
-        goal = self.position.copy()
-        goal[:, 2] = height_m
-        self.segments.plan(mask, self.t, self.position, goal, duration_s)
+        self._plan(mask, height_m, duration_s)
         self.mode[mask] = HIGH_LEVEL
 
     def land(self, duration_s: float, mask: np.ndarray | None = None) -> None:
         mask = self._mask(mask) & np.isin(self.mode, (HIGH_LEVEL, SETPOINT)) & self.link_up
-        goal = self.position.copy()
-        goal[:, 2] = 0.0
-        self.segments.plan(mask, self.t, self.position, goal, duration_s)
+        self._plan(mask, 0.0, duration_s)
         self.mode[mask] = LANDING
+
+    def _plan(self, mask: np.ndarray, height_m: float, duration_s: float) -> None:
+        """Plan the agents in mask straight up or down to height_m from rest, as the firmware's takeoff and land do."""
+        start = np.column_stack([self.position, np.zeros(self.n_agents)])  # x, y, z, yaw
+        goal = start.copy()
+        goal[:, 2] = height_m
+        rest = np.zeros_like(start)
+        self.segments.plan(mask, self.t, start, rest, rest, goal, duration_s)
 
     def states(self) -> SwarmState:
         """The agents' measured states; where this round's telemetry is lost, the last one heard and its age."""
@@ -155,9 +159,9 @@ class PointMassTransport(Transport):
         self.mode[streaming & (age > SHUTDOWN_S)] = FALLING
         planned, planned_vel, planned_acc, finished = self.segments.evaluate(self.t)
         planner = (self.mode == HIGH_LEVEL) | (self.mode == LANDING)
-        target = np.where(planner[:, None], planned, self.reference.position)
-        target_vel = np.where(planner[:, None], planned_vel, self.reference.velocity)
-        target_acc = np.where(planner[:, None], planned_acc, self.reference.acceleration)
+        target = np.where(planner[:, None], planned[:, :3], self.reference.position)
+        target_vel = np.where(planner[:, None], planned_vel[:, :3], self.reference.velocity)
+        target_acc = np.where(planner[:, None], planned_acc[:, :3], self.reference.acceleration)
         level_out = (self.mode == SETPOINT) & (age > LEVEL_OUT_S)
         target = np.where(level_out[:, None], self.position, target)
         target_vel = np.where(level_out[:, None], 0.0, target_vel)
@@ -177,5 +181,6 @@ class PointMassTransport(Transport):
         self.velocity[on_floor & ~planner] = 0.0
         touched_down = (self.mode == LANDING) & finished | falling & on_floor
         self.mode[touched_down] = GROUND
+        self.position[touched_down, 2] = 0.0  # on the floor, not the plan's last 1e-14 m above it
         self.velocity[touched_down] = 0.0
         self.t += dt

@@ -81,10 +81,10 @@ class UnicycleTransport(PointMassTransport):
         falling = self.mode == FALLING
         height = np.where(planner, planned[:, 2], self.position[:, 2])
         climb = np.where(planner, planned_vel[:, 2], 0.0)
-        height = np.where(falling, 0.0, height)
+        touched_down = (self.mode == LANDING) & finished | falling
+        height = np.where(touched_down, 0.0, height)  # on the floor, not the plan's last 1e-14 m above it
         self.position = np.column_stack([self.tracking.handle_positions(), height])
         self.velocity = np.column_stack([self.tracking.handle_velocities(), np.where(falling, 0.0, climb)])
-        touched_down = (self.mode == LANDING) & finished | falling
         self.mode[touched_down] = GROUND
         self.velocity[self.mode == GROUND] = 0.0
         self.t += dt
