@@ -13,6 +13,7 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -20,12 +21,15 @@ import pytest
 
 from cfswarm.mission import load_mission
 from cfswarm.record import read
+from sim.faults import FaultInjector
 from sim.loopback import served
 
 MISSIONS = Path(__file__).resolve().parent.parent / "data" / "missions"
 MIN_TRUE_SEPARATION_M = 0.15
 GROUND_Z_M = 0.05
 FLIGHT_TIMEOUT_S = 120.0
+LOSS_INTO_FLOCK_S = 3.0  # where the mission's t = 10 s falls in an in-process flight's 10 s flock
+WATCHDOG_FALL_S = 5.0  # the supervisor's 2 s without setpoints, then a fall from flight height, with margin
 FLIGHT_WALL_CAP_S = 60.0  # wall seconds beyond a flight-time wait after which the emulator counts as stopped
 
 
@@ -115,7 +119,8 @@ def wait_on_ground(server, flight_s: float = 6.0) -> np.ndarray:
 
 def fly_to_the_end(path: Path, record: Path, settle_s: float) -> tuple[subprocess.Popen, str, str, np.ndarray, TruthWatch]:
     """Serve the mission's drones, fly it through `cfswarm fly --uris` to its end; the child, its output,
-    the drones' true positions settle_s later at most, and the watch over their whole flight."""
+    the drones' true positions once on the ground or settle_s of their flight later, and the watch over their
+    whole flight."""
     mission = load_mission(path)
     with (served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch,
           start_flight(server, path, record) as flight):
@@ -170,12 +175,26 @@ def test_ctrl_c_mid_flight_lands_every_drone(tmp_path, short_mission):
 
 def test_drone_lost_over_the_radio_falls_to_its_watchdog_while_the_flock_completes(tmp_path):
     path = MISSIONS / "short-source-seeking-drone-lost.toml"
-    flight, out, err, final, watch = fly_to_the_end(path, tmp_path / "lost.arrows", 2.0)
+    mission = load_mission(path)
+    [loss] = mission.sim.faults.drone_lost
+    # The emulator's clock starts when it is served, before the ground station has even started, so the mission's
+    # loss time could fall in a slow machine's takeoff (the planner then hovers the drone, no watchdog); the loss is
+    # scheduled instead LOSS_INTO_FLOCK_S of the drones' flight after the flock began.
+    quiet = replace(mission.sim, faults=replace(mission.sim.faults, drone_lost=()))
+    with (served(mission.n_agents, mission.starts, quiet, mission.anchors) as server, TruthWatch(server) as watch,
+          start_flight(server, path, tmp_path / "lost.arrows") as flight):
+        wait_for_line(flight, "phase flock", 60.0)
+        with server.lock:
+            lost = replace(loss, t=float(server.swarm.t) + LOSS_INTO_FLOCK_S)
+            plan = replace(quiet.faults, drone_lost=(lost,))
+            server.swarm.faults = FaultInjector(plan, mission.n_agents, server.swarm.faults.rng)
+        out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
+        final = wait_on_ground(server, WATCHDOG_FALL_S)
     assert flight.returncode == 0, err
     assert "completed" in out
-    assert "drone 3 lost" in err
-    assert np.all(final[:, 2] < GROUND_Z_M)
-    watch.assert_safe(load_mission(path))
+    assert f"drone {loss.agent} lost" in err
+    assert np.all(final[:, 2] < GROUND_Z_M), f"true heights {final[:, 2]}; the ground station said:\n{err}"
+    watch.assert_safe(mission)
 
 
 UDP_FAULTS = {
