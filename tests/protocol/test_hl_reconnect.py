@@ -18,6 +18,7 @@ from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
 from cflib_harness import wait_until
 from sim.control_stack.commander import PRIORITY_CRTP
 from sim.control_stack.high_level_commander import FLYING, IDLE
+from sim.control_stack.supervisor import READY_TO_FLY
 
 HEIGHT_M = 0.4
 TOLERANCE_M = 0.05
@@ -69,6 +70,9 @@ def test_every_takeoff_after_a_reconnect_reaches_its_height(one_drone, cache_dir
             height = HeightLog(scf.cf)
             assert height.arrived.wait(5.0), f"cycle {cycle}: no log data"
             assert wait_until(lambda: height.near(0.0), 5.0), f"cycle {cycle}: estimate not on the floor: {height.z}"
+            # Landed drones re-arm 2 s + landedTimeout (3 s) after touchdown, and a takeoff in that cycle's three
+            # supervisor ticks is refused as on a Crazyflie: a quick reconnect waits for the drone to be ready.
+            assert wait_until(lambda: one_drone.swarm.supervisor.state[0] == READY_TO_FLY, 10.0), f"cycle {cycle}"
             scf.cf.commander.send_notify_setpoint_stop()
             scf.cf.high_level_commander.takeoff(HEIGHT_M, 1.0)
             assert wait_until(lambda: height.near(HEIGHT_M), 6.0), f"cycle {cycle}: takeoff reached {height.z} m"
