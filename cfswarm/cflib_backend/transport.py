@@ -94,6 +94,7 @@ class CflibTransport(Transport):
     def connect(self, timeout_s: float | None = None) -> None:
         """Open all links at once; wait (bounded) until every drone sent its TOCs, its param values and a first state."""
         timeout_s = self.connect_timeout_s if timeout_s is None else timeout_s
+        encode_full_state(References.hold(np.zeros((self.n_agents, 3))))  # its kernel loads now, not at the first send
         init_cflib_drivers()
         self.links = [DroneLink(i, uri, self.cache_dir, self.telemetry) for i, uri in enumerate(self.uris)]
         deadline = time.monotonic() + timeout_s
