@@ -9,7 +9,7 @@ import argparse
 import dataclasses
 import sys
 
-from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
+from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError, report_synthesis_failure
 
 FORMATION_EXAMPLES = ("iff", "coupled")
 EXAMPLES = ("unicycle-ct", "unicycle-dt") + FORMATION_EXAMPLES
@@ -91,12 +91,8 @@ def run_synthesize(args: argparse.Namespace) -> int:
         else:
             result = synthesize_discrete(design, solver=solver)
             thesis, status = design.dt_thesis_gamma, result.report.status
-    except LmiInfeasibleError as exc:
-        print(f"infeasible: {exc}", file=sys.stderr)
-        return 2
-    except SolverFailedError as exc:
-        print(f"solver failed: {exc}", file=sys.stderr)
-        return 3
+    except (LmiInfeasibleError, SolverFailedError) as exc:
+        return report_synthesis_failure(exc)
     print(f"gamma = {result.gamma:.4f}  (thesis {thesis:.4f})  solver {solver}: {status}")
     if args.example == "unicycle-ct" and result.controller.needs_rate:
         print("the controller needs a measurement of d v_t/dt (X depends on v_t), so the SIL cannot fly it")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 
 class LmiInfeasibleError(RuntimeError):
     """The LMIs have no solution: no controller (or no certificate) exists for this set-up."""
@@ -22,3 +24,12 @@ class SolverFailedError(RuntimeError):
             f"{problem}: the solver stopped with status {status!r} and no usable answer; "
             "try a coarser grid or another solver (--solver SCS)"
         )
+
+
+def report_synthesis_failure(exc: LmiInfeasibleError | SolverFailedError) -> int:
+    """Say why a synthesis gave no controller, on stderr; the CLI's exit code: 2 infeasible (the set-up), 3 solver."""
+    if isinstance(exc, LmiInfeasibleError):
+        print(f"infeasible: {exc}", file=sys.stderr)
+        return 2
+    print(f"solver failed: {exc}", file=sys.stderr)
+    return 3

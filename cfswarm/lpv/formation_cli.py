@@ -7,9 +7,10 @@ import sys
 
 import numpy as np
 
-from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
+from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError, report_synthesis_failure
 from cfswarm.lpv.parameters import FirstOrderWeight
 from cfswarm.lpv.state_space import StateSpace
+
 
 def siso_polynomials(system: StateSpace) -> tuple[np.ndarray, np.ndarray]:
     """(numerator, denominator) coefficients in z^-1, denominator monic, of a SISO discrete system.
@@ -73,13 +74,9 @@ def run_formation_example(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         print(exc, file=sys.stderr)
         return 2
-    except LmiInfeasibleError as exc:
-        print(f"infeasible: {exc}", file=sys.stderr)
-        return 2
+    except (LmiInfeasibleError, SolverFailedError) as exc:
+        return report_synthesis_failure(exc)
     except ValueError as exc:
         print(f"no usable controller: {exc}", file=sys.stderr)
-        return 3
-    except SolverFailedError as exc:
-        print(f"solver failed: {exc}", file=sys.stderr)
         return 3
     return 0
