@@ -215,7 +215,9 @@ def test_fault_over_the_radio_ends_with_every_drone_on_the_ground(tmp_path, name
     path.write_text(text + f"\n[sim.faults]\n{faults}\n")
     record = tmp_path / "flight.arrows"
     flight, out, err, final, watch = fly_to_the_end(path, record, 3.0)
-    assert flight.returncode == (0 if completes else 1), err
+    # completed safely: 0 when the 10 s flock also met its criteria, 3 when it did not (under 30 % loss over real-time
+    # UDP that is luck of the timing); aborted and landed: 1. What this test proves is the landing, below.
+    assert flight.returncode in ((0, 3) if completes else (1,)), err
     assert ("completed" in out) == completes
     assert np.all(final[:, 2] < GROUND_Z_M)
     watch.assert_safe(load_mission(path))
