@@ -179,13 +179,13 @@ class MissionRunner:
     def _preflight(self) -> None:
         self._set_phase("preflight")
         waited = 0.0
-        while True:
+        while True:  # a log packet late on a busy radio makes one snapshot stale: wait for a whole, fresh swarm
             converged = self.transport.estimator_converged()
-            if converged.all() or waited >= CONVERGENCE_TIMEOUT_S:
+            state = self._measure()
+            if (converged.all() and state.valid.all()) or waited >= CONVERGENCE_TIMEOUT_S:
                 break
             self.transport.advance(0.1)
             waited += 0.1
-        state = self._measure()
         health = self.transport.health()
         self._record_tick(state, self.hold, health)
         problems = self.loop.safety.preflight(state, health, converged)

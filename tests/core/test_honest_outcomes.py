@@ -182,3 +182,32 @@ def test_the_takeoff_deadline_waits_for_a_climb_the_velocity_cap_slows_beyond_th
     assert climb_time_s(steep) == pytest.approx(2.0 / 1.1)
     capped = dataclasses.replace(steep, params={**mission.params, "posCtlPid.zVelMax": 0.2})
     assert climb_time_s(capped) == pytest.approx(2.0 / 0.55)  # the firmware's floor of 0.5 m/s, times 1.1
+
+
+class _LateLogs:
+    """A sim transport whose drone 1 reports a stale state for its first `stale_reads` reads (a busy radio)."""
+
+    def __init__(self, transport, stale_reads: int):
+        self.transport, self.stale_reads = transport, stale_reads
+
+    def __getattr__(self, name):
+        return getattr(self.transport, name)
+
+    def states(self):
+        state = self.transport.states()
+        if self.stale_reads > 0:
+            self.stale_reads -= 1
+            state.valid[1] = False
+        return state
+
+
+@pytest.mark.parametrize("stale_reads, completes", [(5, True), (10**6, False)])
+def test_preflight_waits_out_a_late_log_packet_and_refuses_a_drone_that_never_reports(stale_reads, completes):
+    mission = _short_flight()
+    transport = _LateLogs(sim.open_sim_transport(mission.sim, mission.starts, mission.anchors, realtime=False), stale_reads)
+    result = MissionRunner(mission, transport, None, out=None).run()
+
+    assert result.completed is completes
+    if not completes:
+        assert result.abort_reason == "preflight failed: drone 1: no valid state estimate"
+        assert result.flock_time_s == 0.0 and result.landed.all()
