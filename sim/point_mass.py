@@ -16,8 +16,9 @@ from cfswarm.sim_config import SimConfig
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.transport import Transport, TransportError
 from firmware_params import AnchorLayout, load_crazyflie_constants
-from sim.faults import FaultInjector
+from sim.agent_modes import FALLING, GROUND, HIGH_LEVEL, LANDING, SETPOINT
 from sim.control_stack.planner import Segments
+from sim.faults import FaultInjector
 
 PHYSICS_DT = 0.01
 KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (zeta = 1)
@@ -30,7 +31,6 @@ SHUTDOWN_S = _FIRMWARE.commander_wdt_shutdown_s  # from the same constants as th
 BATTERY_FULL_V = 4.15
 BATTERY_DRAIN_V_PER_S = 0.0015
 
-GROUND, HIGH_LEVEL, SETPOINT, LANDING, FALLING = range(5)
 FAULT_STREAM = 1  # the packet-loss draws have their own random stream: a loss-free flight is unchanged by them
 
 

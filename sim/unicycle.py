@@ -23,7 +23,9 @@ from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.sim_config import SimConfig
 from cfswarm.swarm_state import References
 from firmware_params import AnchorLayout
-from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
+from sim.kernel_records import FixedKernel
+from sim.point_mass import LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
+from sim.unicycle_kernel import PlannedSegments, UnicycleAgents, UnicycleLoopConstants, UnicycleLoopState, unicycle_step
 
 
 class UnicycleTransport(PointMassTransport):
@@ -37,6 +39,23 @@ class UnicycleTransport(PointMassTransport):
         self.control_dt = design.controller_sample_time_s
         self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, self.control_dt)
         self.stream_period = np.zeros(self.n_agents)  # (N,) s between the last two streamed setpoints
+        self._records = self._kernel_records()
+        self._step = FixedKernel(unicycle_step)
+
+    def _kernel_records(self) -> tuple[UnicycleAgents, PlannedSegments, UnicycleLoopState, UnicycleLoopConstants]:
+        """The kernel's records over this swarm's arrays, which every step updates in place."""
+        tracking, sampled = self.tracking, self.tracking.sampled
+        agents = UnicycleAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
+                                self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
+        plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
+        loop = UnicycleLoopState(tracking.states, tracking.controller_states, tracking.inputs, tracking.schedule)
+        c = tracking.constants
+        constants = UnicycleLoopConstants(
+            sampled.grid, sampled.A, sampled.B, sampled.C, sampled.D, c.mass_kg, c.yaw_inertia_kg_m2, c.handle_distance_m,
+            tracking.scheduling_range.low, tracking.scheduling_range.high,
+            tracking.scheduling_range.filter_gain(self.control_dt), self.control_dt, LEVEL_OUT_S, SHUTDOWN_S,
+        )
+        return agents, plan, loop, constants
 
     def send(self, references: References, mask: np.ndarray | None = None) -> None:
         """Take streamed references as the point masses do, and note each agent's streaming period."""
@@ -61,30 +80,7 @@ class UnicycleTransport(PointMassTransport):
         return self.t
 
     def _physics_step(self, dt: float) -> None:
-        """One controller sample: pick each agent's planar target by mode, run the LPV loop, move z by the plan."""
+        """One controller sample (sim.unicycle_kernel): each agent's planar target by mode, the LPV loop, z by the plan."""
         self._apply_faults()
-        age = self.t - self.last_setpoint
-        self.mode[(self.mode == SETPOINT) & (age > SHUTDOWN_S)] = FALLING
-        planned, planned_vel, planned_acc, finished = self.segments.evaluate(self.t)
-        planner = (self.mode == HIGH_LEVEL) | (self.mode == LANDING)
-        handle = self.tracking.handle_positions()
-        streamed = self.reference.position[:, :2] + self.reference.velocity[:, :2] * (age - self.stream_period)[:, None]
-        target = np.where(planner[:, None], planned[:, :2], streamed)
-        target_vel = np.where(planner[:, None], planned_vel[:, :2], self.reference.velocity[:, :2])
-        target_acc = np.where(planner[:, None], planned_acc[:, :2], self.reference.acceleration[:, :2])
-        level_out = (self.mode == SETPOINT) & (age > LEVEL_OUT_S)
-        target = np.where(level_out[:, None], handle, target)
-        target_vel = np.where(level_out[:, None], 0.0, target_vel)
-        target_acc = np.where(level_out[:, None], 0.0, target_acc)
-        driving = np.isin(self.mode, (HIGH_LEVEL, SETPOINT, LANDING))
-        self.tracking.step(target, driving, target_vel, target_acc)
-        falling = self.mode == FALLING
-        height = np.where(planner, planned[:, 2], self.position[:, 2])
-        climb = np.where(planner, planned_vel[:, 2], 0.0)
-        touched_down = (self.mode == LANDING) & finished | falling
-        height = np.where(touched_down, 0.0, height)  # on the floor, not the plan's last 1e-14 m above it
-        self.position = np.column_stack([self.tracking.handle_positions(), height])
-        self.velocity = np.column_stack([self.tracking.handle_velocities(), np.where(falling, 0.0, climb)])
-        self.mode[touched_down] = GROUND
-        self.velocity[self.mode == GROUND] = 0.0
+        self._step(self.t, *self._records)
         self.t += dt

@@ -43,8 +43,11 @@ class SchedulingRange:
         from any point of [low, high] it never moves faster than rate_bound nor leaves the range, so
         a controller synthesised for the sets P (2.4) and X (2.5) is always run inside them.
         """
-        gain = min(1.0, dt * self.rate_bound / (self.high - self.low))
-        return schedule + gain * (np.clip(measured, self.low, self.high) - schedule)
+        return schedule + self.filter_gain(dt) * (np.clip(measured, self.low, self.high) - schedule)
+
+    def filter_gain(self, dt: float) -> float:
+        """The share of the way to the clipped measurement that `admissible_step` moves in dt: at most rate_bound dt."""
+        return min(1.0, dt * self.rate_bound / (self.high - self.low))
 
     def convex_coordinates(self, rho: np.ndarray) -> np.ndarray:
         """(K, 2) coordinates alpha with rho = alpha_0 low + alpha_1 high, alpha >= 0, sum 1 (2.9); rho: (K,) clipped to the range."""

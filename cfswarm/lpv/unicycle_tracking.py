@@ -16,7 +16,8 @@ class UnicycleTrackingLoop:
     orthonormal blocks of Figure 3.3), the controller scheduled on rho gives [f, tau_psi], plus the
     feed-forward of the reference's velocity and acceleration when they are given, and the
     nonlinear unicycle (3.1) is integrated by RK4 with the input held. The controller runs
-    discretised exactly (zero-order hold) at the step `sample_time`.
+    discretised exactly (zero-order hold) at the step `sample_time`. Each step updates the four
+    arrays in place, so a compiled twin of it (sim.unicycle_kernel) may hold them for good.
 
     rho follows the unicycle's v_t = d omega (3.10) through SchedulingRange.admissible_step, so it
     stays in the range and under the rate bound the controller was synthesised for. Scheduled on
@@ -88,18 +89,18 @@ class UnicycleTrackingLoop:
         enters as the feed-forward of `feedforward`. Inactive unicycles (N,) brake to rest and reset.
         """
         errors = np.einsum("kij,kj->ki", rotation_to_body(self.states[:, 2]), references - self.handle_positions())
-        inputs, self.controller_states = self.sampled.step(self.controller_states, errors, self.schedule)
+        inputs, self.controller_states[:] = self.sampled.step(self.controller_states, errors, self.schedule)
         if velocities is not None:
             inputs += self.feedforward(velocities, np.zeros_like(velocities) if accelerations is None else accelerations)
         inputs[~active] = 0.0
         self.controller_states[~active] = 0.0
-        self.inputs = inputs
+        self.inputs[:] = inputs
         h = self.sample_time
         k1 = unicycle_derivative(self.states, inputs, self.constants)
         k2 = unicycle_derivative(self.states + 0.5 * h * k1, inputs, self.constants)
         k3 = unicycle_derivative(self.states + 0.5 * h * k2, inputs, self.constants)
         k4 = unicycle_derivative(self.states + h * k3, inputs, self.constants)
-        self.states = self.states + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.states += (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
         self.states[~active, 3:] = 0.0
-        self.schedule = self.scheduling_range.admissible_step(self.schedule, self.tangential_velocities(), h)
+        self.schedule[:] = self.scheduling_range.admissible_step(self.schedule, self.tangential_velocities(), h)
         self.schedule[~active] = 0.0
