@@ -265,13 +265,14 @@ def read(path: str | Path) -> pa.Table:
     return _table(_scan(Path(path)))
 
 
-def read_checked(path: str | Path) -> tuple[pa.Table, Integrity]:
-    """The record as `read` gives it and whether it is whole and unaltered (see `Integrity`)."""
-    stream = _scan(Path(path))
+def read_checked(path: str | Path, schema: pa.Schema = SCHEMA) -> tuple[pa.Table, Integrity]:
+    """The record as `read` gives it and whether it is whole and unaltered (see `Integrity`); `schema` the columns
+    a record of another kind has (cfswarm.formation's)."""
+    stream = _scan(Path(path), schema)
     return _table(stream), _integrity(stream)
 
 
-def _scan(path: Path) -> _Stream:
+def _scan(path: Path, expected: pa.Schema = SCHEMA) -> _Stream:
     if "\0" in str(path):
         raise RecordError(f"{str(path)!r}: a path with a NUL character is no flight record")
     try:
@@ -286,7 +287,7 @@ def _scan(path: Path) -> _Stream:
         reader = pa.ipc.open_stream(pa.memory_map(str(path), "r"))
     except (pa.ArrowException, OSError, MemoryError) as exc:
         raise RecordError(f"{path}: not a cfswarm flight record (Arrow IPC stream): {exc}") from None
-    _check_schema(reader.schema, path)
+    _check_schema(reader.schema, path, expected)
     stopped = None
     while True:
         try:
@@ -302,12 +303,12 @@ def _scan(path: Path) -> _Stream:
     return _Stream(reader.schema, batches, customs, stopped)
 
 
-def _check_schema(schema: pa.Schema, path: Path) -> None:
+def _check_schema(schema: pa.Schema, path: Path, expected: pa.Schema = SCHEMA) -> None:
     """Every column of the record's contract is there once, with its type, and no other."""
-    unknown = [name for name in schema.names if SCHEMA.get_field_index(name) < 0]
+    unknown = [name for name in schema.names if expected.get_field_index(name) < 0]
     if unknown:
         raise RecordError(f"{path}: column {unknown[0][:40]}: not a column of a cfswarm flight record")
-    for field in SCHEMA:
+    for field in expected:
         found = schema.get_all_field_indices(field.name)
         if not found:
             raise RecordError(f"{path}: column {field.name}: missing (not a whole cfswarm flight record)")
