@@ -200,8 +200,8 @@ def _deep_copy(value: Any) -> Any:
 
 
 def builtin_missions() -> list[str]:
-    """Names of the missions shipped with cfswarm (files in cfswarm/missions/)."""
-    return sorted(path.stem for path in BUILTIN_DIR.glob("*.toml"))
+    """Names of the flocking missions shipped with cfswarm (cfswarm/missions/; formation-* are cfswarm.formation's)."""
+    return sorted(path.stem for path in BUILTIN_DIR.glob("*.toml") if not path.stem.startswith("formation-"))
 
 
 def load_mission(name_or_path: str | Path) -> Mission:
