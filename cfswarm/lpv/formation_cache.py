@@ -1,7 +1,8 @@
-"""The coupled formation controller kept as data in firmware_params/lpv/, valid for the exact design files it came from.
+"""The formation study's controllers kept as data in firmware_params/lpv/, valid for the exact design files they came from.
 
-Its synthesis takes about a minute (24x24 Lyapunov matrices, a 12-state full-order controller), so
-missions and tests read the stored vertex matrices; a changed design file makes it stale.
+The coupled synthesis takes about a minute (24x24 Lyapunov matrices, a 12-state full-order
+controller) and the local DT controller (4.23) several seconds, so missions and tests read the
+stored vertex matrices; a changed design file makes them stale.
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ from cfswarm.lpv.formation_design import CoupledSynthesis, FormationDesign, synt
 from cfswarm.lpv.gridded_controller import PolytopicController
 from cfswarm.lpv.lmi import SolveReport
 from cfswarm.lpv.scheduling import SchedulingRange
+from cfswarm.lpv.synthesis_dt import PolytopicSynthesis
 from firmware_params import DATA_DIR
 
 COUPLED_CONTROLLER_FILE = DATA_DIR / "lpv" / "coupled_controller.npz"
+LOCAL_CONTROLLER_FILE = DATA_DIR / "lpv" / "local_dt_controller.npz"
 
 
 def design_digest(design: FormationDesign) -> str:
@@ -28,21 +31,26 @@ def design_digest(design: FormationDesign) -> str:
     return digest.hexdigest()
 
 
-def store_coupled(synthesis: CoupledSynthesis, design: FormationDesign, cache_file: str | Path = COUPLED_CONTROLLER_FILE) -> None:
-    """Write the controller's vertex matrices, gammas and eigenvalues, stamped with the design's digest."""
-    controller = synthesis.controller
+def _store(controller: PolytopicController, report: SolveReport, design: FormationDesign, cache_file: str | Path,
+           lambdas: tuple[float, ...]) -> None:
+    """Write a polytopic controller's vertex matrices, gamma and certified eigenvalues, stamped with the design's digest."""
     np.savez(
         cache_file,
         A=controller.A, B=controller.B, C=controller.C, D=controller.D,
         scheduling=np.array([controller.scheduling.low, controller.scheduling.high, controller.scheduling.rate_bound]),
         scheduling_name=np.array(controller.scheduling.name),
         sample_time=np.array(controller.sample_time),
-        gamma=np.array(synthesis.gamma),
-        lambdas=np.array(synthesis.lambdas),
-        status=np.array(synthesis.report.status),
-        solver=np.array(synthesis.report.solver),
+        gamma=np.array(controller.gamma),
+        lambdas=np.array(lambdas),
+        status=np.array(report.status),
+        solver=np.array(report.solver),
         design_digest=np.array(design_digest(design)),
     )
+
+
+def store_coupled(synthesis: CoupledSynthesis, design: FormationDesign, cache_file: str | Path = COUPLED_CONTROLLER_FILE) -> None:
+    """Write the coupled controller's vertex matrices, gamma and eigenvalues, stamped with the design's digest."""
+    _store(synthesis.controller, synthesis.report, design, cache_file, synthesis.lambdas)
 
 
 def cached_digest(cache_file: str | Path = COUPLED_CONTROLLER_FILE) -> str:
@@ -60,6 +68,12 @@ def load_coupled(design: FormationDesign, cache_file: str | Path = COUPLED_CONTR
         synthesis = synthesize_coupled(design)
         store_coupled(synthesis, design, cache_file)
         return synthesis
+    controller, report, lambdas = _load(cache_file)
+    return CoupledSynthesis(controller.gamma, controller, lambdas, report)
+
+
+def _load(cache_file: str | Path) -> tuple[PolytopicController, SolveReport, tuple[float, ...]]:
+    """The controller, solver report and eigenvalues a cache file holds."""
     with np.load(cache_file) as data:
         low, high, rate = (float(v) for v in data["scheduling"])
         controller = PolytopicController(
@@ -68,4 +82,16 @@ def load_coupled(design: FormationDesign, cache_file: str | Path = COUPLED_CONTR
             sample_time=float(data["sample_time"]), gamma=float(data["gamma"]),
         )
         report = SolveReport(str(data["solver"]), str(data["status"]), float(data["gamma"]))
-        return CoupledSynthesis(float(data["gamma"]), controller, tuple(float(v) for v in data["lambdas"]), report)
+        return controller, report, tuple(float(v) for v in data["lambdas"])
+
+
+def load_local(design: FormationDesign, cache_file: str | Path = LOCAL_CONTROLLER_FILE) -> PolytopicSynthesis:
+    """The local DT controller (4.23) of the separated design and the virtual leader, cached like the coupled one."""
+    if cached_digest(cache_file) != design_digest(design):
+        from cfswarm.lpv.unicycle_design import synthesize_discrete
+
+        synthesis = synthesize_discrete(design.unicycle)
+        _store(synthesis.controller, synthesis.report, design, cache_file, ())
+        return synthesis
+    controller, report, _ = _load(cache_file)
+    return PolytopicSynthesis(controller.gamma, controller, report)
