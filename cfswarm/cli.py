@@ -27,6 +27,8 @@ RECORD_NAME_MAX = 64  # characters of the mission's name kept in a default recor
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from cfswarm.formation.mission_file import builtin_formation_missions
+
     parser = argparse.ArgumentParser(
         prog="cfswarm",
         description="Ground station and SIL bridge for Crazyflie 2.1 swarms: scalar-field flocking "
@@ -50,7 +52,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="cflib URIs, one per agent in mission order: radio://0/80/2M/E7E7E7E701, usb://0, "
                              "serial://..., or udp://127.0.0.1:19850 for emulated drones (cfswarm sim serve)")
     fly.add_argument("--mission", default="source-seeking", metavar="NAME|FILE",
-                     help=f"built-in mission ({', '.join(builtin_missions())}) or a TOML file (default: source-seeking)")
+                     help=f"built-in mission ({', '.join(builtin_missions() + builtin_formation_missions())}) or a TOML "
+                          "file (default: source-seeking)")
     fly.add_argument("--seed", type=int, help="override the mission's [sim] seed")
     fly.add_argument("--fast", action="store_true", help="simulate as fast as the machine allows (default: real time)")
     fly.add_argument("--duration", type=float, metavar="S", help="override the flocking duration in seconds")
@@ -104,6 +107,9 @@ def build_parser() -> argparse.ArgumentParser:
     from cfswarm.campaign import cli as campaign_cli
 
     campaign_cli.add_parsers(commands)
+    from cfswarm.formation import cli as formation_cli
+
+    formation_cli.add_parser(commands)
     return parser
 
 
@@ -129,6 +135,12 @@ def _load(args: argparse.Namespace):
 
 
 def command_fly(args: argparse.Namespace) -> int:
+    from cfswarm.formation.mission_file import is_formation_mission
+
+    if is_formation_mission(args.mission):  # the chapter-4 study flies in-process, not through a Transport
+        from cfswarm.formation.cli import command_fly_formation
+
+        return command_fly_formation(args)
     with LandingSignals() as signals:
         return _fly(args, signals)
 

@@ -143,6 +143,12 @@ def replay_command(path: str, check: bool = False, viz: str | None = None) -> in
             from cfswarm.output_path import check_writable
 
             check_writable(viz, "--viz", overwrite=True)
+        from cfswarm.formation.record import FORMATION_RECORD, record_kind
+
+        if record_kind(path) == FORMATION_RECORD:  # the formation study's records have their own columns
+            from cfswarm.formation.replay import formation_replay_command
+
+            return formation_replay_command(path, check, viz)
         table, integrity = read_checked(path)
         meta = metadata(table)  # an unreadable mission or seed is bad input (exit 2) before anything is judged
         recorded_mission(meta["mission"], path, meta.get("in_force"))
