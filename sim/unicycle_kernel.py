@@ -74,18 +74,25 @@ class UnicycleLoopConstants(NamedTuple):
 
 
 @inlined_kernel
-def _segment_axis(plan, i, axis, t):
+def _segment_powers(plan, i, t, powers):
+    """powers (8,) := s^k of agent i's normalised time s on its planned segment at time t (s held in [0, 1])."""
+    s = min(max((t - plan.t0[i]) / plan.duration[i], 0.0), 1.0)
+    for k in range(8):
+        powers[k] = s ** float(k)
+
+
+@inlined_kernel
+def _segment_axis(plan, i, axis, t, powers):
     """(position, velocity, acceleration) of agent i's planned segment along one axis at time t, held at its end."""
     duration = plan.duration[i]
-    s = min(max((t - plan.t0[i]) / duration, 0.0), 1.0)
     position = velocity = acceleration = 0.0
     for k in range(8):
         c = plan.coefficients[i, axis, k]
-        position += c * s ** float(k)
+        position += c * powers[k]
         if k >= 1:
-            velocity += c * (k * s ** float(k - 1))
+            velocity += c * (k * powers[k - 1])
         if k >= 2:
-            acceleration += c * (k * (k - 1) * s ** float(k - 2))
+            acceleration += c * (k * (k - 1) * powers[k - 2])
     if t >= plan.t0[i] + duration:
         return position, 0.0, 0.0
     return position, velocity / duration, acceleration / duration**2
@@ -132,7 +139,8 @@ def _lpv_controller(loop, k, i, error_n, error_t, following):
         driven = (keep * k.B[lower, row, 0] + share * k.B[upper, row, 0]) * error_n
         driven += (keep * k.B[lower, row, 1] + share * k.B[upper, row, 1]) * error_t
         following[row] = carried + driven
-    x[:] = following[:n]
+    for row in range(n):
+        x[row] = following[row]
     return force, torque
 
 
@@ -211,6 +219,7 @@ def unicycle_step(t, agents, plan, loop, constants):
     k = constants
     d = k.handle_distance_m
     motion = np.empty((3, 2))  # target, its velocity, its acceleration
+    powers = np.empty(8)  # of the normalised time on the planned segment
     scratch = np.empty((6, max(5, loop.controller_states.shape[1])))  # RK4 stages, then the next controller state
     for i in range(agents.mode.shape[0]):
         age = t - agents.last_setpoint[i]
@@ -220,8 +229,9 @@ def unicycle_step(t, agents, plan, loop, constants):
         planner = mode == HIGH_LEVEL or mode == LANDING
         state = loop.states[i]
         if planner:
+            _segment_powers(plan, i, t, powers)
             for axis in range(2):
-                motion[0, axis], motion[1, axis], motion[2, axis] = _segment_axis(plan, i, axis, t)
+                motion[0, axis], motion[1, axis], motion[2, axis] = _segment_axis(plan, i, axis, t, powers)
         else:
             lead = age - agents.stream_period[i]
             for axis in range(2):
@@ -235,7 +245,7 @@ def unicycle_step(t, agents, plan, loop, constants):
         _track(loop, k, i, motion, planner or mode == SETPOINT, scratch)
         height, climb = agents.position[i, 2], 0.0
         if planner:
-            height, climb, _ = _segment_axis(plan, i, 2, t)
+            height, climb, _ = _segment_axis(plan, i, 2, t, powers)
         if mode == FALLING or mode == LANDING and t >= plan.t0[i] + plan.duration[i]:
             height = 0.0  # on the floor, not the plan's last 1e-14 m above it
             mode = GROUND
