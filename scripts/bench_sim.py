@@ -10,7 +10,11 @@ bytecode caches warm, median of three), split into what any numba program pays o
 (numpy, numba, and numba's first cached call, which also imports scipy.linalg) and the rest.
 From 20 drones the simulator runs its lockstep in two threads (sim.lockstep_thread): the 100- and
 1000-drone figures need a second idle core. When crazyflow is installed, the same 3-drone
-flocking also runs on its simulator and the ratio of the two is printed.
+flocking also runs on its simulator and the ratio of the two is printed. Last, Mission IV's ten LPV
+unicycles (sim.unicycle) flock at the mission's own rate: their real-time factor, the simulator's
+share of the wall time (target under 10 %), their cost relative to point masses on the same
+mission, and one controller sample of the compiled step against the design library's numpy
+tracking loop (cfswarm.lpv.unicycle_tracking) on the same swarm.
 
 The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
 Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
@@ -35,6 +39,8 @@ from pathlib import Path
 import numpy as np
 
 from cfswarm.control_loop import sense_field
+from cfswarm.lpv.controller_cache import load_controller
+from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.flocking_filter import FlockingFilter
 from cfswarm.mission import load_mission
 from cfswarm.sim_config import SimConfig
@@ -49,6 +55,9 @@ TARGETS = {3: 100.0, 100: 20.0, 1000: 1.0}
 BROADCAST_LIMIT = 10
 LARGE_SWARM_COMM_RANGE_M = 1.5
 STARTUP_TARGETS = {3: 1.0, 1000: 5.0}
+UNICYCLE_MISSION = "mission-iv-gaussian"
+UNICYCLE_SIMULATOR_SHARE_TARGET = 0.10
+UNICYCLE_SAMPLES = 2000  # controller samples timed for the compiled step and for the numpy loop
 
 STARTUP_SNIPPET = """
 import time
@@ -111,28 +120,39 @@ def scenario(n: int):
 
 def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, float]]:
     """Wall seconds of duration_s simulated flocking with n agents of agent_model, and the per-part split."""
-    from sim import open_sim_transport
+    return fly_mission(agent_model, scenario(n), grid_starts(n), duration_s, RATE_HZ)
 
-    mission = scenario(n)
-    transport = open_sim_transport(SimConfig(agent_model=agent_model, seed=1), grid_starts(n), None, realtime=False)
-    transport.connect()
-    transport.configure(load_param_file(), load_anchors())
-    transport.takeoff(mission.takeoff_height_m, TAKEOFF_S - 1.0)
-    transport.advance(TAKEOFF_S)
+
+def fly_mission(agent_model: str, mission, starts: np.ndarray, duration_s: float, rate_hz: float
+                ) -> tuple[float, dict[str, float]]:
+    """Wall seconds of duration_s simulated flocking of mission from starts (N, 3) at rate_hz, and the per-part split."""
+    transport = taken_off(agent_model, mission, starts)
     try:
-        return flock(transport, mission, duration_s)
+        return flock(transport, mission, duration_s, rate_hz)
     finally:
         transport.close()
 
 
-def flock(transport, mission, duration_s: float) -> tuple[float, dict[str, float]]:
-    """Time duration_s of flocking at RATE_HZ through transport's states/send/advance; wall seconds and the split."""
+def taken_off(agent_model: str, mission, starts: np.ndarray):
+    """A simulated swarm of agent_model from starts (N, 3), connected, configured and at the mission's height."""
+    from sim import open_sim_transport
+
+    transport = open_sim_transport(SimConfig(agent_model=agent_model, seed=1), starts, None, realtime=False)
+    transport.connect()
+    transport.configure(load_param_file(), load_anchors())
+    transport.takeoff(mission.takeoff_height_m, TAKEOFF_S - 1.0)
+    transport.advance(TAKEOFF_S)
+    return transport
+
+
+def flock(transport, mission, duration_s: float, rate_hz: float = RATE_HZ) -> tuple[float, dict[str, float]]:
+    """Time duration_s of flocking at rate_hz through transport's states/send/advance; wall seconds and the split."""
     flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
     field_rng = np.random.default_rng(2)
-    dt = 1.0 / RATE_HZ
+    dt = 1.0 / rate_hz
     parts = {"states()": 0.0, "field sensor": 0.0, "flocking filter": 0.0, "send()": 0.0, "advance() (the simulator)": 0.0}
     start = time.perf_counter()
-    for _ in range(int(round(duration_s * RATE_HZ))):
+    for _ in range(int(round(duration_s * rate_hz))):
         mark = time.perf_counter()
         state = transport.states()
         mark = _lap(parts, "states()", mark)
@@ -211,6 +231,43 @@ class CrazyflowSwarm:
         self.t += dt
 
 
+def unicycle_sample_seconds(mission) -> tuple[float, float]:
+    """Seconds per controller sample of the mission's unicycles hovering after takeoff: the transport's compiled
+    step, and the design library's numpy tracking loop from the same states towards the same handle points."""
+    transport = taken_off("unicycle", mission, mission.starts)
+    try:
+        tracking = transport.tracking
+        twin = UnicycleTrackingLoop(load_controller(), tracking.constants, tracking.states, tracking.sample_time)
+        targets, active = twin.handle_positions(), np.ones(mission.n_agents, dtype=bool)
+        still = np.zeros_like(targets)
+        start = time.perf_counter()
+        for _ in range(UNICYCLE_SAMPLES):
+            transport.advance(tracking.sample_time)
+        compiled = (time.perf_counter() - start) / UNICYCLE_SAMPLES
+        start = time.perf_counter()
+        for _ in range(UNICYCLE_SAMPLES):
+            twin.step(targets, active, still, still)
+        return compiled, (time.perf_counter() - start) / UNICYCLE_SAMPLES
+    finally:
+        transport.close()
+
+
+def report_unicycles(duration_s: float) -> None:
+    """Mission IV's unicycles flocking at the mission's rate: real-time factor, the simulator's share, the ratios."""
+    mission = load_mission(UNICYCLE_MISSION)
+    wall, parts = fly_mission("unicycle", mission, mission.starts, duration_s, mission.rate_hz)
+    point_mass_wall, _ = fly_mission("point_mass", mission, mission.starts, duration_s, mission.rate_hz)
+    share = parts["advance() (the simulator)"] / wall
+    met = "met" if share < UNICYCLE_SIMULATOR_SHARE_TARGET else "NOT met"
+    print(f"{mission.n_agents} LPV unicycles ({UNICYCLE_MISSION}, {mission.rate_hz:g} Hz), {duration_s:g} s simulated: "
+          f"real-time factor {duration_s / wall:.2f}x")
+    print(f"    the simulator: {share:.1%} of wall time (target < {UNICYCLE_SIMULATOR_SHARE_TARGET:.0%}: {met})")
+    print(f"    cost relative to the point-mass model: {wall / point_mass_wall:.2f}x")
+    compiled, numpy_loop = unicycle_sample_seconds(mission)
+    print(f"    one controller sample: compiled step {compiled * 1e6:.1f} us, the library's numpy tracking loop "
+          f"{numpy_loop * 1e6:.1f} us ({numpy_loop / compiled:.1f}x)")
+
+
 def _lap(parts: dict[str, float], label: str, since: float) -> float:
     """Add the time since `since` to parts[label]; returns now."""
     now = time.perf_counter()
@@ -251,6 +308,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=60.0, help="simulated seconds of flocking per swarm size")
     args = parser.parse_args()
     fly("crazyflie", SPLIT_MIN_DRONES, 0.1)  # loads the compiled loop, split in two threads, before anything is timed
+    fly("unicycle", 3, 0.1)  # and the unicycles' step
     floor = numba_floor_seconds()
     walls = {}
     for n in args.agents:
@@ -272,6 +330,7 @@ def main() -> None:
         startup_verdict = "" if startup_target is None else f" (target <= {startup_target:g} s: {'met' if startup <= startup_target else 'NOT met'})"
         print(f"    start-up (fresh process): {startup:.2f} s{startup_verdict}; numba's own start-up on this machine "
               f"is {floor:.2f} s of it, the project's {startup - floor:.2f} s")
+    report_unicycles(args.duration)
     crazyflow_wall = crazyflow_seconds(3, args.duration)
     if crazyflow_wall is None:
         print("crazyflow: not installed (pip install crazyflow; it brings JAX and MuJoCo), so no comparison run")
