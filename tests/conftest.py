@@ -22,6 +22,7 @@ TIERS = {
     "scenario": "slow",
     "lpv": "slow",
     "campaign": "slow",
+    "formation": "slow",
 }
 
 
