@@ -101,7 +101,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                     "flow filter (4.22) with the local controller (4.23), from the same starts (same seed), and print "
                     "Figure 4.9's l2 norm of the formation error summarised while obstacles are avoided and over the "
                     "whole follow phase, the least follower clearance to an obstacle and the least distance between "
-                    "two agents; write a PNG of the error over time for both.",
+                    "two followers; write a PNG of the error over time for both.",
         epilog="Exit codes: 0 compared; 2 bad input. Takes about a minute: two 15-agent flights of 27,000 samples.")
     compare.add_argument("--mission", default=COMPARE_MISSION, metavar="NAME|FILE",
                          help=f"formation mission whose scene both designs fly (default {COMPARE_MISSION})")
@@ -118,7 +118,7 @@ def table_lines(outcomes: dict[str, FormationOutcome]) -> list[str]:
     rows = [("||e||_2 mean while avoiding (m)", "avoiding_mean"), ("||e||_2 peak while avoiding (m)", "avoiding_peak"),
             ("||e||_2 mean following (m)", "follow_mean"), ("||e||_2 peak following (m)", "follow_peak"),
             ("||e||_2 final (m)", "final"), ("time avoiding (s)", "avoiding_s"),
-            ("min clearance to obstacles (m)", "min_clearance"), ("min distance between agents (m)", "min_separation")]
+            ("min clearance to obstacles (m)", "min_clearance"), ("min distance between followers (m)", "min_separation")]
     lines = [f"{'':34s}" + "".join(f"{design:>12s}" for design in outcomes)]
     for label, key in rows:
         lines.append(f"{label:34s}" + "".join(f"{getattr(o, key):12.3f}" for o in outcomes.values()))

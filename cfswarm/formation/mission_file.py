@@ -33,7 +33,7 @@ TOP_KEYS = {"mission", "formation", "leader", "obstacles", "success", "sim"}
 
 @dataclass(frozen=True)
 class FormationCriteria:
-    """Success: no follower closer than min_obstacle_clearance_m to a disc, no pair closer than min_separation_m,
+    """Success: no follower closer than min_obstacle_clearance_m to a disc, no two followers closer than min_separation_m,
     and the l2 norm of the formation error at the end below final_formation_error_m."""
 
     min_obstacle_clearance_m: float

@@ -18,7 +18,9 @@ def error_norm(trace: FormationTrace) -> np.ndarray:
 @dataclass(frozen=True)
 class FormationOutcome:
     """The flight's numbers: the error norm while some follower is within an obstacle's reach and over the follow phase,
-    its final value, the least follower clearance to an obstacle and the least distance between two agents (m)."""
+    its final value, the least follower clearance to an obstacle and the least distance between two followers (m).
+
+    The leader is virtual (it crosses obstacles), so neither its clearance nor its distance to a follower counts."""
 
     avoiding_s: float
     avoiding_mean: float
@@ -54,8 +56,9 @@ def judge(trace: FormationTrace, criteria: FormationCriteria) -> FormationOutcom
     followers = np.ones(trace.position.shape[1], dtype=bool)
     followers[trace.leader] = False
     clearance = float(np.min(trace.clearance[:, followers]))
-    gaps = np.linalg.norm(trace.position[:, :, None] - trace.position[:, None], axis=-1)
-    n = trace.position.shape[1]
+    bodies = trace.position[:, followers]
+    gaps = np.linalg.norm(bodies[:, :, None] - bodies[:, None], axis=-1)
+    n = bodies.shape[1]
     gaps[:, np.arange(n), np.arange(n)] = np.inf
     separation = float(gaps.min())
     final = float(norm[-1])
@@ -63,7 +66,7 @@ def judge(trace: FormationTrace, criteria: FormationCriteria) -> FormationOutcom
     if clearance < criteria.min_obstacle_clearance_m:
         failures.append(f"a follower came {clearance:.3f} m from an obstacle (criterion {criteria.min_obstacle_clearance_m} m)")
     if separation < criteria.min_separation_m:
-        failures.append(f"two agents came {separation:.3f} m close (criterion {criteria.min_separation_m} m)")
+        failures.append(f"two followers came {separation:.3f} m close (criterion {criteria.min_separation_m} m)")
     if not final <= criteria.final_formation_error_m:
         failures.append(f"final formation error {final:.3f} m (criterion {criteria.final_formation_error_m} m)")
     return FormationOutcome(float(avoiding.sum() * dt), *_mean_peak(norm[avoiding]), *_mean_peak(norm[follow]), final,
@@ -77,7 +80,7 @@ def summary_lines(name: str, design: str, seed: int, outcome: FormationOutcome) 
         f"  formation error ||e||_2: while avoiding obstacles ({outcome.avoiding_s:.0f} s) mean {outcome.avoiding_mean:.3f} m, "
         f"peak {outcome.avoiding_peak:.3f} m; following the leader mean {outcome.follow_mean:.3f} m, "
         f"peak {outcome.follow_peak:.3f} m; final {outcome.final:.3f} m",
-        f"  min follower clearance to obstacles {outcome.min_clearance:.3f} m; min distance between agents "
+        f"  min follower clearance to obstacles {outcome.min_clearance:.3f} m; min distance between followers "
         f"{outcome.min_separation:.3f} m",
         f"  {outcome.line()}",
     ]

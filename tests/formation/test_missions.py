@@ -1,0 +1,76 @@
+"""The formation study's outcomes over seeds (seeds vary the starts and headings), and its records replayed and checked."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from cfswarm.cli import main
+from cfswarm.formation.flight import fly_formation
+from cfswarm.formation.mission_file import load_formation_mission
+from cfswarm.formation.network import COUPLED, SEPARATED
+from cfswarm.formation.verdict import judge
+
+SHORT = Path(__file__).resolve().parent / "short-formation.toml"
+
+
+@pytest.fixture(scope="module", params=[1, 2], ids=["seed1", "seed2"])
+def outcomes(request):
+    """Both designs flown on the short scene from the same starts."""
+    base = load_formation_mission(SHORT).with_overrides(seed=request.param)
+    return {design: judge(fly_formation(base.with_overrides(design=design)), base.success)
+            for design in (COUPLED, SEPARATED)}
+
+
+def test_no_follower_touches_an_obstacle_or_another_follower(outcomes):
+    for design, outcome in outcomes.items():
+        assert outcome.min_clearance > 0.1, design
+        assert outcome.min_separation > 0.2, design
+        assert outcome.avoiding_s > 30.0, design  # the scene does make them avoid
+
+
+def test_the_coupled_design_keeps_the_lower_formation_error_while_avoiding(outcomes):
+    assert outcomes[COUPLED].avoiding_mean < 0.8 * outcomes[SEPARATED].avoiding_mean
+    assert outcomes[COUPLED].avoiding_peak < outcomes[SEPARATED].avoiding_peak
+
+
+def test_both_designs_meet_the_short_missions_criteria(outcomes):
+    for design, outcome in outcomes.items():
+        assert outcome.met, f"{design}: {outcome.line()}"
+
+
+def test_the_followers_form_up_from_scattered_starts_before_the_leader_moves():
+    mission = load_formation_mission(SHORT)
+    trace = fly_formation(replace(mission, duration_s=mission.path.hold_s))
+    initial, formed = (float((trace.formation_error[k] ** 2).sum() ** 0.5) for k in (0, -1))
+    assert initial > 0.5 and formed < 0.05
+
+
+def test_a_flown_record_replays_and_checks_bit_for_bit(tmp_path, capsys):
+    record = tmp_path / "short.arrows"
+    assert main(["fly", "--sim", "--fast", "--mission", str(SHORT), "--duration", "25", "--record", str(record)]) == 0
+    assert "verdict: met" in capsys.readouterr().out
+    assert main(["replay", str(record), "--check"]) == 0
+    assert "every column identical bit for bit" in capsys.readouterr().out
+
+
+def test_replay_check_fails_on_a_record_of_another_seed(tmp_path, capsys):
+    """A check must be able to fail: the rows of seed 1 under the metadata of seed 2 differ from seed 2's flight."""
+    from cfswarm.formation.record import FLOAT_COLUMNS, FORMATION_SCHEMA, FormationRecorder, sample_arrays
+    from cfswarm.record import read_checked
+
+    record = tmp_path / "seed1.arrows"
+    assert main(["fly", "--sim", "--fast", "--mission", str(SHORT), "--duration", "5", "--record", str(record)]) == 0
+    mission = load_formation_mission(SHORT).with_overrides(seed=2, duration_s=5.0)
+    cols = sample_arrays(read_checked(record, FORMATION_SCHEMA)[0], mission.n_agents)
+    forged = tmp_path / "forged.arrows"
+    recorder = FormationRecorder(forged, mission.raw, mission.seed)
+    for k in range(cols["t"].shape[0]):
+        recorder.append(float(cols["t"][k, 0]), str(cols["phase"][k, 0]),
+                        {name: cols[name][k].astype(float) for name in FLOAT_COLUMNS})
+    recorder.close("completed")
+    capsys.readouterr()
+    assert main(["replay", str(forged), "--check"]) == 1
+    assert "check FAILED at sample 0" in capsys.readouterr().err
