@@ -81,7 +81,7 @@ def command_fly_formation(args: argparse.Namespace) -> int:
             print(f"flying {mission.name}: {mission.n_agents} agents, {mission.design} design, "
                   f"{mission.duration_s:.0f} s", file=sys.stderr)
         trace = fly(mission, recorder, viz, realtime=not args.fast)
-        outcome = judge(trace, mission.success)
+        outcome = judge(trace, mission.success, mission.offsets)
     finally:
         recorder.close(None if outcome is None else f"completed, {'met' if outcome.met else 'missed'}")
         if viz is not None:
@@ -118,7 +118,8 @@ def table_lines(outcomes: dict[str, FormationOutcome]) -> list[str]:
     rows = [("||e||_2 mean while avoiding (m)", "avoiding_mean"), ("||e||_2 peak while avoiding (m)", "avoiding_peak"),
             ("||e||_2 mean following (m)", "follow_mean"), ("||e||_2 peak following (m)", "follow_peak"),
             ("||e||_2 final (m)", "final"), ("time avoiding (s)", "avoiding_s"),
-            ("min clearance to obstacles (m)", "min_clearance"), ("min distance between followers (m)", "min_separation")]
+            ("min clearance to obstacles (m)", "min_clearance"), ("min distance between followers (m)", "min_separation"),
+            ("final distance from place (m)", "final_place")]
     lines = [f"{'':34s}" + "".join(f"{design:>12s}" for design in outcomes)]
     for label, key in rows:
         lines.append(f"{label:34s}" + "".join(f"{getattr(o, key):12.3f}" for o in outcomes.values()))
@@ -168,7 +169,7 @@ def command_compare(args: argparse.Namespace) -> int:
         finally:
             if recorder is not None:
                 recorder.close("completed")
-        outcomes[design] = judge(traces[design], mission.success)
+        outcomes[design] = judge(traces[design], mission.success, mission.offsets)
     print(f"{base.name}, seed {base.seed}, {base.n_agents} agents, {base.duration_s:.0f} s")
     print("\n".join(table_lines(outcomes)))
     lower = COUPLED if outcomes[COUPLED].avoiding_mean < outcomes[SEPARATED].avoiding_mean else SEPARATED

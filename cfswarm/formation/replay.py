@@ -58,7 +58,8 @@ def formation_replay_command(path: str, check: bool, viz: str | None) -> int:
             raise RecordError(f"{path}: the record holds no sample")
         trace = trace_from_columns(cols["t"][:, 0].astype(float), cols["phase"][:, 0], cols, mission)
         print(f"record {path}: formation mission {mission.name} ({mission.n_agents} agents, seed {mission.seed})")
-        print("\n".join(summary_lines(mission.name, mission.design, mission.seed, judge(trace, mission.success))[1:]))
+        outcome = judge(trace, mission.success, mission.offsets)
+        print("\n".join(summary_lines(mission.name, mission.design, mission.seed, outcome)[1:]))
         print(f"  {integrity.line()}")
         status = 1 if integrity.failed else 0
         if check:

@@ -30,6 +30,7 @@ class FormationOutcome:
     final: float
     min_clearance: float
     min_separation: float
+    final_place: float  # mean distance of a follower from its place h_i - h_leader beside the leader at the end (m)
     failures: tuple[str, ...]
 
     @property
@@ -47,8 +48,8 @@ def _mean_peak(values: np.ndarray) -> tuple[float, float]:
     return (float(values.mean()), float(values.max())) if values.size else (float("nan"), float("nan"))
 
 
-def judge(trace: FormationTrace, criteria: FormationCriteria) -> FormationOutcome:
-    """The outcome of a trace against the criteria (see FormationCriteria)."""
+def judge(trace: FormationTrace, criteria: FormationCriteria, offsets: np.ndarray) -> FormationOutcome:
+    """The outcome of a trace against the criteria (see FormationCriteria); offsets (N, 2) the formation's h_i."""
     norm = error_norm(trace)
     avoiding = trace.avoiding.any(axis=1)
     follow = trace.phase == FOLLOW
@@ -62,6 +63,7 @@ def judge(trace: FormationTrace, criteria: FormationCriteria) -> FormationOutcom
     gaps[:, np.arange(n), np.arange(n)] = np.inf
     separation = float(gaps.min())
     final = float(norm[-1])
+    place = trace.position[-1] - trace.position[-1, trace.leader] - (offsets - offsets[trace.leader])
     failures = []
     if clearance < criteria.min_obstacle_clearance_m:
         failures.append(f"a follower came {clearance:.3f} m from an obstacle (criterion {criteria.min_obstacle_clearance_m} m)")
@@ -70,7 +72,7 @@ def judge(trace: FormationTrace, criteria: FormationCriteria) -> FormationOutcom
     if not final <= criteria.final_formation_error_m:
         failures.append(f"final formation error {final:.3f} m (criterion {criteria.final_formation_error_m} m)")
     return FormationOutcome(float(avoiding.sum() * dt), *_mean_peak(norm[avoiding]), *_mean_peak(norm[follow]), final,
-                            clearance, separation, tuple(failures))
+                            clearance, separation, float(np.linalg.norm(place[followers], axis=1).mean()), tuple(failures))
 
 
 def summary_lines(name: str, design: str, seed: int, outcome: FormationOutcome) -> list[str]:
@@ -81,6 +83,6 @@ def summary_lines(name: str, design: str, seed: int, outcome: FormationOutcome) 
         f"peak {outcome.avoiding_peak:.3f} m; following the leader mean {outcome.follow_mean:.3f} m, "
         f"peak {outcome.follow_peak:.3f} m; final {outcome.final:.3f} m",
         f"  min follower clearance to obstacles {outcome.min_clearance:.3f} m; min distance between followers "
-        f"{outcome.min_separation:.3f} m",
+        f"{outcome.min_separation:.3f} m; followers end {outcome.final_place:.3f} m from their places beside the leader",
         f"  {outcome.line()}",
     ]

@@ -20,7 +20,7 @@ SHORT = Path(__file__).resolve().parent / "short-formation.toml"
 def outcomes(request):
     """Both designs flown on the short scene from the same starts."""
     base = load_formation_mission(SHORT).with_overrides(seed=request.param)
-    return {design: judge(fly_formation(base.with_overrides(design=design)), base.success)
+    return {design: judge(fly_formation(base.with_overrides(design=design)), base.success, base.offsets)
             for design in (COUPLED, SEPARATED)}
 
 
