@@ -172,8 +172,11 @@ def command_compare(args: argparse.Namespace) -> int:
         outcomes[design] = judge(traces[design], mission.success, mission.offsets)
     print(f"{base.name}, seed {base.seed}, {base.n_agents} agents, {base.duration_s:.0f} s")
     print("\n".join(table_lines(outcomes)))
-    lower = COUPLED if outcomes[COUPLED].avoiding_mean < outcomes[SEPARATED].avoiding_mean else SEPARATED
-    print(f"lower mean formation error while avoiding: {lower} design")
+    coupled, separated = outcomes[COUPLED].avoiding_mean, outcomes[SEPARATED].avoiding_mean
+    if np.isnan(coupled) or np.isnan(separated):
+        print("no comparison while avoiding: some design's followers never came within an obstacle's reach")
+    else:
+        print(f"lower mean formation error while avoiding: {COUPLED if coupled < separated else SEPARATED} design")
     plot(traces, base, png)
     print(f"figure: {png}")
     return EXIT_OK

@@ -74,3 +74,22 @@ def test_replay_check_fails_on_a_record_of_another_seed(tmp_path, capsys):
     capsys.readouterr()
     assert main(["replay", str(forged), "--check"]) == 1
     assert "check FAILED at sample 0" in capsys.readouterr().err
+
+
+def test_compare_prints_the_table_and_writes_the_figure(tmp_path, capsys):
+    png = tmp_path / "error.png"
+    assert main(["formation", "compare", "--mission", str(SHORT), "--duration", "60", "--png", str(png),
+                 "--records", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "||e||_2 mean while avoiding (m)" in out and "coupled" in out and "separated" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(path.name for path in tmp_path.glob("*.arrows")) == [
+        "short-formation-coupled-seed1.arrows", "short-formation-separated-seed1.arrows"]
+
+
+def test_a_flight_and_its_record_render_in_rerun(tmp_path, capsys):
+    live, replayed, record = tmp_path / "live.rrd", tmp_path / "replayed.rrd", tmp_path / "r.arrows"
+    assert main(["fly", "--sim", "--fast", "--mission", str(SHORT), "--duration", "3", "--record", str(record),
+                 "--viz", str(live)]) == 0
+    assert main(["replay", str(record), "--viz", str(replayed)]) == 0
+    assert live.stat().st_size > 1000 and replayed.stat().st_size > 1000
