@@ -8,7 +8,8 @@ follows the filter's own segment q - (T - age) p, T the streaming period, instea
 its feed-forward would fight. The ground station sees the handle point as the agent's
 position. A unicycle drives in the plane: its z follows the commander's takeoff and landing plan
 kinematically, so the runner's takeoff/land/watchdog contract of the point-mass model (whose
-modes, watchdog and faults this class reuses) holds unchanged.
+modes, watchdog and faults this class reuses) holds unchanged. Each controller sample is one
+compiled call (sim.unicycle_kernel), the design library's numpy loop to round-off.
 """
 
 from __future__ import annotations
