@@ -137,11 +137,11 @@ def _load(args: argparse.Namespace):
 def command_fly(args: argparse.Namespace) -> int:
     from cfswarm.formation.mission_file import is_formation_mission
 
-    if is_formation_mission(args.mission):  # the chapter-4 study flies in-process, not through a Transport
-        from cfswarm.formation.cli import command_fly_formation
-
-        return command_fly_formation(args)
     with LandingSignals() as signals:
+        if is_formation_mission(args.mission):  # the chapter-4 study flies in-process, not through a Transport
+            from cfswarm.formation.cli import command_fly_formation
+
+            return command_fly_formation(args, signals)
         return _fly(args, signals)
 
 

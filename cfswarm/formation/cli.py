@@ -13,6 +13,7 @@ from cfswarm.formation.mission_file import FormationMission, load_formation_miss
 from cfswarm.formation.network import COUPLED, DESIGNS, SEPARATED
 from cfswarm.formation.record import FormationRecorder
 from cfswarm.formation.verdict import FormationOutcome, error_norm, judge, summary_lines
+from cfswarm.landing_signals import LandingSignals
 from cfswarm.mission import MissionError
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_MISSED = 0, 2, 3
@@ -48,7 +49,7 @@ def fly(mission: FormationMission, recorder: FormationRecorder | None, viz, real
     return fly_formation(mission, on_sample, realtime)
 
 
-def command_fly_formation(args: argparse.Namespace) -> int:
+def command_fly_formation(args: argparse.Namespace, signals: LandingSignals) -> int:
     """`cfswarm fly --sim --mission formation-...`: fly in-process, print the summary, write the record; exit 0 met, 3 missed."""
     from cfswarm.cli import DEFAULT_RECORD_DIR, record_stamp, record_stem
     from cfswarm.output_path import check_writable
@@ -75,15 +76,20 @@ def command_fly_formation(args: argparse.Namespace) -> int:
     except BaseException:
         recorder.discard()
         raise
-    outcome = None
+    ending = "ended by an error"
     try:
         if not args.quiet:
             print(f"flying {mission.name}: {mission.n_agents} agents, {mission.design} design, "
                   f"{mission.duration_s:.0f} s", file=sys.stderr)
         trace = fly(mission, recorder, viz, realtime=not args.fast)
         outcome = judge(trace, mission.success, mission.offsets)
+        ending = f"completed, {'met' if outcome.met else 'missed'}"
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM (Terminated): the record says so and ends whole
+        ending = f"aborted: {exc or 'Ctrl-C from the pilot'}"
+        raise
     finally:
-        recorder.close(None if outcome is None else f"completed, {'met' if outcome.met else 'missed'}")
+        signals.hold()
+        recorder.close(ending)
         if viz is not None:
             viz.close()
     print("\n".join(summary_lines(mission.name, mission.design, mission.seed, outcome)))

@@ -72,6 +72,8 @@ class FormationMission:
         raw = {key: dict(value) if isinstance(value, dict) else value for key, value in self.raw.items()}
         out = self
         if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+                raise MissionError("--seed", None, f"must be a non-negative integer below 2^63, got {seed!r}")
             raw.setdefault("sim", {})["seed"] = seed
             out = replace(out, seed=seed)
         if duration_s is not None:
@@ -106,7 +108,8 @@ def is_formation_mission(name_or_path: str | Path) -> bool:
     if path.parent == BUILTIN_DIR and path.stem.startswith(FORMATION_PREFIX):
         return True
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8", errors="replace")[:1_000_000])
+        with open(path, "rb") as handle:  # a peek at the kind: at most the first megabyte of whatever the file is
+            raw = tomllib.loads(handle.read(1_000_000).decode("utf-8", errors="replace"))
     except (tomllib.TOMLDecodeError, OSError, RecursionError):
         return False  # the flocking loader reports what is wrong with it
     mission = raw.get("mission")

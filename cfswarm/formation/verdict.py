@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cfswarm.formation.flight import FOLLOW, FormationTrace
+from cfswarm.formation.flight import DONE, FOLLOW, FormationTrace
 from cfswarm.formation.mission_file import FormationCriteria
 
 
@@ -65,6 +65,8 @@ def judge(trace: FormationTrace, criteria: FormationCriteria, offsets: np.ndarra
     final = float(norm[-1])
     place = trace.position[-1] - trace.position[-1, trace.leader] - (offsets - offsets[trace.leader])
     failures = []
+    if trace.phase[-1] != DONE:
+        failures.append(f"the flight ended at t = {trace.t[-1]:.1f} s in phase {trace.phase[-1]}, before its end")
     if clearance < criteria.min_obstacle_clearance_m:
         failures.append(f"a follower came {clearance:.3f} m from an obstacle (criterion {criteria.min_obstacle_clearance_m} m)")
     if separation < criteria.min_separation_m:

@@ -93,3 +93,25 @@ def test_a_flight_and_its_record_render_in_rerun(tmp_path, capsys):
                  "--viz", str(live)]) == 0
     assert main(["replay", str(record), "--viz", str(replayed)]) == 0
     assert live.stat().st_size > 1000 and replayed.stat().st_size > 1000
+
+
+def test_sigterm_ends_a_formation_flight_with_a_whole_record_that_says_so(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    from cfswarm.formation.record import FORMATION_SCHEMA
+    from cfswarm.record import read_checked
+
+    record = tmp_path / "stopped.arrows"
+    flight = subprocess.Popen([sys.executable, "-m", "cfswarm.cli", "fly", "--sim", "--mission", str(SHORT),
+                               "--record", str(record)], stderr=subprocess.PIPE, text=True)
+    try:
+        assert flight.stderr.readline().startswith("flying short-formation")  # real time: it flies for 150 s
+        flight.send_signal(signal.SIGTERM)
+        assert flight.wait(timeout=60) == 143
+    finally:
+        flight.kill()
+        flight.stderr.close()
+    _, integrity = read_checked(record, FORMATION_SCHEMA)
+    assert integrity.status == "verified" and "aborted: SIGTERM" in integrity.detail
