@@ -8,6 +8,7 @@ tick is recorded, with the phase, and shown to the visualization when one is att
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass, field
 from typing import Protocol, TextIO
 
@@ -27,6 +28,7 @@ from cfswarm.verdict import Verdict, flight_trace, judge
 
 PHASES = ("connect", "configure", "preflight", "takeoff", "flock", "land", "done")
 CONVERGENCE_TIMEOUT_S = 15.0
+SLOW_WARM_UP_S = 3.0
 LAND_MARGIN_S = 4.0
 PROGRESS_EVERY_S = 5.0
 
@@ -178,21 +180,27 @@ class MissionRunner:
 
     def _preflight(self) -> None:
         self._set_phase("preflight")
+        # First the flocking tick's machine code (a first flight on a fresh install compiles it, a minute on a
+        # busy laptop), then the checks: they judge the swarm as it stands at takeoff, on a fresh clock.
+        started = time.monotonic()
+        self.loop.warm_up(self.transport.states())
+        if time.monotonic() - started > SLOW_WARM_UP_S:  # said, not recorded: a record holds no wall time
+            self._say(f"the flocking tick took {time.monotonic() - started:.0f} s to compile (once per install and "
+                      "version); the drones waited on the floor")
         waited = 0.0
         while True:  # a log packet late on a busy radio makes one snapshot stale: wait for a whole, fresh swarm
             converged = self.transport.estimator_converged()
-            state = self._measure()
-            if (converged.all() and state.valid.all()) or waited >= CONVERGENCE_TIMEOUT_S:
+            if (converged.all() and self.transport.states().valid.all()) or waited >= CONVERGENCE_TIMEOUT_S:
                 break
             self.transport.advance(0.1)
             waited += 0.1
+        state = self._measure()
         health = self.transport.health()
         self._record_tick(state, self.hold, health)
         problems = self.loop.safety.preflight(state, health, converged)
         if problems:
             raise SafetyAbort("preflight failed: " + "; ".join(problems))
         self.floor_z = state.positions[:, 2].copy()
-        self.loop.warm_up(state)
 
     def _takeoff(self) -> None:
         self._set_phase("takeoff")
