@@ -3,7 +3,8 @@
 Agents are the DT dynamic unicycles (3.11) stepped in world coordinates: the handle point moves by
 T_s R_psi^T [v_n, v_t], the heading by T_s v_t / d, the body velocities by T_s B_g u (the Euler step of
 (3.10), so (3.11) to first order in T_s without its rotated frame's dependence on the world origin).
-Controllers see body-frame errors R_psi e (Figure 3.3) and are scheduled on each agent's own v_t.
+Controllers see body-frame errors R_psi e (Figure 3.3); the local controller is scheduled on each
+agent's own v_t, the coupled one runs at rho = 0 (COUPLED_SCHEDULE).
 The virtual leader tracks its path with the local controller (4.23) and is not repelled by
 obstacles; followers are, by the potential of cfswarm.formation.obstacles.
 
@@ -31,7 +32,7 @@ COUPLED, SEPARATED = "coupled", "separated"
 DESIGNS = (COUPLED, SEPARATED)
 # The coupled controller runs at rho = 0, the mean of its two vertex controllers. Its states carry the
 # absolute reference p, so scheduled on v_t its parameter-dependent matrices multiply metres of state
-# by the tangential speed; at 0.1 m/s past the obstacles the network diverged (README, formation study).
+# by the tangential speed; so scheduled, the built-in scene's network diverged at 255 s (README, formation study).
 COUPLED_SCHEDULE = 0.0
 
 
@@ -155,17 +156,13 @@ class FormationNetwork:
         d, s = self.design, self.state
         followers = self.followers
         if d.design == COUPLED:
-            reference, local_reference, virtual, virtual_body, filter_state, coupled_state, follower_inputs = (
-                self._coupled(measured))
+            reference, virtual, virtual_body, filter_state, coupled_state, follower_inputs = self._coupled(measured)
         else:
-            reference, virtual, filter_state = self._separated(measured)
-            local_reference = reference
-            virtual_body, coupled_state, follower_inputs = s.virtual_body, s.coupled_state, None
-        local_reference = local_reference.copy()
-        local_reference[d.leader] = path_point
+            virtual, filter_state = self._separated(measured)
+            reference, virtual_body, coupled_state, follower_inputs = virtual, s.virtual_body, s.coupled_state, None
         reference = reference.copy()
         reference[d.leader] = path_point
-        local_errors = to_body(s.heading, local_reference - measured)
+        local_errors = to_body(s.heading, reference - measured)
         inputs, local_state = controller_step(d.local, s.local_state, local_errors, s.schedule)
         if follower_inputs is not None:
             inputs = np.where(followers[:, None], follower_inputs, inputs)
@@ -175,8 +172,11 @@ class FormationNetwork:
         self.state = self._plant(inputs, local_state, coupled_state, virtual, virtual_body, filter_state)
         return StepOutput(formation_error(d.laplacian, d.offsets, s.position), repulsion, reference, inputs)
 
-    def _separated(self, measured: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Information flow filter (Figure 4.2): e = L (h - p(k-1)), the leader's p its position; p = F e per axis."""
+    def _separated(self, measured: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Information flow filter (Figure 4.2): e = L (h - p(k-1)), the leader's p its position; p = F e per axis.
+
+        Returns the virtual references p (N, 2) and the filter's next states (N, 2, n_F).
+        """
         d, s = self.design, self.state
         shared = np.where(self.followers[:, None], s.virtual, measured)
         errors = formation_error(d.laplacian, d.offsets, shared)  # (N, 2)
@@ -184,10 +184,14 @@ class FormationNetwork:
         virtual = np.einsum("j,kaj->ka", f.C[0], s.filter_state) + f.D[0, 0] * errors
         filter_state = np.einsum("ij,kaj->kai", f.A, s.filter_state) + errors[:, :, None] * f.B[:, 0]
         virtual = np.where(self.followers[:, None], virtual, measured)
-        return virtual, virtual, filter_state
+        return virtual, filter_state
 
     def _coupled(self, measured: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Coupled controller (Figure 4.4): [e_f; e_t] in the body frame -> [p; u_t]; J p the reference each follower tracks."""
+        """Coupled controller (Figure 4.4): [e_f; e_t] in the body frame -> [p; u_t]; J p the reference each follower tracks.
+
+        Returns J p (N, 2), the next p (N, 2) and its body-frame output (N, 2), J's and the controller's next
+        states, and the followers' u_t (N, 2).
+        """
         d, s = self.design, self.state
         j = d.prefilter
         filtered = s.filter_state @ j.C.T  # (N, 2) J p, strictly proper: from p up to the last sample
@@ -200,7 +204,7 @@ class FormationNetwork:
         virtual = np.where(self.followers[:, None], virtual, measured)
         coupled_state = np.where(self.followers[:, None], coupled_state, 0.0)
         filter_state = s.filter_state @ j.A.T + virtual @ j.B.T
-        return filtered, filtered, virtual, virtual_body, filter_state, coupled_state, outputs[:, 2:]
+        return filtered, virtual, virtual_body, filter_state, coupled_state, outputs[:, 2:]
 
     def _plant(self, inputs: np.ndarray, local_state: np.ndarray, coupled_state: np.ndarray, virtual: np.ndarray,
                virtual_body: np.ndarray, filter_state: np.ndarray) -> NetworkState:
