@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,11 +17,14 @@ from cfswarm.formation.verdict import FormationOutcome, error_norm, judge, summa
 from cfswarm.landing_signals import LandingSignals
 from cfswarm.mission import MissionError
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_MISSED = 0, 2, 3
+if TYPE_CHECKING:
+    from cfswarm.viz.formation_view import FormationViz
+
+EXIT_OK, EXIT_MISSED = 0, 3
 COMPARE_MISSION = "formation-leader-follower"
 
 
-def open_viz(target: str | None, mission: FormationMission):
+def open_viz(target: str | None, mission: FormationMission) -> "FormationViz | None":
     """The Rerun view of the flight, or None for --viz none."""
     if target in (None, "none"):
         return None
@@ -35,7 +39,8 @@ def open_viz(target: str | None, mission: FormationMission):
         raise MissionError("--viz", None, str(exc)) from None
 
 
-def fly(mission: FormationMission, recorder: FormationRecorder | None, viz, realtime: bool) -> FormationTrace:
+def fly(mission: FormationMission, recorder: FormationRecorder | None, viz: "FormationViz | None",
+        realtime: bool) -> FormationTrace:
     """Fly, recording every sample and showing it; the record is closed with the flight's outcome."""
     followers = np.ones(mission.n_agents, dtype=bool)
     followers[mission.leader] = False

@@ -19,6 +19,8 @@ from cfswarm.formation.network import COUPLED, FormationNetwork, NetworkDesign, 
 from cfswarm.formation.obstacles import Obstacles
 from cfswarm.lpv.formation_cache import load_coupled, load_local
 from cfswarm.lpv.formation_design import FormationDesign, load_formation_design, synthesize_filter, weight_system
+from cfswarm.lpv.gridded_controller import PolytopicController
+from cfswarm.lpv.state_space import StateSpace
 
 RECORD_EVERY = 10  # samples between recorded rows: 10 Hz at the agents' T_s = 0.01 s
 FORM, FOLLOW, DONE = "form", "follow", "done"
@@ -40,7 +42,7 @@ class FormationTrace:
 
 
 @cache
-def _controllers() -> tuple[FormationDesign, object, object, object, object]:
+def _controllers() -> tuple[FormationDesign, PolytopicController, PolytopicController, StateSpace, StateSpace]:
     """The design file, the local (4.23) and coupled (4.24) controllers from their caches, the filter F and J (once a process)."""
     design = load_formation_design()
     return (design, load_local(design).controller, load_coupled(design).controller,

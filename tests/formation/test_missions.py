@@ -107,7 +107,8 @@ def test_sigterm_ends_a_formation_flight_with_a_whole_record_that_says_so(tmp_pa
     flight = subprocess.Popen([sys.executable, "-m", "cfswarm.cli", "fly", "--sim", "--mission", str(SHORT),
                                "--record", str(record)], stderr=subprocess.PIPE, text=True)
     try:
-        assert flight.stderr.readline().startswith("flying short-formation")  # real time: it flies for 150 s
+        lines = iter(flight.stderr.readline, "")  # warnings may come first; the flight says when it starts
+        assert any(line.startswith("flying short-formation") for line in lines)  # real time: it flies for 150 s
         flight.send_signal(signal.SIGTERM)
         assert flight.wait(timeout=60) == 143
     finally:
