@@ -43,7 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fly a mission: connect, configure, preflight, take off, flock, land. The flight is "
                     "recorded; Ctrl-C (SIGINT) or SIGTERM lands every drone whatever signal handling the process "
                     "inherited, a second one emergency-stops them. The summary ends with the mission's verdict "
-                    "against its success criteria ([mission.success]).",
+                    "against its success criteria ([mission.success]). A formation mission (formation-*, chapter 4) "
+                    "flies its 15 LPV unicycles in-process with --sim instead, and prints its own summary.",
         epilog="Exit codes: 0 the mission met its criteria; 1 aborted (landed); 2 bad input, nothing flew; "
                "3 safe and complete but the criteria were missed; 130 Ctrl-C (SIGINT); 143 SIGTERM.")
     target = fly.add_mutually_exclusive_group(required=True)
