@@ -80,7 +80,7 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, str]] = {
     "mission.success.distance_max_m": (0.0, 1000.0, "m"), "mission.success.distance_min_m": (0.0, 1000.0, "m"),
     "mission.success.centroid_m": (0.0, 1000.0, "m"), "mission.success.speed_mps": (0.0, 3.0, "m/s"),
     "mission.success.separation_m": (0.0, 10.0, "m"), "mission.success.level_error": (0.0, 1e9, "field units"),
-    "mission.success.centroid_level_error": (0.0, 1e9, "field units"),
+    "mission.success.centroid_level_error": (0.0, 1e9, "field units"), "mission.success.spread_m": (0.0, 1000.0, "m"),
     "mission.success.curve_speed_mps": (0.0, 3.0, "m/s"), "mission.success.curve_speed_tolerance_mps": (0.0, 3.0, "m/s"),
     "mission.success.window_s": (0.02, 3600.0, "s"), "mission.success.connected_fraction": (0.0, 1.0, ""),
     "mission.success.sources": (0, 10000, ""), "mission.success.geofence_interventions": (0, 1e6, ""),

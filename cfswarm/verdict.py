@@ -34,6 +34,7 @@ class SuccessCriteria:
     sources: int | None = None  # sources that must each have a group at them
     speed_mps: float | None = None  # each agent's mean speed, at rest
     level_error: float | None = None  # each agent's mean |Psi - Psi_ref| (level missions)
+    spread_m: float | None = None  # the closest pair's mean distance, at least (level tracking: spread over the set)
     centroid_level_error: float | None = None  # |Psi(centroid) - Psi_ref|
     curve_speed_mps: float | None = None  # alpha, the required speed along the curve (monitoring)
     curve_speed_tolerance_mps: float | None = None
@@ -56,8 +57,9 @@ def default_criteria(kind: str, n_agents: int, d: float, n_sources: int, psi_ref
 
     Source seeking: each agent within the lattice's radius of a source, every group's centroid
     within d/4 of it, all at rest (5 cm/s) over the last 10 s. Level missions: each agent's mean
-    |Psi - Psi_ref| within a quarter of |Psi_ref| (or 0.25) over the last 30 s, monitoring also
-    at alpha +- 25 % along the curve, connected 95 % of the time and never held by the geofence.
+    |Psi - Psi_ref| within a quarter of |Psi_ref| (or 0.25) over the last 30 s; tracking also at
+    rest with its closest pair at least 3/4 d apart (see _spread), monitoring also at alpha +- 25 %
+    along the curve, connected 95 % of the time and never held by the geofence.
     """
     if kind == SOURCE_SEEKING:
         return SuccessCriteria(window_s=10.0, distance_max_m=lattice_radius(n_agents, d) + 0.25 * d,
@@ -65,7 +67,8 @@ def default_criteria(kind: str, n_agents: int, d: float, n_sources: int, psi_ref
                                separation_m=separation_m)
     level = 0.25 * abs(psi_ref) if psi_ref else 0.25
     if kind == LEVEL_TRACKING:
-        return SuccessCriteria(window_s=30.0, level_error=level, speed_mps=0.05, separation_m=separation_m)
+        return SuccessCriteria(window_s=30.0, level_error=level, spread_m=0.75 * d, speed_mps=0.05,
+                               separation_m=separation_m)
     return SuccessCriteria(window_s=30.0, level_error=level, curve_speed_mps=speed,
                            curve_speed_tolerance_mps=0.25 * speed, connected_fraction=0.95, geofence_interventions=0,
                            separation_m=separation_m)
@@ -232,6 +235,8 @@ def _level_criteria(positions: np.ndarray, speeds: np.ndarray, criteria: Success
     out: list[Criterion] = []
     if criteria.level_error is not None:
         out.append(Criterion("level_error", float(error.max()), None, criteria.level_error))
+    if criteria.spread_m is not None:
+        out.append(Criterion("spread_m", _spread(positions), criteria.spread_m, None))
     if criteria.centroid_level_error is not None:
         centroid = _lift(positions.mean(axis=1), height)
         out.append(Criterion("centroid_level_error", float(np.abs(field.value(centroid) - psi_ref).mean()), None,
@@ -249,6 +254,23 @@ def _level_criteria(positions: np.ndarray, speeds: np.ndarray, criteria: Success
         out.append(Criterion("curve_speed_mps", along, criteria.curve_speed_mps - tolerance,
                              criteria.curve_speed_mps + tolerance))
     return out
+
+
+def _spread(positions: np.ndarray) -> float:
+    """The closest pair's distance, each pair's averaged over the window (W, N, m): how far the agents spread.
+
+    Agents on a level set with every pair at least s apart cannot bunch: on a closed curve of
+    length L their n gaps sum to L, so none exceeds L - (n - 1) s, and as s nears the largest
+    spacing n agents can keep on the set (1.0 m for 5 on the ellipse Psi = 1 of the flight field)
+    every gap nears L / n. With a pair field purely repulsive up to d = r, as the thesis's Mission
+    II distributes its agents, they push apart until no pair is closer than d or the level pull
+    holds them: a bound near d says they spread over the set, not only that they reached it.
+    """
+    n = positions.shape[1]
+    if n < 2:
+        return math.inf
+    i, j = np.triu_indices(n, 1)
+    return float(np.linalg.norm(positions[:, i] - positions[:, j], axis=-1).mean(axis=0).min())
 
 
 def _lift(points: np.ndarray, height: float) -> np.ndarray:

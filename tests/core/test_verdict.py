@@ -7,7 +7,8 @@ from cfswarm.campaign import mission_file
 from cfswarm.cli import main
 from cfswarm.mission import load_mission, parse_mission
 from cfswarm.record import metadata, read
-from cfswarm.verdict import FlightTrace, judge
+from cfswarm.navigation import LEVEL_MONITORING, LEVEL_TRACKING, SOURCE_SEEKING
+from cfswarm.verdict import FlightTrace, default_criteria, judge
 from flights import builtin_raw, point_mass
 
 
@@ -75,6 +76,25 @@ def test_agents_circling_the_level_curve_at_alpha_meet_monitoring_and_the_wrong_
                          mission.field, mission.psi_ref, 0.5, True)
     missed = {c.name for c in disconnected.criteria if not c.passed}
     assert {"connected_fraction", "geofence_interventions"} <= missed
+
+
+def test_agents_resting_spread_round_the_level_curve_meet_tracking_and_bunched_on_one_side_miss_the_spread():
+    field = load_mission("level-monitoring").field
+    criteria = default_criteria(LEVEL_TRACKING, 5, 0.9, 1, 1.0, 0.0, 0.25)
+    assert criteria.spread_m == pytest.approx(0.675)  # 3/4 d
+    spread = np.repeat(_on_ellipse(np.arange(5) * 2 * np.pi / 5)[None], 1600, axis=0)  # 32 s at rest
+    verdict = judge(_trace(spread), criteria, LEVEL_TRACKING, field, 1.0, 0.5, True)
+    assert verdict.met, verdict.line()
+    assert {c.name: c for c in verdict.criteria}["spread_m"].value > 0.8
+    bunched = np.repeat(_on_ellipse(np.arange(5) * 0.4)[None], 1600, axis=0)  # on the curve, 0.29-0.37 m apart
+    verdict = judge(_trace(bunched), criteria, LEVEL_TRACKING, field, 1.0, 0.5, True)
+    assert {c.name for c in verdict.criteria if not c.passed} == {"spread_m"}
+    assert "spread_m" in verdict.line() and "MISSED" in verdict.line()
+
+
+def test_only_level_tracking_judges_the_spread_by_default():
+    assert default_criteria(SOURCE_SEEKING, 3, 0.6, 1, None, 0.0, 0.25).spread_m is None
+    assert default_criteria(LEVEL_MONITORING, 3, 1.5, 1, 1.0, 0.4, 0.25).spread_m is None
 
 
 def _mission_file(tmp_path, raw, name="m.toml"):
