@@ -17,8 +17,8 @@ import numpy as np
 from cfswarm.formation.mission_file import FormationMission
 from cfswarm.formation.network import COUPLED, FormationNetwork, NetworkDesign, NetworkState, StepOutput
 from cfswarm.formation.obstacles import Obstacles
-from cfswarm.lpv.formation_cache import load_coupled, load_local
-from cfswarm.lpv.formation_design import FormationDesign, load_formation_design, synthesize_filter, weight_system
+from cfswarm.lpv.formation_cache import load_coupled, load_filter, load_local
+from cfswarm.lpv.formation_design import FormationDesign, load_formation_design, weight_system
 from cfswarm.lpv.gridded_controller import PolytopicController
 from cfswarm.lpv.state_space import StateSpace
 
@@ -46,7 +46,7 @@ def _controllers() -> tuple[FormationDesign, PolytopicController, PolytopicContr
     """The design file, the local (4.23) and coupled (4.24) controllers from their caches, the filter F and J (once a process)."""
     design = load_formation_design()
     return (design, load_local(design).controller, load_coupled(design).controller,
-            synthesize_filter(design).filter, weight_system(design.j, design))
+            load_filter(design).filter, weight_system(design.j, design))
 
 
 def network_design(mission: FormationMission) -> NetworkDesign:

@@ -2,7 +2,9 @@
 
 The coupled synthesis takes about a minute (24x24 Lyapunov matrices, a 12-state full-order
 controller) and the local DT controller (4.23) several seconds, so missions and tests read the
-stored vertex matrices; a changed design file makes them stale.
+stored vertex matrices; a changed design file makes them stale. The information flow filter
+solves in a fraction of a second, but is stored too: a flight is bit-identical only on the same
+matrices, and another solver version's filter differs in its last digits.
 """
 
 from __future__ import annotations
@@ -12,15 +14,18 @@ from pathlib import Path
 
 import numpy as np
 
-from cfswarm.lpv.formation_design import CoupledSynthesis, FormationDesign, synthesize_coupled
+from cfswarm.lpv.formation_design import (CoupledSynthesis, FilterSynthesis, FormationDesign, synthesize_coupled,
+                                          synthesize_filter)
 from cfswarm.lpv.gridded_controller import PolytopicController
 from cfswarm.lpv.lmi import SolveReport
 from cfswarm.lpv.scheduling import SchedulingRange
+from cfswarm.lpv.state_space import StateSpace
 from cfswarm.lpv.synthesis_dt import PolytopicSynthesis
 from firmware_params import DATA_DIR
 
 COUPLED_CONTROLLER_FILE = DATA_DIR / "lpv" / "coupled_controller.npz"
 LOCAL_CONTROLLER_FILE = DATA_DIR / "lpv" / "local_dt_controller.npz"
+FILTER_FILE = DATA_DIR / "lpv" / "information_flow_filter.npz"
 
 
 def design_digest(design: FormationDesign) -> str:
@@ -95,3 +100,18 @@ def load_local(design: FormationDesign, cache_file: str | Path = LOCAL_CONTROLLE
         return synthesis
     controller, report, _ = _load(cache_file)
     return PolytopicSynthesis(controller.gamma, controller, report)
+
+
+def load_filter(design: FormationDesign, cache_file: str | Path = FILTER_FILE) -> FilterSynthesis:
+    """The information flow filter F of the separated design (4.22), cached like the controllers."""
+    if cached_digest(cache_file) != design_digest(design):
+        synthesis = synthesize_filter(design)
+        f = synthesis.filter
+        np.savez(cache_file, A=f.A, B=f.B, C=f.C, D=f.D, sample_time=np.array(f.sample_time),
+                 gamma=np.array(synthesis.gamma), status=np.array(synthesis.report.status),
+                 solver=np.array(synthesis.report.solver), design_digest=np.array(design_digest(design)))
+        return synthesis
+    with np.load(cache_file) as data:
+        f = StateSpace(data["A"], data["B"], data["C"], data["D"], float(data["sample_time"]))
+        report = SolveReport(str(data["solver"]), str(data["status"]), float(data["gamma"]))
+        return FilterSynthesis(float(data["gamma"]), f, report)
