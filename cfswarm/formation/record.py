@@ -25,9 +25,11 @@ FORMATION_SCHEMA = pa.schema([("t", pa.float64()), ("agent", pa.int32()), ("phas
 
 
 class FormationRecorder:
-    """Appends samples (N rows each) to a new .arrows file, a batch every `batch_samples` samples; `close` writes the footer."""
+    """Appends samples (N rows each) to a new .arrows file, a batch every `batch_samples` samples (a second of flight
+    at 10 samples a second, as flight records flush), so a killed process leaves its record readable; `close` writes
+    the footer."""
 
-    def __init__(self, path: str | Path, mission_raw: dict, seed: int, overwrite: bool = False, batch_samples: int = 100):
+    def __init__(self, path: str | Path, mission_raw: dict, seed: int, overwrite: bool = False, batch_samples: int = 10):
         self.path = Path(path)
         metadata = {"mission": json.dumps(mission_raw, sort_keys=True), "seed": str(seed),
                     "cfswarm_version": __version__, FORMAT_KEY: FORMAT, RECORD_KIND_KEY: FORMATION_RECORD}
