@@ -31,7 +31,7 @@ from firmware_params.errors import read_text_file
 from firmware_params.param_bounds import check_params_against_bounds
 
 BUILTIN_DIR = Path(__file__).resolve().parent / "missions"
-AGENT_MODELS = ("crazyflie", "point_mass", "unicycle")
+AGENT_MODELS = ("crazyflie", "point_mass", "unicycle", "auv")
 URI_SCHEMES = ("radio://", "usb://", "serial://", "udp://", "debug://")
 ANCHOR_HULL_TOLERANCE_M = 0.5  # TDoA fixes degrade quickly outside the anchors' hull
 DEFAULT_MEMORY_S = 3.0  # with m + 1 agents every agent fits one shared plane; its own readings make the fit local

@@ -18,6 +18,7 @@ AGENT_MODELS = {
     "point_mass": ("sim.point_mass", "PointMassTransport"),
     "crazyflie": ("sim.crazyflie_transport", "CrazyflieTransport"),
     "unicycle": ("sim.unicycle", "UnicycleTransport"),
+    "auv": ("sim.auv", "AuvTransport"),
 }
 
 

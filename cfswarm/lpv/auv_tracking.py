@@ -1,0 +1,128 @@
+"""N Hippocampus AUVs (3.13) tracking 3-D position references through the cascaded LPV loop of Figure 3.12.
+
+Positions in and out are in the project's world frame (x, y, z up); the vehicles live in NED.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cfswarm.lpv.auv_controller import ScheduledController
+from cfswarm.lpv.auv_model import ANGULAR, ATTITUDE, LINEAR, POSITION, WORLD_FROM_NED, auv_derivative, rotation
+from cfswarm.lpv.auv_parameters import AuvDesign
+
+# Below this reference speed (m/s) the path frame keeps its last heading: a resting reference has none.
+HEADING_SPEED_M_S = 0.05
+
+
+def wrap(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def euler_pitch_yaw(rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N,), (N,) pitch theta and yaw psi of rotation matrices (N, 3, 3) in the convention of R_{phi theta psi}."""
+    return -np.arcsin(np.clip(rotations[:, 2, 0], -1.0, 1.0)), np.arctan2(rotations[:, 1, 0], rotations[:, 0, 0])
+
+
+class AuvTrackingLoop:
+    """The physical layer of an AUV swarm: plant states (N, 12) in NED, inner and outer controller states.
+
+    Each step, the outer LPV controller (3.14) acts on the position error in the path frame, the
+    frame of the reference's heading chi and climb angle gamma (the orthonormal transformation the
+    unicycle loop uses, Figure 3.3, in 3-D), scheduled on the vehicle's attitude relative to that
+    frame and its body velocities; it returns surge thrust and pitch and yaw relative to the path.
+    Feed-forward adds the thrust that balances surge damping and accelerates along the path, and
+    the path's own heading and climb. The inner LPV controller (3.15) turns the attitude error
+    (roll reference 0: buoyancy keeps roll, section 3.2) into torques, plus the buoyancy couple of
+    the commanded pitch. Both run discretised exactly (zero-order hold) at `sample_time`; the
+    nonlinear model (3.13) is integrated by RK4 with the inputs held.
+    """
+
+    def __init__(self, inner: ScheduledController, outer: ScheduledController, design: AuvDesign,
+                 states: np.ndarray, sample_time: float):
+        self.design = design
+        self.constants = design.constants
+        self.inner = inner.sampled(sample_time)
+        self.outer = outer.sampled(sample_time)
+        self.sample_time = sample_time
+        self.states = np.asarray(states, dtype=float).copy()  # (N, 12) NED
+        n = self.states.shape[0]
+        self.inner_states = np.zeros((n, self.inner.n_states))
+        self.outer_states = np.zeros((n, self.outer.n_states))
+        self.inputs = np.zeros((n, 4))  # (N, 4) last [f, tau_phi, tau_theta, tau_psi]
+        self.path_heading = self.states[:, 5].copy()  # (N,) chi, kept while the reference rests
+        self.pitch_limit = min(abs(inner.grid.low[0]), inner.grid.high[0]) - max(abs(outer.grid.low[0]), outer.grid.high[0])
+
+    @staticmethod
+    def states_at(positions: np.ndarray, headings: np.ndarray) -> np.ndarray:
+        """(N, 12) AUVs at rest, level, with yaw headings (N,) (rad, NED) at world positions (N, 3)."""
+        states = np.zeros((positions.shape[0], 12))
+        states[:, POSITION] = positions * WORLD_FROM_NED
+        states[:, 5] = headings
+        return states
+
+    def positions(self) -> np.ndarray:
+        """(N, 3) world positions (z up)."""
+        return self.states[:, POSITION] * WORLD_FROM_NED
+
+    def velocities(self) -> np.ndarray:
+        """(N, 3) world velocities (z up)."""
+        return np.einsum("kij,kj->ki", rotation(self.states[:, ATTITUDE]), self.states[:, LINEAR]) * WORLD_FROM_NED
+
+    def path_frame(self, velocities: np.ndarray) -> np.ndarray:
+        """(N, 3, 3) the path frame of reference velocities (N, 3) NED: heading chi, climb gamma within the pitch limit."""
+        horizontal = np.hypot(velocities[:, 0], velocities[:, 1])
+        moving = np.linalg.norm(velocities, axis=1) > HEADING_SPEED_M_S
+        heading = np.where(horizontal > HEADING_SPEED_M_S, np.arctan2(velocities[:, 1], velocities[:, 0]), self.path_heading)
+        self.path_heading = heading
+        climb = np.where(moving, np.arctan2(-velocities[:, 2], horizontal), 0.0)
+        climb = np.clip(climb, -self.pitch_limit, self.pitch_limit)
+        return rotation(np.column_stack([np.zeros_like(heading), climb, heading]))
+
+    def outer_command(self, references: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray) -> tuple:
+        """Thrust (N,) and attitude references (N, 3) from the outer loop for NED references, velocities, accelerations (N, 3)."""
+        frame = self.path_frame(velocities)  # (N, 3, 3) path -> NED
+        attitude, linear = self.states[:, ATTITUDE], self.states[:, LINEAR]
+        errors = np.einsum("kji,kj->ki", frame, references - self.states[:, POSITION])
+        relative_pitch, relative_yaw = euler_pitch_yaw(np.einsum("kji,kjl->kil", frame, rotation(attitude)))
+        schedule = np.column_stack([relative_pitch, relative_yaw, linear])
+        command, self.outer_states = self.outer.step(self.outer_states, errors, schedule)
+        speed = np.linalg.norm(velocities, axis=1)
+        along = np.einsum("ki,ki->k", velocities, accelerations) / np.maximum(speed, HEADING_SPEED_M_S)
+        c = self.constants
+        thrust = command[:, 0] + c.translational_mass[0] * along - c.damping_kg_per_m[0] * speed * speed
+        relative = np.column_stack([np.zeros_like(thrust), command[:, 1], command[:, 2]])
+        pitch, yaw = euler_pitch_yaw(np.einsum("kij,kjl->kil", frame, rotation(relative)))
+        limit = self.inner.grid.high[0]
+        return thrust, np.column_stack([np.zeros_like(pitch), np.clip(pitch, -limit, limit), yaw])
+
+    def step(self, references: np.ndarray, active: np.ndarray, velocities: np.ndarray | None = None,
+             accelerations: np.ndarray | None = None) -> None:
+        """Advance every AUV one sample towards world references (N, 3), moving with velocities and accelerations (N, 3) if given.
+
+        Inactive AUVs (N,) get no thrust or torque and their controllers reset.
+        """
+        velocities = np.zeros_like(references) if velocities is None else velocities
+        accelerations = np.zeros_like(references) if accelerations is None else accelerations
+        thrust, attitude_reference = self.outer_command(
+            references * WORLD_FROM_NED, velocities * WORLD_FROM_NED, accelerations * WORLD_FROM_NED
+        )
+        attitude = self.states[:, ATTITUDE]
+        errors = wrap(attitude_reference - attitude)
+        schedule = np.column_stack([attitude[:, 1], np.abs(self.states[:, ANGULAR])])
+        torques, self.inner_states = self.inner.step(self.inner_states, errors, schedule)
+        torques[:, 1] += self.constants.restoring_moment * np.sin(attitude_reference[:, 1])
+        inputs = np.column_stack([thrust, torques])
+        inputs[~active] = 0.0
+        self.inner_states[~active] = 0.0
+        self.outer_states[~active] = 0.0
+        self.inputs = inputs
+        h = self.sample_time
+        k1 = auv_derivative(self.states, inputs, self.constants)
+        k2 = auv_derivative(self.states + 0.5 * h * k1, inputs, self.constants)
+        k3 = auv_derivative(self.states + 0.5 * h * k2, inputs, self.constants)
+        k4 = auv_derivative(self.states + h * k3, inputs, self.constants)
+        self.states = self.states + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.states[:, 3] = wrap(self.states[:, 3])
+        self.states[:, 5] = wrap(self.states[:, 5])
