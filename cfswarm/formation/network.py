@@ -30,9 +30,9 @@ from cfswarm.lpv.state_space import StateSpace
 
 COUPLED, SEPARATED = "coupled", "separated"
 DESIGNS = (COUPLED, SEPARATED)
-# The coupled controller runs at rho = 0, the mean of its two vertex controllers. Its states carry the
-# absolute reference p, so scheduled on v_t its parameter-dependent matrices multiply metres of state
-# by the tangential speed; so scheduled, the built-in scene's network diverged at 255 s (README, formation study).
+# The coupled controller runs at rho = 0, the mean of its two vertex controllers. Its states are far from
+# zero while the formation moves, and scheduled on v_t its parameter-dependent matrices feed each agent's
+# v_t back through them; so scheduled, the built-in scene's network diverged at 255 s (README, formation study).
 COUPLED_SCHEDULE = 0.0
 
 
