@@ -116,3 +116,18 @@ def test_sigterm_ends_a_formation_flight_with_a_whole_record_that_says_so(tmp_pa
         flight.stderr.close()
     _, integrity = read_checked(record, FORMATION_SCHEMA)
     assert integrity.status == "verified" and "aborted: SIGTERM" in integrity.detail
+
+
+def test_the_coupled_network_flies_the_same_formation_wherever_the_scene_lies():
+    """Its references leave the body frame as increments: nothing depends on where the world origin is."""
+    import numpy as np
+
+    from cfswarm.formation.leader_path import LeaderPath
+
+    mission = load_formation_mission(SHORT).with_overrides(duration_s=40.0)
+    shift = np.array([50.0, -30.0])
+    moved = replace(mission, path=LeaderPath(mission.path.waypoints + shift, mission.path.speed, mission.path.hold_s),
+                    obstacles=replace(mission.obstacles, centers=mission.obstacles.centers + shift))
+    here, there = fly_formation(mission), fly_formation(moved)
+    assert np.max(np.abs(here.formation_error - there.formation_error)) < 1e-9
+    assert np.max(np.abs(here.position + shift - there.position)) < 1e-9
