@@ -21,7 +21,8 @@ from cfswarm.tick_record import Event, Tick
 from cfswarm.viz.batch import SceneScales, TickBatch
 from cfswarm.viz.blueprint import swarm_blueprint
 from cfswarm.viz.from_record import record_scene, record_ticks
-from cfswarm.viz.scene import FieldLike, FloorGrid, drone_colours, grid_triangles, heat_colours, level_curve_segments, sample_floor
+from cfswarm.viz.scene import (FieldLike, FloorGrid, drone_colours, grid_triangles, heat_colours, level_curve_segments,
+                               level_surface_rings, sample_floor, sample_vertical_slice, varies_with_height)
 from cfswarm.viz.viewer import ViewerUnavailable, ensure_viewer
 from firmware_params import AnchorLayout, load_crazyflie_constants
 
@@ -41,6 +42,7 @@ ARENA_RGB = (200, 200, 200)
 ANCHOR_RGB = (255, 140, 0)
 SOURCE_RGB = (255, 40, 40)
 LEVEL_CURVE_RGB = (255, 255, 255)
+LEVEL_SURFACE_RADIUS_M = 0.004  # the rings of a level surface, thinner than the floor's level curve: a cage, not a wall
 LINK_RGBA = (230, 230, 230, 160)
 GRADIENT_ESTIMATED_RGB = (255, 0, 255)
 GRADIENT_TRUE_RGB = (0, 220, 255)
@@ -113,6 +115,8 @@ class RerunViz:
         self._open_sink(target, blueprint)
         self.recording.send_recording_name(f"{mission_name} ({'simulated' if simulated else 'flight'})")
         self._log_scene(anchors, floor, psi_ref)
+        if field is not None and varies_with_height(field, self.arena_min, self.arena_max):
+            self._log_field_in_space(field, psi_ref)
         self._log_styles(plots)
         if faults is not None:
             for event in fault_events(faults):
@@ -185,6 +189,30 @@ class RerunViz:
                 rr.Points3D(marks, radii=SOURCE_RADIUS_M, colors=[SOURCE_RGB], labels=["source"], show_labels=True),
                 static=True,
             )
+
+    def _log_field_in_space(self, field: FieldLike, psi_ref: float | None) -> None:
+        """A field that varies with height: its vertical cross-section through the (first) source, or the arena's
+        middle, drawn on the far wall (y = arena max) so it hides no drone, and the level surface Psi = Psi_ref
+        as stacked contour rings, which the drones fly on."""
+        rec = self.recording
+        lo, hi = self.arena_min, self.arena_max
+        y = float(self.sources[0, 1]) if self.sources is not None else float(lo[1] + hi[1]) / 2.0
+        plane = sample_vertical_slice(field, lo, hi, y)
+        on_wall = plane.vertices.copy()
+        on_wall[:, 1] = hi[1] - FLOOR_OFFSET_M
+        rec.log(
+            paths.FIELD_SLICE,
+            rr.Mesh3D(
+                vertex_positions=on_wall,
+                triangle_indices=grid_triangles(plane.xs.size, plane.zs.size),
+                vertex_colors=heat_colours(plane.values.ravel()),
+            ),
+            static=True,
+        )
+        if psi_ref is not None:
+            rings = level_surface_rings(field, lo, hi, psi_ref)
+            rec.log(paths.FIELD_LEVEL_SURFACE, rr.LineStrips3D(rings, colors=[LEVEL_CURVE_RGB], radii=LEVEL_SURFACE_RADIUS_M),
+                    static=True)
 
     def _log_styles(self, plots: list[str]) -> None:
         """Static looks of the per-tick entities: one colour and name per drone everywhere."""

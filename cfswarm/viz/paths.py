@@ -11,6 +11,8 @@ ANCHORS = "world/anchors"
 FIELD_HEATMAP = "world/field/heatmap"
 FIELD_LEVEL_CURVE = "world/field/level_curve"
 FIELD_SOURCES = "world/field/sources"
+FIELD_LEVEL_SURFACE = "world/field/level_surface"  # a field varying with height: Psi = Psi_ref as contour rings
+FIELD_SLICE = "world/field/slice"  # and its vertical cross-section through the source, on the far wall
 
 DRONE_ESTIMATE = "world/drones/estimate"
 DRONE_REFERENCE = "world/drones/reference"

@@ -1,4 +1,5 @@
-"""The static part of the swarm scene: drone colours, the field's floor heat map and its level curve Psi = Psi_ref."""
+"""The static part of the swarm scene: drone colours, the field's floor heat map and its level curve Psi = Psi_ref,
+and for a field that varies with height its level surface as stacked contour rings and a vertical heat-map slice."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ from typing import Protocol
 import numpy as np
 
 HEATMAP_CELL_M = 0.05  # floor grid spacing of the heat map and the level curve
+SURFACE_RING_SPACING_M = 0.1  # height between two contour rings of a level surface: a wire cage that hides no drone
+HEIGHT_VARIATION = 1e-9  # relative change of the field from floor to ceiling above which it is drawn in 3-D
 GOLDEN_RATIO_CONJUGATE = (5.0**0.5 - 1.0) / 2.0  # hue step that keeps successive drone colours far apart
 # Colour stops (value in 0..1 -> sRGB) of the heat map: dark blue (low) through teal and green to yellow (high).
 HEATMAP_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
@@ -136,3 +139,49 @@ def level_curve_segments(grid: FloorGrid, level: float) -> np.ndarray:
 
     flat = np.concatenate(segments, axis=0)  # (S, 2, 2)
     return np.concatenate([flat, np.full(flat.shape[:2] + (1,), grid.z)], axis=-1)
+
+
+def varies_with_height(field: FieldLike, arena_min: np.ndarray, arena_max: np.ndarray) -> bool:
+    """Whether the field changes over the arena's height (a 3-D field), so one floor map cannot show it.
+
+    Compared at the floor, a third of the way up and the ceiling: a field symmetric about some height
+    (a source halfway up) is equal at two of them, never at all three.
+    """
+    heights = arena_min[2] + np.array([0.0, 1.0 / 3.0, 1.0]) * (arena_max[2] - arena_min[2])
+    values = np.stack([sample_floor(field, arena_min, arena_max, float(z)).values for z in heights])  # (3, ny, nx)
+    scale = max(float(np.max(np.abs(values))), 1e-300)
+    return float(np.max(np.abs(values - values[0]))) > HEIGHT_VARIATION * scale
+
+
+def level_surface_rings(field: FieldLike, arena_min: np.ndarray, arena_max: np.ndarray, level: float) -> np.ndarray:
+    """Segments (S, 2, 3) of the level surface Psi = level inside the arena, cut by horizontal planes every
+    SURFACE_RING_SPACING_M: the isosurface drawn as the stack of its contour rings (marching squares per plane)."""
+    heights = np.arange(arena_min[2] + SURFACE_RING_SPACING_M / 2, arena_max[2], SURFACE_RING_SPACING_M)
+    rings = [level_curve_segments(sample_floor(field, arena_min, arena_max, float(z)), level) for z in heights]
+    return np.concatenate(rings + [np.zeros((0, 2, 3))], axis=0)
+
+
+@dataclass(frozen=True)
+class VerticalSlice:
+    """The field sampled on the vertical plane y = const across the arena: xs (nx,), zs (nz,), values (nz, nx)."""
+
+    xs: np.ndarray
+    zs: np.ndarray
+    y: float
+    values: np.ndarray
+
+    @property
+    def vertices(self) -> np.ndarray:
+        """Grid vertices (nz * nx, 3), row-major in z then x."""
+        gx, gz = np.meshgrid(self.xs, self.zs)
+        return np.stack([gx.ravel(), np.full(gx.size, self.y), gz.ravel()], axis=-1)
+
+
+def sample_vertical_slice(field: FieldLike, arena_min: np.ndarray, arena_max: np.ndarray, y: float) -> VerticalSlice:
+    """Evaluate the field on a HEATMAP_CELL_M grid over the vertical plane y across the arena, floor to ceiling."""
+    nx = max(2, int(np.ceil((arena_max[0] - arena_min[0]) / HEATMAP_CELL_M)) + 1)
+    nz = max(2, int(np.ceil((arena_max[2] - arena_min[2]) / HEATMAP_CELL_M)) + 1)
+    grid = VerticalSlice(np.linspace(arena_min[0], arena_max[0], nx), np.linspace(arena_min[2], arena_max[2], nz), y,
+                         np.zeros((nz, nx)))
+    values = np.asarray(field.value(grid.vertices), dtype=float).reshape(nz, nx)
+    return VerticalSlice(grid.xs, grid.zs, y, values)
