@@ -370,12 +370,13 @@ def _check_source(source: str, field_: ScalarField, arena_min: np.ndarray, arena
 
 
 def _check_level_curve(section: _Section, kind: str, field_: ScalarField, psi_ref: float, arena_min: np.ndarray,
-                       arena_max: np.ndarray, margin: float, height: float) -> None:
+                       arena_max: np.ndarray, margin: float, heights: np.ndarray) -> None:
     """Refuse a psi_ref with no level curve in the arena (5.16), or one a monitoring flock (5.21) would follow out of it.
 
     At an extremum the "curve" is a point where the gradient vanishes and the direction along it is undefined.
+    heights: the flight height of a planar mission, or the arena's heights a 3-D flock may reach for its surface.
     """
-    values = field_.value(_arena_grid(arena_min, arena_max, height))  # (41*41,)
+    values = np.concatenate([field_.value(_arena_grid(arena_min, arena_max, float(z))) for z in heights])  # (41*41*H,)
     low, high = float(values.min()), float(values.max())
     if not low < psi_ref < high:
         raise section.error("psi_ref", f"the field has no level curve at {psi_ref} inside the arena (it spans "
@@ -387,7 +388,7 @@ def _check_level_curve(section: _Section, kind: str, field_: ScalarField, psi_re
     edge = np.linspace(0.0, 1.0, 81)[:, None]  # (81, 1) along each wall of the geofence
     corners = np.array([inner_min, [inner_max[0], inner_min[1]], inner_max, [inner_min[0], inner_max[1]]])  # (4, 2)
     walls = np.concatenate([corners[k] + edge * (corners[(k + 1) % 4] - corners[k]) for k in range(4)])  # (324, 2)
-    on_walls = field_.value(np.column_stack([walls, np.full(len(walls), height)]))  # (324,)
+    on_walls = np.concatenate([field_.value(np.column_stack([walls, np.full(len(walls), z)])) for z in heights])  # (324*H,)
     if on_walls.min() <= psi_ref <= on_walls.max():
         raise section.error("psi_ref", f"the level curve at {psi_ref} crosses the geofence (the field spans "
                                        f"{on_walls.min():.3g}..{on_walls.max():.3g} along it): a monitoring flock would "
@@ -515,7 +516,8 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     if kind == SOURCE_SEEKING:
         _check_source(source, field_, arena_min, arena_max, safety.geofence_margin_m)
     else:
-        _check_level_curve(msec, kind, field_, psi_ref, arena_min, arena_max, safety.geofence_margin_m, height)
+        heights = np.array([height]) if dimension == 2 else np.linspace(arena_min[2], arena_max[2], 25)
+        _check_level_curve(msec, kind, field_, psi_ref, arena_min, arena_max, safety.geofence_margin_m, heights)
     flocking = FlockingParams(**{**flocking.__dict__, "max_speed": safety.max_speed_mps})
 
     sim = _parse_sim(source, raw, rate)
