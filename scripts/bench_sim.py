@@ -11,10 +11,10 @@ bytecode caches warm, median of three), split into what any numba program pays o
 From 20 drones the simulator runs its lockstep in two threads (sim.lockstep_thread): the 100- and
 1000-drone figures need a second idle core. When crazyflow is installed, the same 3-drone
 flocking also runs on its simulator and the ratio of the two is printed. Last, Mission IV's ten LPV
-unicycles (sim.unicycle) flock at the mission's own rate: their real-time factor, the simulator's
-share of the wall time (target under 10 %), their cost relative to point masses on the same
-mission, and one controller sample of the compiled step against the design library's numpy
-tracking loop (cfswarm.lpv.unicycle_tracking) on the same swarm.
+unicycles (sim.unicycle) fly the mission through the runner: the simulator's share of the
+flight's wall time (target under 10 %), the cost relative to point masses on the same mission,
+and one controller sample of the compiled step against the design library's numpy tracking loop
+(cfswarm.lpv.unicycle_tracking) on the same swarm.
 
 The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
 Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
@@ -57,6 +57,7 @@ LARGE_SWARM_COMM_RANGE_M = 1.5
 STARTUP_TARGETS = {3: 1.0, 1000: 5.0}
 UNICYCLE_MISSION = "mission-iv-gaussian"
 UNICYCLE_SIMULATOR_SHARE_TARGET = 0.10
+UNICYCLE_WARM_UP_S = 12.0  # a first, untimed flight: longer than the mission's 10 s success window
 UNICYCLE_SAMPLES = 2000  # controller samples timed for the compiled step and for the numpy loop
 
 STARTUP_SNIPPET = """
@@ -120,15 +121,10 @@ def scenario(n: int):
 
 def fly(agent_model: str, n: int, duration_s: float) -> tuple[float, dict[str, float]]:
     """Wall seconds of duration_s simulated flocking with n agents of agent_model, and the per-part split."""
-    return fly_mission(agent_model, scenario(n), grid_starts(n), duration_s, RATE_HZ)
-
-
-def fly_mission(agent_model: str, mission, starts: np.ndarray, duration_s: float, rate_hz: float
-                ) -> tuple[float, dict[str, float]]:
-    """Wall seconds of duration_s simulated flocking of mission from starts (N, 3) at rate_hz, and the per-part split."""
-    transport = taken_off(agent_model, mission, starts)
+    mission = scenario(n)
+    transport = taken_off(agent_model, mission, grid_starts(n))
     try:
-        return flock(transport, mission, duration_s, rate_hz)
+        return flock(transport, mission, duration_s)
     finally:
         transport.close()
 
@@ -145,14 +141,14 @@ def taken_off(agent_model: str, mission, starts: np.ndarray):
     return transport
 
 
-def flock(transport, mission, duration_s: float, rate_hz: float = RATE_HZ) -> tuple[float, dict[str, float]]:
-    """Time duration_s of flocking at rate_hz through transport's states/send/advance; wall seconds and the split."""
+def flock(transport, mission, duration_s: float) -> tuple[float, dict[str, float]]:
+    """Time duration_s of flocking at RATE_HZ through transport's states/send/advance; wall seconds and the split."""
     flocking = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
     field_rng = np.random.default_rng(2)
-    dt = 1.0 / rate_hz
+    dt = 1.0 / RATE_HZ
     parts = {"states()": 0.0, "field sensor": 0.0, "flocking filter": 0.0, "send()": 0.0, "advance() (the simulator)": 0.0}
     start = time.perf_counter()
-    for _ in range(int(round(duration_s * rate_hz))):
+    for _ in range(int(round(duration_s * RATE_HZ))):
         mark = time.perf_counter()
         state = transport.states()
         mark = _lap(parts, "states()", mark)
@@ -252,16 +248,41 @@ def unicycle_sample_seconds(mission) -> tuple[float, float]:
         transport.close()
 
 
+def fly_runner(agent_model: str, mission, duration_s: float) -> tuple[float, float]:
+    """Wall seconds of the whole mission through the runner, flocking for duration_s on agent_model, and of its advance() calls."""
+    from cfswarm.runner import MissionRunner
+    from sim import open_sim_transport
+
+    mission = mission.with_overrides(duration_s=duration_s)
+    transport = open_sim_transport(dataclasses.replace(mission.sim, agent_model=agent_model), mission.starts,
+                                   mission.anchors, realtime=False)
+    simulator = {"seconds": 0.0}
+    advance = transport.advance
+
+    def timed_advance(dt: float) -> float:
+        start = time.perf_counter()
+        try:
+            return advance(dt)
+        finally:
+            simulator["seconds"] += time.perf_counter() - start
+
+    transport.advance = timed_advance
+    start = time.perf_counter()
+    MissionRunner(mission, transport, None, out=None).run()
+    return time.perf_counter() - start, simulator["seconds"]
+
+
 def report_unicycles(duration_s: float) -> None:
-    """Mission IV's unicycles flocking at the mission's rate: real-time factor, the simulator's share, the ratios."""
+    """Mission IV's unicycles through the runner: the simulator's share of the flight, the ratios to baselines."""
     mission = load_mission(UNICYCLE_MISSION)
-    wall, parts = fly_mission("unicycle", mission, mission.starts, duration_s, mission.rate_hz)
-    point_mass_wall, _ = fly_mission("point_mass", mission, mission.starts, duration_s, mission.rate_hz)
-    share = parts["advance() (the simulator)"] / wall
+    fly_runner("unicycle", mission, UNICYCLE_WARM_UP_S)  # loads the kernels, untimed
+    wall, simulator = fly_runner("unicycle", mission, duration_s)
+    point_mass_wall, _ = fly_runner("point_mass", mission, duration_s)
+    share = simulator / wall
     met = "met" if share < UNICYCLE_SIMULATOR_SHARE_TARGET else "NOT met"
-    print(f"{mission.n_agents} LPV unicycles ({UNICYCLE_MISSION}, {mission.rate_hz:g} Hz), {duration_s:g} s simulated: "
-          f"real-time factor {duration_s / wall:.2f}x")
-    print(f"    the simulator: {share:.1%} of wall time (target < {UNICYCLE_SIMULATOR_SHARE_TARGET:.0%}: {met})")
+    print(f"{mission.n_agents} LPV unicycles ({UNICYCLE_MISSION} through the runner, {mission.rate_hz:g} Hz), "
+          f"{duration_s:g} s of flocking: {wall:.2f} s wall")
+    print(f"    the simulator: {share:.1%} of the flight's wall time (target < {UNICYCLE_SIMULATOR_SHARE_TARGET:.0%}: {met})")
     print(f"    cost relative to the point-mass model: {wall / point_mass_wall:.2f}x")
     compiled, numpy_loop = unicycle_sample_seconds(mission)
     print(f"    one controller sample: compiled step {compiled * 1e6:.1f} us, the library's numpy tracking loop "
