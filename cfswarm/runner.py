@@ -324,10 +324,12 @@ class MissionRunner:
             adjacency = np.zeros((n, n))
         elif self.viz is not None:
             adjacency = matrix if isinstance(matrix, np.ndarray) else matrix.toarray()
-        lifted = np.nan_to_num(state.positions)
-        true_gradient = self.mission.field.gradient(lifted)
         if self.phase == "flock":
             self._trace(state, self.last_lambda2)
+        if self.recorder is None and self.viz is None:  # a campaign's flight: the verdict needs only the trace
+            self.pending_events.clear()
+            return
+        true_gradient = self.mission.field.gradient(np.nan_to_num(state.positions))
         tick = Tick(state.t, self.phase, state, refs, gradient if gradient is not None else np.zeros((n, 3)),
                     true_gradient, adjacency, self.last_lambda2 if self.phase == "flock" else 0.0, sep, health,
                     tuple(self.pending_events))

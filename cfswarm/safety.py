@@ -161,7 +161,12 @@ class SafetySupervisor:
 
     def _report_onset(self, kind: str, mask: np.ndarray, t: float, text: str, events: list[Event]) -> None:
         """One warning when an intervention starts for a drone, not one per tick while it lasts."""
-        previous = self._intervening.get(kind, np.zeros_like(mask))
+        previous = self._intervening.get(kind)
+        if previous is not None and not mask.any():  # the usual tick: no intervention, nothing starts
+            previous[:] = False
+            return
+        if previous is None:
+            previous = np.zeros_like(mask)
         for i in np.flatnonzero(mask & ~previous):
             events.append(Event(t, "warning", f"drone {i}: {text}", int(i)))
         self._intervening[kind] = mask.copy()
