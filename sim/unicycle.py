@@ -8,8 +8,8 @@ follows the filter's own segment q - (T - age) p, T the streaming period, instea
 its feed-forward would fight. The ground station sees the handle point as the agent's
 position. A unicycle drives in the plane: its z follows the commander's takeoff and landing plan
 kinematically, so the runner's takeoff/land/watchdog contract of the point-mass model (whose
-modes, watchdog and faults this class reuses) holds unchanged. Each controller sample is one
-compiled call (sim.unicycle_kernel), the design library's numpy loop to round-off.
+modes, watchdog and faults this class reuses) holds unchanged. The controller samples of a tick
+run in one compiled call (sim.unicycle_kernel), the design library's numpy loop to round-off.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from cfswarm.swarm_state import References
 from firmware_params import AnchorLayout
 from sim.kernel_records import FixedKernel
 from sim.point_mass import LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
-from sim.unicycle_kernel import PlannedSegments, UnicycleAgents, UnicycleLoopConstants, UnicycleLoopState, unicycle_step
+from sim.unicycle_kernel import PlannedSegments, UnicycleAgents, UnicycleLoopConstants, UnicycleLoopState, unicycle_samples
 
 
 class UnicycleTransport(PointMassTransport):
@@ -41,7 +41,7 @@ class UnicycleTransport(PointMassTransport):
         self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, self.control_dt)
         self.stream_period = np.zeros(self.n_agents)  # (N,) s between the last two streamed setpoints
         self._records = self._kernel_records()
-        self._step = FixedKernel(unicycle_step)
+        self._samples = FixedKernel(unicycle_samples)
 
     def _kernel_records(self) -> tuple[UnicycleAgents, PlannedSegments, UnicycleLoopState, UnicycleLoopConstants]:
         """The kernel's records over this swarm's arrays, which every step updates in place."""
@@ -68,20 +68,20 @@ class UnicycleTransport(PointMassTransport):
         )
 
     def advance(self, dt: float) -> float:
-        """Let dt pass in steps of the controller's sample time (the controller is discretised at it)."""
+        """Let dt pass in steps of the controller's sample time (the controller is discretised at it).
+
+        With no drone to lose, all the samples of dt run in one compiled call; else one a call, so a
+        drone lost between two samples is lost at the first sample at or after its time.
+        """
         if self._wall_start is None:
             self._wall_start = time.monotonic() - self.t
         steps = max(1, int(round(dt / self.control_dt)))
-        for _ in range(steps):
-            self._physics_step(self.control_dt)
+        batch = 1 if self.config.faults.drone_lost else steps
+        for _ in range(steps // batch):
+            self._apply_faults()
+            self.t = self._samples(self.t, batch, *self._records)
         if self.realtime:
             delay = self._wall_start + self.t - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
         return self.t
-
-    def _physics_step(self, dt: float) -> None:
-        """One controller sample (sim.unicycle_kernel): each agent's planar target by mode, the LPV loop, z by the plan."""
-        self._apply_faults()
-        self._step(self.t, *self._records)
-        self.t += dt

@@ -1,4 +1,4 @@
-"""One controller sample of N LPV unicycles in one compiled call: target by mode, LPV tracking (Figure 3.5), RK4 of (3.1).
+"""Controller samples of N LPV unicycles in one compiled call: target by mode, LPV tracking (Figure 3.5), RK4 of (3.1).
 
 The compiled twin of cfswarm.lpv.unicycle_tracking.UnicycleTrackingLoop.step (the design library's
 numpy reference, which may not use numba) plus the transport's choice of target by mode and its
@@ -208,7 +208,16 @@ def _track(loop, k, i, motion, active, scratch):
 
 
 @kernel
-def unicycle_step(t, agents, plan, loop, constants):
+def unicycle_samples(t, samples, agents, plan, loop, constants):
+    """Advance every unicycle `samples` controller samples from time t (s); returns the time after them."""
+    for _ in range(samples):
+        _unicycle_sample(t, agents, plan, loop, constants)
+        t += constants.sample_time
+    return t
+
+
+@inlined_kernel
+def _unicycle_sample(t, agents, plan, loop, constants):
     """Advance every unicycle one controller sample from time t (s): watchdog, target by mode, track, height by the plan.
 
     A streamed q is the filter's position at the end of its tick, so between setpoints the handle
