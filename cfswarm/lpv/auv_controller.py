@@ -86,7 +86,7 @@ class SampledScheduledController:
     def step(self, states: np.ndarray, errors: np.ndarray, rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Controls u = C x_K (N, n_u) and next states A x_K + B e (N, n) for errors (N, n_e), scheduled on rho (N, k)."""
         weights = self.grid.weights(rho)  # (N, G)
-        controls = np.einsum("kg,gij,kj->ki", weights, self.C, states, optimize=True)
-        next_states = np.einsum("kg,gij,kj->ki", weights, self.A, states, optimize=True)
-        next_states += np.einsum("kg,gij,kj->ki", weights, self.B, errors, optimize=True)
-        return controls, next_states
+        n_agents = weights.shape[0]
+        A, B, C = ((weights @ m.reshape(m.shape[0], -1)).reshape((n_agents,) + m.shape[1:]) for m in (self.A, self.B, self.C))
+        controls = (C @ states[:, :, None])[:, :, 0]
+        return controls, (A @ states[:, :, None] + B @ errors[:, :, None])[:, :, 0]

@@ -21,21 +21,28 @@ def rotation(attitude: np.ndarray) -> np.ndarray:
     cf, sf = np.cos(attitude[:, 0]), np.sin(attitude[:, 0])
     ct, st = np.cos(attitude[:, 1]), np.sin(attitude[:, 1])
     cp, sp = np.cos(attitude[:, 2]), np.sin(attitude[:, 2])
-    rows = [
-        [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
-        [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
-        [-st, ct * sf, ct * cf],
-    ]
-    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+    matrix = np.empty((attitude.shape[0], 3, 3))
+    matrix[:, 0, 0], matrix[:, 0, 1], matrix[:, 0, 2] = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
+    matrix[:, 1, 0], matrix[:, 1, 1], matrix[:, 1, 2] = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
+    matrix[:, 2, 0], matrix[:, 2, 1], matrix[:, 2, 2] = -st, ct * sf, ct * cf
+    return matrix
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N, 3) row-wise a x b of (N, 3) arrays (numpy's cross costs more than the model's arithmetic at few agents)."""
+    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
 
 
 def rate_transform(attitude: np.ndarray) -> np.ndarray:
     """(N, 3, 3) T_{phi theta psi} of (3.13): Euler-angle rates from body rates, for attitudes (N, 3)."""
     cf, sf = np.cos(attitude[:, 0]), np.sin(attitude[:, 0])
     ct, tt = np.cos(attitude[:, 1]), np.tan(attitude[:, 1])
-    zero, one = np.zeros_like(cf), np.ones_like(cf)
-    rows = [[one, sf * tt, cf * tt], [zero, cf, -sf], [zero, sf / ct, cf / ct]]
-    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+    matrix = np.zeros((attitude.shape[0], 3, 3))
+    matrix[:, 0, 0], matrix[:, 0, 1], matrix[:, 0, 2] = 1.0, sf * tt, cf * tt
+    matrix[:, 1, 1], matrix[:, 1, 2] = cf, -sf
+    matrix[:, 2, 1], matrix[:, 2, 2] = sf / ct, cf / ct
+    return matrix
 
 
 def auv_derivative(state: np.ndarray, inputs: np.ndarray, constants: AuvConstants) -> np.ndarray:
@@ -51,16 +58,16 @@ def auv_derivative(state: np.ndarray, inputs: np.ndarray, constants: AuvConstant
     inertia = constants.rotational_inertia
     momentum = linear * mass  # (N, 3)
     spin = angular * inertia  # (N, 3)
-    force = -np.cross(angular, momentum) + constants.damping_kg_per_m * np.abs(linear) * linear
+    force = -cross(angular, momentum) + constants.damping_kg_per_m * np.abs(linear) * linear
     force[:, 0] += inputs[:, 0]
-    moment = -np.cross(angular, spin) - np.cross(linear, momentum)
+    moment = -cross(angular, spin) - cross(linear, momentum)
     moment += constants.angular_damping_kg_m2 * np.abs(angular) * angular + inputs[:, 1:]
     restoring = constants.restoring_moment
     moment[:, 0] -= restoring * np.cos(attitude[:, 1]) * np.sin(attitude[:, 0])
     moment[:, 1] -= restoring * np.sin(attitude[:, 1])
     derivative = np.empty_like(state)
-    derivative[:, POSITION] = np.einsum("kij,kj->ki", rotation(attitude), linear)
-    derivative[:, ATTITUDE] = np.einsum("kij,kj->ki", rate_transform(attitude), angular)
+    derivative[:, POSITION] = (rotation(attitude) @ linear[:, :, None])[:, :, 0]
+    derivative[:, ATTITUDE] = (rate_transform(attitude) @ angular[:, :, None])[:, :, 0]
     derivative[:, LINEAR] = force / mass
     derivative[:, ANGULAR] = moment / inertia
     return derivative

@@ -12,7 +12,7 @@ import sys
 from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError, report_synthesis_failure
 
 FORMATION_EXAMPLES = ("iff", "coupled")
-EXAMPLES = ("unicycle-ct", "unicycle-dt") + FORMATION_EXAMPLES
+EXAMPLES = ("unicycle-ct", "unicycle-dt") + FORMATION_EXAMPLES + ("auv",)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -21,7 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     commands = lpv.add_subparsers(dest="lpv_command", required=True)
     synth = commands.add_parser("synthesize", help="synthesise a thesis example and print its gamma")
     synth.add_argument("--example", choices=EXAMPLES, required=True, help="unicycle-ct: (3.10)+(3.12); unicycle-dt: (3.11)+(4.23); "
-        "iff: the information flow filter (4.21); coupled: the coupled formation controller (4.24)")
+        "iff: the information flow filter (4.21); coupled: the coupled formation controller (4.24); "
+        "auv: the Hippocampus AUV's cascaded inner/outer loops (3.14)-(3.17)")
     synth.add_argument("--grid", type=int, default=None, help="grid points over v_t (unicycle-ct; default from the design file)")
     synth.add_argument(
         "--x-degree", type=int, default=None,
@@ -31,11 +32,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "--y-degree", type=int, default=None, help="degree of Y(rho) (unicycle-ct; default from the design file)"
     )
     synth.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL; or SCS)")
-    synth.add_argument("--design", default=None, help="design file (default firmware_params/lpv/unicycle.yaml)")
+    synth.add_argument("--design", default=None, help="design file (default firmware_params/lpv/unicycle.yaml, auv.yaml for auv)")
     synth.add_argument(
         "--write-cache",
         action="store_true",
-        help="store the unicycle-ct controller as the SIL's cache (firmware_params/lpv/unicycle_ct_controller.npz)",
+        help="store the unicycle-ct (or auv) controller as the SIL's cache in firmware_params/lpv/",
     )
     synth.set_defaults(func=run_synthesize)
     return synth
@@ -54,6 +55,10 @@ def run_synthesize(args: argparse.Namespace) -> int:
         from cfswarm.lpv.formation_cli import run_formation_example
 
         return run_formation_example(args)
+    if args.example == "auv":
+        from cfswarm.lpv.auv_cli import run_auv_example
+
+        return run_auv_example(args)
     solver = args.solver or DEFAULT_SOLVER
     if args.grid is not None and args.example != "unicycle-ct":
         print("--grid sets the unicycle-ct grid over v_t; the unicycle-dt design is polytopic: drop --grid", file=sys.stderr)

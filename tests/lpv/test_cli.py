@@ -26,7 +26,7 @@ def test_synthesize_prints_gamma_beside_the_thesis_value_and_the_solver_status(c
 
 def test_synthesize_refuses_an_unknown_example():
     with pytest.raises(SystemExit):
-        run(["lpv", "synthesize", "--example", "auv"])
+        run(["lpv", "synthesize", "--example", "submarine"])
 
 
 def test_certify_with_a_given_gamma_reports_the_verdict_and_exits_zero_when_it_holds(capsys):

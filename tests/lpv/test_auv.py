@@ -1,0 +1,131 @@
+"""Specification of the Hippocampus AUV (3.13), its cascaded LPV controller (Figure 3.12) and the spiral of Figure 3.16."""
+
+import numpy as np
+import pytest
+
+from cfswarm.lpv.auv_cache import DEFAULT_AUV_CONTROLLER_FILE, cached_digest, load_cascade
+from cfswarm.lpv.auv_design import frozen_closed_loops, inner_plant, outer_plant
+from cfswarm.lpv.auv_model import auv_derivative
+from cfswarm.lpv.auv_parameters import DEFAULT_AUV_FILE, load_auv_design
+from cfswarm.lpv.auv_tracking import AuvTrackingLoop
+from cfswarm.lpv.controller_cache import design_digest
+from firmware_params import ConfigError
+
+STEP = 0.001
+SPIRAL_RADIUS = 3.0  # m, Figure 3.16
+SPIRAL_RISE = 2.0  # m per turn: the thesis does not state the spiral's pitch; a climb of 6 degrees
+SPIRAL_SPEEDS = np.array([1.2, 0.6, 0.3])  # m/s, the three speeds of Figure 3.17
+SPIRAL_SECONDS = 30.0
+SETTLE_SECONDS = 15.0
+# A loop of bandwidth omega following a ramp of speed V without feed-forward lags it by V / omega;
+# the cascade, with its feed-forward, must stay under 60 % of that at the thesis's outer bandwidth.
+BOUNDS_M = 0.6 * SPIRAL_SPEEDS / 1.02
+
+
+@pytest.fixture(scope="module")
+def design():
+    return load_auv_design()
+
+
+@pytest.fixture(scope="module")
+def cascade():
+    return load_cascade()
+
+
+def integrate(design, states, inputs, seconds):
+    """The nonlinear AUV (3.13) from states (N, 12) under held inputs (N, 4), RK4 at STEP; returns the trajectory (K, N, 12)."""
+    trajectory = []
+    for _ in range(int(round(seconds / STEP))):
+        k1 = auv_derivative(states, inputs, design.constants)
+        k2 = auv_derivative(states + 0.5 * STEP * k1, inputs, design.constants)
+        k3 = auv_derivative(states + 0.5 * STEP * k2, inputs, design.constants)
+        k4 = auv_derivative(states + STEP * k3, inputs, design.constants)
+        states = states + (STEP / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        trajectory.append(states)
+    return np.array(trajectory)
+
+
+def test_buoyancy_swings_a_rolled_auv_back_through_level_and_its_roll_energy_decays(design):
+    states = np.zeros((2, 12))
+    states[:, 3] = [0.3, -0.5]  # rad of roll, at rest, thrusters off
+    trajectory = integrate(design, states, np.zeros((2, 4)), 10.0)
+    roll, roll_rate = trajectory[:, :, 3], trajectory[:, :, 9]
+    assert np.all(np.sign(roll).min(axis=0) != np.sign(roll).max(axis=0))  # it crosses level
+    c = design.constants
+    energy = 0.5 * c.rotational_inertia[0] * roll_rate**2 + c.restoring_moment * (1.0 - np.cos(roll))
+    assert np.all(np.diff(energy, axis=0) <= 1e-12)
+    assert np.all(energy[-1] < 0.05 * energy[0])
+    assert np.all(np.abs(trajectory[:, :, [4, 5]]) < 1e-12)  # a pure roll stays a pure roll
+
+
+def test_constant_thrust_settles_at_the_speed_where_surge_damping_balances_it(design):
+    thrust = np.array([1.0, 2.0, 6.0])  # N
+    trajectory = integrate(design, np.zeros((3, 12)), np.column_stack([thrust, np.zeros((3, 3))]), 10.0)
+    expected = np.sqrt(thrust / -design.constants.damping_kg_per_m[0])  # f = |X_|u|| u^2
+    np.testing.assert_allclose(trajectory[-1, :, 6], expected, rtol=1e-6)
+    assert np.all(np.abs(trajectory[-1, :, 7:]) < 1e-12)  # straight ahead, level
+
+
+def test_the_cached_controller_belongs_to_the_design_file():
+    assert cached_digest(DEFAULT_AUV_CONTROLLER_FILE) == design_digest(DEFAULT_AUV_FILE)
+
+
+def test_inner_controller_stabilises_every_frozen_vertex_and_midpoint(design, cascade):
+    inner, _ = cascade
+    grid = design.inner.grid
+    rhos = np.vstack([grid.points(), 0.5 * (grid.low + grid.high)])
+    loops = frozen_closed_loops(lambda rho: inner_plant(design, rho), inner, rhos)
+    assert all(loop.is_stable() for loop in loops)
+    omega = np.logspace(-3, 4, 400)
+    assert max(loop.peak_gain(omega) for loop in loops) <= inner.gamma * 1.01
+
+
+def test_outer_controller_stabilises_every_frozen_vertex_and_midpoint(design, cascade):
+    _, outer = cascade
+    grid = design.outer.grid
+    middle = 0.5 * (grid.low + grid.high)
+    middle[3:] = grid.high[3:]  # at zero sway and heave (3.14) leaves v, w undamped and unactuated: poles at 0
+    rhos = np.vstack([grid.points(), middle])
+    loops = frozen_closed_loops(lambda rho: outer_plant(design, rho), outer, rhos)
+    assert all(loop.is_stable() for loop in loops)
+    omega = np.logspace(-4, 3, 400)
+    assert max(loop.peak_gain(omega) for loop in loops) <= outer.gamma * 1.01
+
+
+def spiral(t, speeds):
+    """World references (N, 3), velocities and accelerations of the climbing spiral of Figure 3.16 at time t, one per speed."""
+    pitch = SPIRAL_RISE / (2.0 * np.pi)
+    rate = speeds / np.hypot(SPIRAL_RADIUS, pitch)  # rad/s along the helix
+    angle = rate * t
+    position = np.column_stack([SPIRAL_RADIUS * np.sin(angle), SPIRAL_RADIUS * (1.0 - np.cos(angle)), pitch * angle])
+    velocity = rate[:, None] * np.column_stack([SPIRAL_RADIUS * np.cos(angle), SPIRAL_RADIUS * np.sin(angle), np.full_like(angle, pitch)])
+    acceleration = rate[:, None] ** 2 * np.column_stack([-SPIRAL_RADIUS * np.sin(angle), SPIRAL_RADIUS * np.cos(angle), np.zeros_like(angle)])
+    return position, velocity, acceleration
+
+
+def fly_spiral(design, cascade):
+    """Three AUVs, one per speed, on the spiral from rest at its start; returns tracking errors (K, 3) after SETTLE_SECONDS."""
+    n = SPIRAL_SPEEDS.size
+    loop = AuvTrackingLoop(*cascade, design, AuvTrackingLoop.states_at(np.zeros((n, 3)), np.zeros(n)), STEP)
+    errors = []
+    for k in range(int(round(SPIRAL_SECONDS / STEP))):
+        position, velocity, acceleration = spiral(k * STEP, SPIRAL_SPEEDS)
+        loop.step(position, np.ones(n, dtype=bool), velocity, acceleration)
+        if (k + 1) * STEP > SETTLE_SECONDS:
+            errors.append(np.linalg.norm(spiral((k + 1) * STEP, SPIRAL_SPEEDS)[0] - loop.positions(), axis=1))
+    return np.array(errors)
+
+
+def test_the_closed_loop_flies_the_spiral_of_figure_3_16_at_three_speeds(design, cascade):
+    errors = fly_spiral(design, cascade)
+    rms, worst = np.sqrt(np.mean(errors**2, axis=0)), errors.max(axis=0)
+    print(f"spiral tracking error at {SPIRAL_SPEEDS} m/s: RMS {np.round(rms, 3)} m, max {np.round(worst, 3)} m")
+    assert np.all(worst < BOUNDS_M)
+
+
+def test_a_design_file_with_a_bad_weight_names_the_key(tmp_path):
+    text = DEFAULT_AUV_FILE.read_text().replace("w_s: {gain: 0.8, zero: 75.0, pole: 0.3}", "w_s: {gain: 0.8, zero: 75.0, pole: -1}")
+    path = tmp_path / "auv.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match="inner.w_s.pole: must be positive"):
+        load_auv_design(path)
