@@ -57,7 +57,7 @@ def test_five_crazyflies_settle_spread_round_the_level_curve_and_rest(tmp_path, 
 
 def test_a_miss_on_the_level_is_the_lps_estimate_the_field_is_read_at(tmp_path):
     """Seed 3 misses level_error: the drone that rests 0.3 off the level in truth reads the field at its LPS
-    estimate, 8-9 cm off, and there it is on the level."""
+    estimate, 10 cm off, and there it is on the level."""
     flight = fly("level-tracking", 3, tmp_path)
     missed = {c.name for c in flight.result.verdict.criteria if not c.passed}
     assert missed == {"level_error"}
