@@ -27,6 +27,8 @@ FOUR_STARTS = [[3.1, 2.0], [1.05, 2.4], [2.65, 1.22], [1.4, 1.0]]
 FLIGHTS = {
     "source-seeking": ("source-seeking", {}, None),
     "level-monitoring": ("level-monitoring", {}, None),
+    "level-tracking": ("level-tracking", {}, None),
+    "level-tracking-3d": ("level-tracking-3d", {}, None),  # the 3-D fit and references, replayed
     "source-seeking-loss-30": ("source-seeking", {"setpoint_loss": 0.3, "telemetry_loss": 0.3}, None),
     "source-seeking-lps-outage": ("source-seeking", {"lps_outages": [[10.0, 12.0]], "lps_outlier_rate": 0.05}, None),
     "source-seeking-drone-lost": ("source-seeking", {"drone_lost": [{"agent": 3, "t": 12.0, "kind": "link"}]}, FOUR_STARTS),
