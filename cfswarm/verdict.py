@@ -264,7 +264,8 @@ def _spread(positions: np.ndarray) -> float:
     spacing n agents can keep on the set (1.0 m for 5 on the ellipse Psi = 1 of the flight field)
     every gap nears L / n. With a pair field purely repulsive up to d = r, as the thesis's Mission
     II distributes its agents, they push apart until no pair is closer than d or the level pull
-    holds them: a bound near d says they spread over the set, not only that they reached it.
+    holds them: a bound near d says they spread over the set, not only that they reached it. On a
+    surface it says less: six agents 60 degrees apart on a sphere fit round one hemisphere.
     """
     n = positions.shape[1]
     if n < 2:
