@@ -71,16 +71,18 @@ class ParameterGrid:
     def weights(self, rho: np.ndarray) -> np.ndarray:
         """(K, G) multilinear interpolation weights of rho (K, k), clipped to the grid, in the order of `points`."""
         rho = np.atleast_2d(np.asarray(rho, dtype=float))
-        weights = np.ones((rho.shape[0], 1))
+        count = rho.shape[0]
+        rows = np.arange(count)
+        weights = np.ones((count, 1))
         for j, axis in enumerate(self.axes):
-            value = np.clip(rho[:, j], axis[0], axis[-1])
-            upper = np.clip(np.searchsorted(axis, value, side="right"), 1, axis.size - 1)
-            share = (value - axis[upper - 1]) / (axis[upper] - axis[upper - 1])
-            one_axis = np.zeros((rho.shape[0], axis.size))
-            rows = np.arange(rho.shape[0])
+            value = np.minimum(np.maximum(rho[:, j], axis[0]), axis[-1])
+            upper = np.minimum(np.maximum(np.searchsorted(axis, value, side="right"), 1), axis.size - 1)
+            below = axis[upper - 1]
+            share = (value - below) / (axis[upper] - below)
+            one_axis = np.zeros((count, axis.size))
             one_axis[rows, upper - 1] = 1.0 - share
             one_axis[rows, upper] += share
-            weights = (weights[:, :, None] * one_axis[:, None, :]).reshape(rho.shape[0], -1)
+            weights = (weights[:, :, None] * one_axis[:, None, :]).reshape(count, -1)
         return weights
 
 

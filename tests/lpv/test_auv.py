@@ -3,6 +3,9 @@
 import numpy as np
 import pytest
 
+import sim
+from cfswarm.sim_config import SimConfig
+from cfswarm.swarm_state import References
 from cfswarm.lpv.auv_cache import DEFAULT_AUV_CONTROLLER_FILE, cached_digest, load_cascade
 from cfswarm.lpv.auv_design import frozen_closed_loops, inner_plant, outer_plant
 from cfswarm.lpv.auv_model import auv_derivative
@@ -129,3 +132,35 @@ def test_a_design_file_with_a_bad_weight_names_the_key(tmp_path):
     path.write_text(text)
     with pytest.raises(ConfigError, match="inner.w_s.pole: must be positive"):
         load_auv_design(path)
+
+
+def test_a_changed_design_file_no_longer_matches_the_cache(tmp_path):
+    path = tmp_path / "auv.yaml"
+    path.write_text(DEFAULT_AUV_FILE.read_text().replace("buoyancy_offset_m: 0.01", "buoyancy_offset_m: 0.02"))
+    assert cached_digest(DEFAULT_AUV_CONTROLLER_FILE) != design_digest(path)  # load_cascade would rebuild it
+
+
+def stream_line(seed, seconds):
+    """Three AUVs take off, then follow references rising along x at 0.3 m/s; returns (positions, references) at the end."""
+    starts = np.array([[1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [1.0, 3.0, 0.0]])
+    transport = sim.open_sim_transport(SimConfig(agent_model="auv", seed=seed), starts, None, realtime=False)
+    velocity = np.tile([0.3, 0.0, 0.05], (3, 1))
+    with transport:
+        transport.connect()
+        transport.takeoff(1.0, 1.0)
+        for _ in range(12):
+            transport.advance(0.1)
+        for k in range(int(round(seconds / 0.1))):
+            goal = starts + [0.0, 0.0, 1.0] + velocity * k * 0.1
+            transport.send(References(goal, velocity, np.zeros_like(goal)))
+            transport.advance(0.1)
+        return transport.states().positions, goal + velocity * 0.1
+
+
+def test_auvs_behind_the_transport_turn_from_random_headings_onto_a_moving_reference():
+    positions, references = stream_line(seed=2, seconds=6.0)
+    assert np.all(np.linalg.norm(positions - references, axis=1) < 0.15)  # half a second of the reference's travel
+
+
+def test_the_same_seed_gives_the_same_auv_flight_bit_for_bit():
+    assert np.array_equal(stream_line(seed=4, seconds=1.0)[0], stream_line(seed=4, seconds=1.0)[0])
