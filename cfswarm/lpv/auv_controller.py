@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.linalg import expm
@@ -63,10 +62,6 @@ class ScheduledController:
         grid = ParameterGrid(names, tuple(np.asarray(data[f"{prefix}_axis{j}"]) for j in range(len(names))))
         return ScheduledController(grid, np.asarray(data[f"{prefix}_A"]), np.asarray(data[f"{prefix}_B"]),
                                    np.asarray(data[f"{prefix}_C"]), float(data[f"{prefix}_gamma"]))
-
-    def save(self, path: str | Path, prefix: str) -> None:
-        """Write the controller alone as an .npz file."""
-        np.savez(path, **self.arrays(prefix))
 
 
 @dataclass(frozen=True)
