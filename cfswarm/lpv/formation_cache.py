@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cfswarm.lpv.formation_design import (CoupledSynthesis, FilterSynthesis, FormationDesign, synthesize_coupled,
-                                          synthesize_filter)
+from cfswarm.lpv.formation_design import (ABSOLUTE, TRACKING, CoupledSynthesis, FilterSynthesis, FormationDesign,
+                                          synthesize_coupled, synthesize_filter)
 from cfswarm.lpv.gridded_controller import PolytopicController
 from cfswarm.lpv.lmi import SolveReport
 from cfswarm.lpv.scheduling import SchedulingRange
@@ -23,7 +23,8 @@ from cfswarm.lpv.state_space import StateSpace
 from cfswarm.lpv.synthesis_dt import PolytopicSynthesis
 from firmware_params import DATA_DIR
 
-COUPLED_CONTROLLER_FILE = DATA_DIR / "lpv" / "coupled_controller.npz"
+COUPLED_CONTROLLER_FILE = DATA_DIR / "lpv" / "coupled_controller.npz"  # the thesis's modal plant (gamma_c reproduced)
+FLOWN_COUPLED_CONTROLLER_FILE = DATA_DIR / "lpv" / "coupled_tracking_controller.npz"  # the one the missions fly
 LOCAL_CONTROLLER_FILE = DATA_DIR / "lpv" / "local_dt_controller.npz"
 FILTER_FILE = DATA_DIR / "lpv" / "information_flow_filter.npz"
 
@@ -58,6 +59,11 @@ def store_coupled(synthesis: CoupledSynthesis, design: FormationDesign, cache_fi
     _store(synthesis.controller, synthesis.report, design, cache_file, synthesis.lambdas)
 
 
+def coupled_cache_file(rotation: str) -> Path:
+    """Where the coupled controller of a modal plant's rotation (ABSOLUTE or TRACKING) is kept."""
+    return {ABSOLUTE: COUPLED_CONTROLLER_FILE, TRACKING: FLOWN_COUPLED_CONTROLLER_FILE}[rotation]
+
+
 def cached_digest(cache_file: str | Path = COUPLED_CONTROLLER_FILE) -> str:
     """The digest the cache was stamped with ('' when there is no cache)."""
     cache_file = Path(cache_file)
@@ -67,14 +73,18 @@ def cached_digest(cache_file: str | Path = COUPLED_CONTROLLER_FILE) -> str:
         return str(data["design_digest"])
 
 
-def load_coupled(design: FormationDesign, cache_file: str | Path = COUPLED_CONTROLLER_FILE) -> CoupledSynthesis:
-    """The cached coupled controller if it was built from these design files, otherwise a fresh synthesis, cached."""
+def load_coupled(design: FormationDesign, cache_file: str | Path | None = None, rotation: str = ABSOLUTE) -> CoupledSynthesis:
+    """The cached coupled controller of a rotation if it was built from these design files, otherwise a fresh synthesis, cached.
+
+    cache_file defaults to the rotation's own (coupled_cache_file).
+    """
+    cache_file = coupled_cache_file(rotation) if cache_file is None else cache_file
     if cached_digest(cache_file) != design_digest(design):
-        synthesis = synthesize_coupled(design)
+        synthesis = synthesize_coupled(design, rotation=rotation)
         store_coupled(synthesis, design, cache_file)
         return synthesis
     controller, report, lambdas = _load(cache_file)
-    return CoupledSynthesis(controller.gamma, controller, lambdas, report)
+    return CoupledSynthesis(controller.gamma, controller, lambdas, report, rotation)
 
 
 def _load(cache_file: str | Path) -> tuple[PolytopicController, SolveReport, tuple[float, ...]]:

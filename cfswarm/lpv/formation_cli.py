@@ -38,8 +38,9 @@ def weight_text(weight: FirstOrderWeight) -> str:
 
 def run_formation_example(args: argparse.Namespace) -> int:
     """Run the iff or coupled synthesis; exit 0 solved, 2 bad input or infeasible, 3 solver failure."""
-    from cfswarm.lpv.formation_cache import store_coupled
-    from cfswarm.lpv.formation_design import frozen_peak_gain, load_formation_design, synthesize_coupled, synthesize_filter
+    from cfswarm.lpv.formation_cache import coupled_cache_file, store_coupled
+    from cfswarm.lpv.formation_design import (ABSOLUTE, TRACKING, frozen_peak_gain, load_formation_design, synthesize_coupled,
+                                              synthesize_filter)
     from cfswarm.lpv.lmi import DEFAULT_SOLVER
     from firmware_params import ConfigError
 
@@ -62,7 +63,7 @@ def run_formation_example(args: argparse.Namespace) -> int:
         else:
             result = synthesize_coupled(design, solver)
             if args.write_cache:
-                store_coupled(result, design)
+                store_coupled(result, design, coupled_cache_file(ABSOLUTE))
             modes = design.graph.modes()
             print(f"gamma = {result.gamma:.4f}  (thesis {design.coupled_thesis_gamma:.2f})  solver {solver}: {result.report.status}")
             print(
@@ -71,6 +72,11 @@ def run_formation_example(args: argparse.Namespace) -> int:
             )
             worst = frozen_peak_gain(design, result)
             print(f"frozen modal loops at every follower eigenvalue, v_t in [-1, 1]: stable, peak gain {worst:.4f}")
+            flown = synthesize_coupled(design, solver, TRACKING)
+            if args.write_cache:
+                store_coupled(flown, design, coupled_cache_file(TRACKING))
+            print(f"flown, v_t turning the tracking error instead of the position: gamma = {flown.gamma:.4f}  solver {solver}: "
+                  f"{flown.report.status}; frozen modal loops stable, peak gain {frozen_peak_gain(design, flown):.4f}")
     except ConfigError as exc:
         print(exc, file=sys.stderr)
         return 2

@@ -5,7 +5,9 @@ Laplacian (eigenvalues in the Perron disc |lambda - 1| <= 1), designed apart fro
 Coupled: one DT LPV controller K_C(rho) with inputs [e_f; e_t] and outputs [p; u_t] (Figure 4.4),
 designed on the modal subsystem (4.19) by Algorithm 1 (Theorem 4.2): certified at lambda_N, where
 the LMIs solve, and checked on the frozen loops of every other eigenvalue (Corollary 4.1 asks for
-lambda_2 too; its LMIs stop on numerical errors, README, LPV agents).
+lambda_2 too; its LMIs stop on numerical errors, README, LPV agents). Two frames for the agent's
+rotation: the thesis's (3.11) turns the absolute position (ABSOLUTE, the gamma_c reproduced) and the
+flown network's, where it turns the tracking error (TRACKING, README, the formation study).
 """
 
 from __future__ import annotations
@@ -28,6 +30,10 @@ from firmware_params import DATA_DIR, ConfigError, is_finite, read_yaml
 
 DEFAULT_FORMATION_FILE = DATA_DIR / "lpv" / "formation.yaml"
 PLANE = 2  # m = 2: agents move in the plane, every weight is W I_2
+# Where the coupled modal plant's rotation T_s v_t / d of (3.11) acts: on the agent's absolute position, as
+# printed, or on its tracking error J p - y, as in a network that only ever measures differences of positions.
+ABSOLUTE, TRACKING = "absolute", "tracking"
+ROTATIONS = (ABSOLUTE, TRACKING)
 
 
 @dataclass(frozen=True)
@@ -181,27 +187,35 @@ def synthesize_filter(design: FormationDesign, solver: str = DEFAULT_SOLVER) -> 
 class CoupledSynthesis:
     """The coupled controller K_C(rho): inputs [e_f (2); e_t (2)], outputs [p (2); u_t (2)]; its gamma_c on the modal loop.
 
-    lambdas are the eigenvalues the LMIs certify gamma at (under arbitrary variation of rho).
+    lambdas are the eigenvalues the LMIs certify gamma at (under arbitrary variation of rho); rotation
+    the modal plant's frame (ABSOLUTE or TRACKING) it was designed on.
     """
 
     gamma: float
     controller: PolytopicController
     lambdas: tuple[float, ...]
     report: SolveReport
+    rotation: str = ABSOLUTE
 
 
 # Signal layout of the coupled modal plant: state [x_g (4), x_J (2), x_Wf (2), x_Wt (2), x_Wut (2)],
 # exogenous r (2), controls [p (2), u_t (2)], performance [W_f e_f, W_t e_t, W_ut u_t], measurements [e_f, e_t].
 
 
-def coupled_modal_plant(design: FormationDesign, theta: float, lam: float) -> GeneralizedPlant:
+def coupled_modal_plant(design: FormationDesign, theta: float, lam: float, rotation: str = ABSOLUTE) -> GeneralizedPlant:
     """The modal subsystem (4.16) of Laplacian eigenvalue lam with the shaping filters (4.24), frozen at theta = v_t.
 
     The agent (3.11) tracks the pre-filtered virtual reference J p; the measurements are the modal
     formation error e_f = lam (r - J p) and the tracking error e_t = J p - y_g (4.5); performance
-    is [W_f e_f; W_t e_t; W_ut u_t] (Figure 4.4).
+    is [W_f e_f; W_t e_t; W_ut u_t] (Figure 4.4). ABSOLUTE turns y_g with the body frame while J p,
+    r and the weights stay put, so v_t multiplies the agent's distance from the frame's origin;
+    TRACKING turns y_g - J p instead: J p turns with the frame too, as in a network whose body-frame
+    errors are differences of positions, and then no absolute position meets v_t.
     """
-    agent = handle_point_lpv_discrete(theta, design.unicycle.dt_constants, design.unicycle.sample_time_s)
+    if rotation not in ROTATIONS:
+        raise ValueError(f"unknown rotation {rotation!r} (known: {', '.join(ROTATIONS)})")
+    constants, sample_time = design.unicycle.dt_constants, design.unicycle.sample_time_s
+    agent = handle_point_lpv_discrete(theta, constants, sample_time)
     j = weight_system(design.j, design)
     wf, wt, wut = weight_system(design.w_f, design), weight_system(design.w_t, design), weight_system(design.w_ut, design)
     if np.any(j.D != 0.0):
@@ -213,6 +227,9 @@ def coupled_modal_plant(design: FormationDesign, theta: float, lam: float) -> Ge
     g, jj, f, t, ut = (slice(sum(blocks[:k]), sum(blocks[: k + 1])) for k in range(5))
     A = np.zeros((n, n))
     A[g, g] = agent.A
+    if rotation == TRACKING:
+        turn = agent.A - handle_point_lpv_discrete(0.0, constants, sample_time).A  # (T_s v_t / d) on the position
+        A[g, jj] = -turn @ agent.C.T @ j.C
     A[jj, jj] = j.A
     A[f, f] = wf.A
     A[f, jj] = -lam * wf.B @ j.C
@@ -251,36 +268,38 @@ def design_lambdas(design: FormationDesign) -> tuple[float, float]:
     return modes.lambda_2(), modes.lambda_max()
 
 
-def synthesize_coupled(design: FormationDesign, solver: str = DEFAULT_SOLVER) -> CoupledSynthesis:
+def synthesize_coupled(design: FormationDesign, solver: str = DEFAULT_SOLVER, rotation: str = ABSOLUTE) -> CoupledSynthesis:
     """The coupled formation controller by Algorithm 1 on the modal subsystem of lambda_N (thesis gamma_c 2.82).
 
     lambda_N sets the gain (3.09 alone, against about 0.24 at lambda_2 alone); at lambda_2 the
     LMIs, alone or together with lambda_N, stop on a numerical error in every form tried (README,
     LPV agents), so the synthesis certifies lambda_N under arbitrary variation of rho and the
     other eigenvalues are checked on the closed loops it makes (tests/lpv/test_formation_coupled.py).
+    rotation picks the modal plant's frame: ABSOLUTE reproduces gamma_c, TRACKING is the one flown.
     """
     scheduling = scheduling_range(design.unicycle)
     lambdas = (design_lambdas(design)[1],)
-    plants = [coupled_modal_plant(design, float(theta), lambdas[0]) for theta in scheduling.vertices()]
-    result = synthesize_vertices(plants, solver, "coupled formation controller (Algorithm 1 at lambda_N)")
+    plants = [coupled_modal_plant(design, float(theta), lambdas[0], rotation) for theta in scheduling.vertices()]
+    result = synthesize_vertices(plants, solver, f"coupled formation controller (Algorithm 1 at lambda_N, {rotation} rotation)")
     controller = PolytopicController(
         A=result.A, B=result.B, C=result.C, D=result.D, scheduling=scheduling,
         sample_time=design.unicycle.sample_time_s, gamma=result.gamma,
     )
-    return CoupledSynthesis(result.gamma, controller, lambdas, result.report)
+    return CoupledSynthesis(result.gamma, controller, lambdas, result.report, rotation)
 
 
 def frozen_peak_gain(design: FormationDesign, synthesis: CoupledSynthesis, thetas: int = 5, frequencies: int = 3001) -> float:
     """The largest peak gain of the frozen modal closed loops over every follower eigenvalue of the graph and v_t on a grid.
 
-    A check beside the LMI certificate, which holds at lambda_N: raises ValueError if a loop is unstable.
+    A check beside the LMI certificate, which holds at lambda_N, on the modal plant of the synthesis's own
+    rotation: raises ValueError if a loop is unstable.
     """
     omega = np.linspace(1e-5, np.pi, frequencies) / design.unicycle.sample_time_s
     worst = 0.0
     for theta in synthesis.controller.scheduling.grid(thetas):
         controller = synthesis.controller.frozen(float(theta))
         for lam in design.graph.modes().eigenvalues[1:]:
-            plant = coupled_modal_plant(design, float(theta), float(lam))
+            plant = coupled_modal_plant(design, float(theta), float(lam), synthesis.rotation)
             loop = lower_feedback(plant.as_state_space(), controller, plant.n_measurements, plant.n_controls)
             if not loop.is_stable():
                 raise ValueError(f"the coupled controller does not stabilise the modal loop at lambda {lam:.4f}, v_t {theta:.2f}")
