@@ -18,7 +18,7 @@ from cfswarm.formation.mission_file import FormationMission
 from cfswarm.formation.network import COUPLED, FormationNetwork, NetworkDesign, NetworkState, StepOutput
 from cfswarm.formation.obstacles import Obstacles
 from cfswarm.lpv.formation_cache import load_coupled, load_filter, load_local
-from cfswarm.lpv.formation_design import FormationDesign, load_formation_design, weight_system
+from cfswarm.lpv.formation_design import TRACKING, FormationDesign, load_formation_design, weight_system
 from cfswarm.lpv.gridded_controller import PolytopicController
 from cfswarm.lpv.state_space import StateSpace
 
@@ -43,9 +43,12 @@ class FormationTrace:
 
 @cache
 def _controllers() -> tuple[FormationDesign, PolytopicController, PolytopicController, StateSpace, StateSpace]:
-    """The design file, the local (4.23) and coupled (4.24) controllers from their caches, the filter F and J (once a process)."""
+    """The design file, the local (4.23) and coupled (4.24) controllers from their caches, the filter F and J (once a process).
+
+    The coupled controller is the one designed on the TRACKING modal plant, the frame the network flies in.
+    """
     design = load_formation_design()
-    return (design, load_local(design).controller, load_coupled(design).controller,
+    return (design, load_local(design).controller, load_coupled(design, rotation=TRACKING).controller,
             load_filter(design).filter, weight_system(design.j, design))
 
 

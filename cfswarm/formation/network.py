@@ -3,8 +3,9 @@
 Agents are the DT dynamic unicycles (3.11) stepped in world coordinates: the handle point moves by
 T_s R_psi^T [v_n, v_t], the heading by T_s v_t / d, the body velocities by T_s B_g u (the Euler step of
 (3.10), so (3.11) to first order in T_s without its rotated frame's dependence on the world origin).
-Controllers see body-frame errors R_psi e (Figure 3.3); the local controller is scheduled on each
-agent's own v_t, the coupled one runs at rho = 0 (COUPLED_SCHEDULE).
+Controllers see body-frame errors R_psi e (Figure 3.3) and are scheduled on each agent's own v_t,
+held to their range and rate bound; the coupled one is the synthesis on the TRACKING modal plant,
+whose rotation acts on the tracking error as the network's does (cfswarm.lpv.formation_design).
 The virtual leader tracks its path with the local controller (4.23) and is not repelled by
 obstacles; followers are, by the potential of cfswarm.formation.obstacles.
 
@@ -30,10 +31,6 @@ from cfswarm.lpv.state_space import StateSpace
 
 COUPLED, SEPARATED = "coupled", "separated"
 DESIGNS = (COUPLED, SEPARATED)
-# The coupled controller runs at rho = 0, the mean of its two vertex controllers. Its states are far from
-# zero while the formation moves, and scheduled on v_t its parameter-dependent matrices feed each agent's
-# v_t back through them; so scheduled, the built-in scene's network diverged at 255 s (README, formation study).
-COUPLED_SCHEDULE = 0.0
 
 
 @dataclass(frozen=True)
@@ -198,7 +195,7 @@ class FormationNetwork:
         shared = np.where(self.followers[:, None], filtered, measured)
         errors = np.concatenate([to_body(s.heading, formation_error(d.laplacian, d.offsets, shared)),
                                  to_body(s.heading, filtered - measured)], axis=1)  # (N, 4)
-        outputs, coupled_state = controller_step(d.coupled, s.coupled_state, errors, COUPLED_SCHEDULE)
+        outputs, coupled_state = controller_step(d.coupled, s.coupled_state, errors, s.schedule)
         virtual_body = outputs[:, :2]
         virtual = s.virtual + to_world(s.heading, virtual_body - s.virtual_body)
         virtual = np.where(self.followers[:, None], virtual, measured)

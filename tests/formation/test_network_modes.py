@@ -14,13 +14,14 @@ import pytest
 import cfswarm.formation.network as network_module
 from cfswarm.formation.flight import network_design
 from cfswarm.formation.mission_file import load_formation_mission
-from cfswarm.formation.network import COUPLED_SCHEDULE, FormationNetwork, NetworkState
+from cfswarm.formation.network import FormationNetwork, NetworkState
 from cfswarm.formation.obstacles import Obstacles
 from cfswarm.lpv.formation_cache import load_coupled
-from cfswarm.lpv.formation_design import coupled_modal_plant, load_formation_design, weight_system
+from cfswarm.lpv.formation_design import TRACKING, coupled_modal_plant, load_formation_design, weight_system
 from cfswarm.lpv.formation_network import modal_closed_loop
 
 FOLLOWER_FIELDS = ("position", "body_velocity", "coupled_state", "virtual", "virtual_body", "filter_state")
+REST = 0.0  # v_t of the formation at rest, where the schedule stays while the frames are held
 
 
 @pytest.fixture(scope="module")
@@ -66,8 +67,8 @@ def linearised():
 def core_poles(lam: float) -> np.ndarray:
     """The modal loop's (4.19) poles at lam without its weights' (W_f, W_t, W_ut act on the loop's signals only)."""
     design = load_formation_design()
-    controller = load_coupled(design).controller.frozen(COUPLED_SCHEDULE)
-    loop = modal_closed_loop(lambda value: coupled_modal_plant(design, COUPLED_SCHEDULE, value), controller, lam)
+    controller = load_coupled(design, rotation=TRACKING).controller.frozen(REST)
+    loop = modal_closed_loop(lambda value: coupled_modal_plant(design, REST, value, TRACKING), controller, lam)
     poles = list(np.linalg.eigvals(loop.A))
     for weight in (design.w_f, design.w_t, design.w_ut):
         for pole in np.diag(weight_system(weight, design).A):
