@@ -2,9 +2,10 @@
 
 The coupled syntheses, on the thesis's modal plant and on the flown one, take about a minute each
 (24x24 Lyapunov matrices, a 12-state full-order controller) and the local DT controller (4.23)
-several seconds, so missions and tests read the stored vertex matrices; a changed design file makes them stale. The information flow filter
-solves in a fraction of a second, but is stored too: a flight is bit-identical only on the same
-matrices, and another solver version's filter differs in its last digits.
+several seconds, so missions and tests read the stored vertex matrices; a changed design file
+makes them stale. The information flow filter solves in a fraction of a second, but is stored too:
+a flight is bit-identical only on the same matrices, and another solver version's filter differs
+in its last digits.
 """
 
 from __future__ import annotations
