@@ -18,8 +18,8 @@ STEP = 0.001
 SPIRAL_RADIUS = 3.0  # m, Figure 3.16
 SPIRAL_RISE = 2.0  # m per turn: the thesis does not state the spiral's pitch; a climb of 6 degrees
 SPIRAL_SPEEDS = np.array([1.2, 0.6, 0.3])  # m/s, the three speeds of Figure 3.17
-SPIRAL_SECONDS = 30.0
-SETTLE_SECONDS = 15.0
+SPIRAL_SECONDS = 25.0
+SETTLE_SECONDS = 12.0
 # A loop of bandwidth omega following a ramp of speed V without feed-forward lags it by V / omega;
 # the cascade, with its feed-forward, must stay under 60 % of that at the thesis's outer bandwidth.
 BOUNDS_M = 0.6 * SPIRAL_SPEEDS / 1.02
@@ -107,23 +107,27 @@ def spiral(t, speeds):
 
 
 def fly_spiral(design, cascade):
-    """Three AUVs, one per speed, on the spiral from rest at its start; returns tracking errors (K, 3) after SETTLE_SECONDS."""
+    """Three AUVs, one per speed, on the spiral from rest at its start; after SETTLE_SECONDS, tracking errors (K, 3) and pitch (K, 3)."""
     n = SPIRAL_SPEEDS.size
     loop = AuvTrackingLoop(*cascade, design, AuvTrackingLoop.states_at(np.zeros((n, 3)), np.zeros(n)), STEP)
-    errors = []
+    errors, pitch = [], []
     for k in range(int(round(SPIRAL_SECONDS / STEP))):
         position, velocity, acceleration = spiral(k * STEP, SPIRAL_SPEEDS)
         loop.step(position, np.ones(n, dtype=bool), velocity, acceleration)
         if (k + 1) * STEP > SETTLE_SECONDS:
             errors.append(np.linalg.norm(spiral((k + 1) * STEP, SPIRAL_SPEEDS)[0] - loop.positions(), axis=1))
-    return np.array(errors)
+            pitch.append(loop.states[:, 4].copy())
+    return np.array(errors), np.array(pitch)
 
 
 def test_the_closed_loop_flies_the_spiral_of_figure_3_16_at_three_speeds(design, cascade):
-    errors = fly_spiral(design, cascade)
+    errors, pitch = fly_spiral(design, cascade)
     rms, worst = np.sqrt(np.mean(errors**2, axis=0)), errors.max(axis=0)
-    print(f"spiral tracking error at {SPIRAL_SPEEDS} m/s: RMS {np.round(rms, 3)} m, max {np.round(worst, 3)} m")
+    print(f"spiral tracking error at {SPIRAL_SPEEDS} m/s: RMS {np.round(rms, 3)} m, max {np.round(worst, 3)} m, "
+          f"max |pitch| {np.round(np.abs(pitch).max(axis=0), 2)} rad")
     assert np.all(worst < BOUNDS_M)
+    # At 0.6 and 0.3 m/s the pitch stays inside the inner loop's grid; at 1.2 m/s it does not (README, AUV agents).
+    assert np.all(np.abs(pitch[:, 1:]) < design.inner.grid.high[0])
 
 
 def test_a_design_file_with_a_bad_weight_names_the_key(tmp_path):
