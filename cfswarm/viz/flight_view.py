@@ -166,16 +166,8 @@ class RerunViz:
                 static=True,
             )
         if floor is not None:
-            vertices = floor.vertices + np.array([0.0, 0.0, FLOOR_OFFSET_M])
-            rec.log(
-                paths.FIELD_HEATMAP,
-                rr.Mesh3D(
-                    vertex_positions=vertices,
-                    triangle_indices=grid_triangles(floor.xs.size, floor.ys.size),
-                    vertex_colors=heat_colours(floor.values.ravel()),
-                ),
-                static=True,
-            )
+            self._log_heat_mesh(paths.FIELD_HEATMAP, floor.vertices + np.array([0.0, 0.0, FLOOR_OFFSET_M]),
+                                (floor.xs.size, floor.ys.size), floor.values)
             if psi_ref is not None:
                 segments = level_curve_segments(floor, psi_ref) + np.array([0.0, 0.0, 2 * FLOOR_OFFSET_M])
                 rec.log(paths.FIELD_LEVEL_CURVE, rr.LineStrips3D(segments, colors=[LEVEL_CURVE_RGB], radii=0.01), static=True)
@@ -190,6 +182,15 @@ class RerunViz:
                 static=True,
             )
 
+    def _log_heat_mesh(self, path: str, vertices: np.ndarray, grid: tuple[int, int], values: np.ndarray) -> None:
+        """A sampled grid of the field (vertices in row order over grid's two sizes) as a static heat-coloured mesh."""
+        self.recording.log(
+            path,
+            rr.Mesh3D(vertex_positions=vertices, triangle_indices=grid_triangles(*grid),
+                      vertex_colors=heat_colours(values.ravel())),
+            static=True,
+        )
+
     def _log_field_in_space(self, field: FieldLike, psi_ref: float | None) -> None:
         """A field that varies with height: its vertical cross-section through the (first) source, or the arena's
         middle, drawn on the far wall (y = arena max) so it hides no drone, and the level surface Psi = Psi_ref
@@ -200,15 +201,7 @@ class RerunViz:
         plane = sample_vertical_slice(field, lo, hi, y)
         on_wall = plane.vertices.copy()
         on_wall[:, 1] = hi[1] - FLOOR_OFFSET_M
-        rec.log(
-            paths.FIELD_SLICE,
-            rr.Mesh3D(
-                vertex_positions=on_wall,
-                triangle_indices=grid_triangles(plane.xs.size, plane.zs.size),
-                vertex_colors=heat_colours(plane.values.ravel()),
-            ),
-            static=True,
-        )
+        self._log_heat_mesh(paths.FIELD_SLICE, on_wall, (plane.xs.size, plane.zs.size), plane.values)
         if psi_ref is not None:
             rings = level_surface_rings(field, lo, hi, psi_ref)
             rec.log(paths.FIELD_LEVEL_SURFACE, rr.LineStrips3D(rings, colors=[LEVEL_CURVE_RGB], radii=LEVEL_SURFACE_RADIUS_M),
