@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from cfswarm.lpv.auv_controller import ScheduledController
-from cfswarm.lpv.auv_model import ANGULAR, ATTITUDE, LINEAR, POSITION, WORLD_FROM_NED, auv_derivative, rotation
+from cfswarm.lpv.auv_model import ANGULAR, ATTITUDE, LINEAR, POSITION, WORLD_FROM_NED, auv_derivative, cross, rotation
 from cfswarm.lpv.auv_parameters import AuvDesign
 
 # Below this reference speed (m/s) the path frame keeps its last heading: a resting reference has none.
@@ -35,7 +35,8 @@ class AuvTrackingLoop:
     Feed-forward adds the thrust that balances surge damping and accelerates along the path, and
     the path's own heading and climb. The inner LPV controller (3.15) turns the attitude error
     (roll reference 0: buoyancy keeps roll, section 3.2) into torques, plus the buoyancy couple of
-    the commanded pitch. Both run discretised exactly (zero-order hold) at `sample_time`; the
+    the commanded pitch and the cancellation of the Coriolis and Munk moments (3.15) omits (without
+    it the vehicle pitched in a +-1.1 rad limit cycle at 1.2 m/s). Both run discretised exactly (zero-order hold) at `sample_time`; the
     nonlinear model (3.13) is integrated by RK4 with the inputs held.
     """
 
@@ -97,6 +98,16 @@ class AuvTrackingLoop:
         limit = self.inner.grid.high[0]
         return thrust, np.column_stack([np.zeros_like(pitch), np.clip(pitch, -limit, limit), yaw])
 
+    def coriolis_moments(self) -> np.ndarray:
+        """(N, 3) the moments omega x (J omega) + v x (M v) of (3.13) that (3.15) leaves out, for the inner loop to cancel.
+
+        With Table 3.1's hull they are the Munk moments (m_x - m_z) u w and (m_y - m_x) u v, which turn
+        the vehicle away from its path with a gain that grows as u^2.
+        """
+        c = self.constants
+        linear, angular = self.states[:, LINEAR], self.states[:, ANGULAR]
+        return cross(angular, angular * c.rotational_inertia) + cross(linear, linear * c.translational_mass)
+
     def step(self, references: np.ndarray, active: np.ndarray, velocities: np.ndarray | None = None,
              accelerations: np.ndarray | None = None) -> None:
         """Advance every AUV one sample towards world references (N, 3), moving with velocities and accelerations (N, 3) if given.
@@ -113,6 +124,7 @@ class AuvTrackingLoop:
         schedule = np.column_stack([attitude[:, 1], np.abs(self.states[:, ANGULAR])])
         torques, self.inner_states = self.inner.step(self.inner_states, errors, schedule)
         torques[:, 1] += self.constants.restoring_moment * np.sin(attitude_reference[:, 1])
+        torques += self.coriolis_moments()
         inputs = np.column_stack([thrust, torques])
         inputs[~active] = 0.0
         self.inner_states[~active] = 0.0

@@ -126,8 +126,7 @@ def test_the_closed_loop_flies_the_spiral_of_figure_3_16_at_three_speeds(design,
     print(f"spiral tracking error at {SPIRAL_SPEEDS} m/s: RMS {np.round(rms, 3)} m, max {np.round(worst, 3)} m, "
           f"max |pitch| {np.round(np.abs(pitch).max(axis=0), 2)} rad")
     assert np.all(worst < BOUNDS_M)
-    # At 0.6 and 0.3 m/s the pitch stays inside the inner loop's grid; at 1.2 m/s it does not (README, AUV agents).
-    assert np.all(np.abs(pitch[:, 1:]) < design.inner.grid.high[0])
+    assert np.all(np.abs(pitch) < design.inner.grid.high[0])  # no pitch limit cycle: the attitude stays on the inner grid
 
 
 def test_a_design_file_with_a_bad_weight_names_the_key(tmp_path):
