@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import zlib
+from abc import ABC, abstractmethod
 from pathlib import Path
 
 import numpy as np
@@ -47,42 +48,86 @@ class RecordError(RuntimeError):
     """A flight record that cannot be read or written."""
 
 
-class Recorder:
-    """Appends ticks to an Arrow IPC stream and flushes a batch every `flush_every_s` of flight time.
+class RecordStream(ABC):
+    """A new .arrows file: numbered, checksummed batches, then the integrity footer `read` checks.
 
-    The file is created exclusively: an existing file is never overwritten unless `overwrite`.
+    The common part of every record kind; a subclass buffers its rows and says in `flush` how they
+    become a batch. The file is created exclusively: an existing file is never overwritten unless `overwrite`.
     """
 
-    def __init__(self, path: str | Path, mission_raw: dict, seed: int, extra: dict[str, str] | None = None,
-                 flush_every_s: float = 1.0, overwrite: bool = False):
+    def __init__(self, path: str | Path, schema: pa.Schema, overwrite: bool = False):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        in_force = recorded_mission(mission_raw, str(self.path)).in_force()
-        metadata = {"mission": json.dumps(mission_raw, sort_keys=True), "seed": str(seed), "cfswarm_version": __version__,
-                    "in_force": json.dumps(in_force, sort_keys=True), FORMAT_KEY: FORMAT}
-        metadata.update(extra or {})
-        self.schema = SCHEMA.with_metadata(metadata)
+        self.schema = schema
         self._sink = open(self.path, "wb" if overwrite else "xb")  # closed by close() or discard()
         options = pa.ipc.IpcWriteOptions(compression="zstd")  # about 4x smaller; read back transparently
         self._writer = pa.ipc.new_stream(self._sink, self.schema, options=options)
-        self._pending: list[Tick] = []
-        self._closing_metadata: dict[str, str] = {}
-        self._last_flush_t: float | None = None
-        self.flush_every_s = flush_every_s
         self.rows = 0
         self._batches = 0
         self._ticks = 0
         self._agents: int | None = None
         self._t_end: float | None = None
         self._phase: str | None = None
+
+    @abstractmethod
+    def flush(self) -> None:
+        """Write the buffered rows as one batch (each record kind buffers its own)."""
+
+    def _count(self, t: float, phase: str, agents: int) -> None:
+        """One more tick of `agents` rows buffered, at flight time t in phase."""
+        self._ticks += 1
+        self._agents, self._t_end, self._phase = agents, t, phase
+
+    def _write(self, batch: pa.RecordBatch, custom: dict[str, str]) -> None:
+        self._writer.write_batch(batch, custom_metadata=signed(batch, self._batches, custom))
+        self._sink.flush()
+        self.rows += batch.num_rows
+        self._batches += 1
+
+    def _close_with(self, outcome: str, closing: dict[str, str]) -> None:
+        """Flush, then end the stream with the footer (ticks, agents, outcome) and the closing metadata."""
+        if self._writer is None:
+            return
+        try:
+            self.flush()
+            footer = {"ticks": self._ticks, "agents": self._agents, "rows": self.rows, "batches": self._batches,
+                      "t_end": self._t_end, "outcome": outcome, "header_crc32": header_crc(self.schema)}
+            self._write(pa.RecordBatch.from_pylist([], schema=self.schema),
+                        {**closing, FOOTER_KEY: json.dumps(footer, sort_keys=True)})
+            self._writer.close()
+        finally:
+            self._sink.close()
+            self._writer = None
+
+    def discard(self) -> None:
+        """Close and delete a record of a flight that never started (the file was created by this recorder)."""
+        if self._writer is not None:
+            self._writer = None
+            self._sink.close()
+        self.path.unlink(missing_ok=True)
+
+
+class Recorder(RecordStream):
+    """Appends flocking ticks to a record and flushes a batch every `flush_every_s` of flight time."""
+
+    def __init__(self, path: str | Path, mission_raw: dict, seed: int, extra: dict[str, str] | None = None,
+                 flush_every_s: float = 1.0, overwrite: bool = False):
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        in_force = recorded_mission(mission_raw, str(path)).in_force()
+        metadata = {"mission": json.dumps(mission_raw, sort_keys=True), "seed": str(seed), "cfswarm_version": __version__,
+                    "in_force": json.dumps(in_force, sort_keys=True), FORMAT_KEY: FORMAT}
+        metadata.update(extra or {})
+        super().__init__(path, SCHEMA.with_metadata(metadata), overwrite)
+        self._pending: list[Tick] = []
+        self._closing_metadata: dict[str, str] = {}
+        self._last_flush_t: float | None = None
+        self.flush_every_s = flush_every_s
         self._abort: str | None = None
 
     def append(self, tick: Tick) -> None:
         """Buffer one tick (N rows); flush when a second of flight time has gathered."""
         self._pending.append(_without_adjacency(tick))
-        self._ticks += 1
-        self._agents = tick.state.n_agents
-        self._t_end, self._phase = tick.t, tick.phase
+        self._count(tick.t, tick.phase, tick.state.n_agents)
         if self._abort is None:
             self._abort = next((event.text[len("abort: "):] for event in tick.events
                                 if event.level == "error" and event.text.startswith("abort: ")), None)
@@ -103,12 +148,6 @@ class Recorder:
         self._write(pa.RecordBatch.from_pydict(ticks_columns(self._pending), schema=self.schema), {})
         self._pending.clear()
 
-    def _write(self, batch: pa.RecordBatch, custom: dict[str, str]) -> None:
-        self._writer.write_batch(batch, custom_metadata=signed(batch, self._batches, custom))
-        self._sink.flush()
-        self.rows += batch.num_rows
-        self._batches += 1
-
     def outcome(self) -> str:
         """How the recorded flight ended, from its ticks: completed, aborted (with the reason), or cut short."""
         if self._abort is not None:
@@ -116,26 +155,8 @@ class Recorder:
         return "completed" if self._phase == "done" else f"ended in phase {self._phase or 'none'} without landing"
 
     def close(self) -> None:
-        """Flush, then end the stream with the footer (ticks, agents, outcome) and the closing metadata."""
-        if self._writer is None:
-            return
-        try:
-            self.flush()
-            footer = {"ticks": self._ticks, "agents": self._agents, "rows": self.rows, "batches": self._batches,
-                      "t_end": self._t_end, "outcome": self.outcome(), "header_crc32": header_crc(self.schema)}
-            self._write(pa.RecordBatch.from_pylist([], schema=self.schema),
-                        {**self._closing_metadata, FOOTER_KEY: json.dumps(footer, sort_keys=True)})
-            self._writer.close()
-        finally:
-            self._sink.close()
-            self._writer = None
-
-    def discard(self) -> None:
-        """Close and delete a record of a flight that never started (the file was created by this recorder)."""
-        if self._writer is not None:
-            self._writer = None
-            self._sink.close()
-        self.path.unlink(missing_ok=True)
+        """Flush, then end the stream with the footer and the closing metadata."""
+        self._close_with(self.outcome(), self._closing_metadata)
 
 
 def column_crcs(batch: pa.RecordBatch) -> list[int]:
