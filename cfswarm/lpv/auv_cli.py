@@ -32,8 +32,9 @@ def run_auv_example(args: argparse.Namespace) -> int:
         return report_synthesis_failure(exc)
     for name, loop, thesis in (("inner", cascade.inner, design.inner), ("outer", cascade.outer, design.outer)):
         points = loop.controller.A.shape[0]
-        print(f"{name} gamma = {loop.gamma:.4f}  (thesis {thesis.thesis_gamma:.4f})  controller built at "
-              f"{loop.controller.gamma:.4f} on {points} grid points  solver {solver}: {loop.optimal_report.status}")
+        print(f"{name} gamma = {loop.gamma:.4f}  (thesis {thesis.thesis_gamma:.4f})  its controller certified at "
+              f"{loop.controller.gamma:.4f} on {points} grid points  solver {solver}: {loop.optimal_report.status}, "
+              f"construction {loop.controller_report.status}")
     if args.write_cache:
         store_cascade(cascade.inner.controller, cascade.outer.controller, args.design or DEFAULT_AUV_FILE)
         print("cached in firmware_params/lpv/auv_controller.npz")
