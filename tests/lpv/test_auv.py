@@ -1,5 +1,7 @@
 """Specification of the Hippocampus AUV (3.13), its cascaded LPV controller (Figure 3.12) and the spiral of Figure 3.16."""
 
+import argparse
+
 import numpy as np
 import pytest
 
@@ -11,6 +13,7 @@ from cfswarm.lpv.auv_design import frozen_closed_loops, inner_plant, outer_plant
 from cfswarm.lpv.auv_model import auv_derivative
 from cfswarm.lpv.auv_parameters import DEFAULT_AUV_FILE, load_auv_design
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
+from cfswarm.lpv.cli import add_parser
 from cfswarm.lpv.controller_cache import design_digest
 from firmware_params import ConfigError
 
@@ -167,3 +170,22 @@ def test_auvs_behind_the_transport_turn_from_random_headings_onto_a_moving_refer
 
 def test_the_same_seed_gives_the_same_auv_flight_bit_for_bit():
     assert np.array_equal(stream_line(seed=4, seconds=1.0)[0], stream_line(seed=4, seconds=1.0)[0])
+
+
+def synthesize_cli(argv):
+    parser = argparse.ArgumentParser(prog="cfswarm")
+    add_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["lpv", "synthesize", "--example", "auv", *argv])
+    return args.func(args)
+
+
+def test_the_auv_example_refuses_the_unicycle_grid_option(capsys):
+    assert synthesize_cli(["--grid", "3"]) == 2
+    assert "--grid is for unicycle-ct" in capsys.readouterr().err
+
+
+def test_the_auv_example_names_the_bad_key_of_its_design_file_and_exits_two(tmp_path, capsys):
+    path = tmp_path / "auv.yaml"
+    path.write_text(DEFAULT_AUV_FILE.read_text().replace("mass_kg: 1.43", "mass_kg: .nan"))
+    assert synthesize_cli(["--design", str(path)]) == 2
+    assert "vehicle.mass_kg: must be a finite number" in capsys.readouterr().err
