@@ -11,20 +11,17 @@ watchdog and faults hold unchanged; an AUV cannot rise straight up under its own
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from cfswarm.lpv.auv_cache import load_cascade
 from cfswarm.lpv.auv_parameters import load_auv_design
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
-from cfswarm.swarm_state import References
 from firmware_params import AnchorLayout
-from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
+from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, SampledAgentTransport
 
 
-class AuvTransport(PointMassTransport):
+class AuvTransport(SampledAgentTransport):
     """N LPV-controlled AUVs; positions and velocities reported are their centres of gravity in the world frame."""
 
     def __init__(self, config: SimConfig, starts: np.ndarray, anchors: AnchorLayout | None, realtime: bool):
@@ -34,29 +31,11 @@ class AuvTransport(PointMassTransport):
         inner, outer = load_cascade()
         self.control_dt = design.controller_sample_time_s
         self.tracking = AuvTrackingLoop(inner, outer, design, AuvTrackingLoop.states_at(self.position, headings), self.control_dt)
-        self.stream_period = np.zeros(self.n_agents)  # (N,) s between the last two streamed setpoints
 
-    def send(self, references: References, mask: np.ndarray | None = None) -> None:
-        """Take streamed references as the point masses do, and note each agent's streaming period."""
-        previous, streaming = self.last_setpoint.copy(), self.mode == SETPOINT
-        super().send(references, mask)
-        renewed = self.last_setpoint != previous
-        self.stream_period[renewed] = np.where(
-            streaming[renewed], np.minimum(self.last_setpoint[renewed] - previous[renewed], LEVEL_OUT_S), 0.0
-        )
-
-    def advance(self, dt: float) -> float:
-        """Let dt pass in steps of the controller's sample time (the controllers are discretised at it)."""
-        if self._wall_start is None:
-            self._wall_start = time.monotonic() - self.t
-        steps = max(1, int(round(dt / self.control_dt)))
-        for _ in range(steps):
+    def _run(self, dt: float) -> None:
+        """dt in steps of the controller's sample time (the controllers are discretised at it)."""
+        for _ in range(max(1, int(round(dt / self.control_dt)))):
             self._physics_step(self.control_dt)
-        if self.realtime:
-            delay = self._wall_start + self.t - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-        return self.t
 
     def _physics_step(self, dt: float) -> None:
         """One controller sample: streamed agents run the LPV cascade, planned ones follow the plan, the rest rest."""

@@ -121,16 +121,21 @@ class PointMassTransport(Transport):
         return np.isin(self.mode, (HIGH_LEVEL, SETPOINT, LANDING)) | (self.mode == FALLING) & (self.position[:, 2] > 0.0)
 
     def advance(self, dt: float) -> float:
+        """Let dt of simulated time pass (paced to the wall clock when realtime)."""
         if self._wall_start is None:
             self._wall_start = time.monotonic() - self.t
-        steps = max(1, int(round(dt / PHYSICS_DT)))
-        for _ in range(steps):
-            self._physics_step(dt / steps)
+        self._run(dt)
         if self.realtime:
             delay = self._wall_start + self.t - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
         return self.t
+
+    def _run(self, dt: float) -> None:
+        """The physics of dt, in steps of at most PHYSICS_DT."""
+        steps = max(1, int(round(dt / PHYSICS_DT)))
+        for _ in range(steps):
+            self._physics_step(dt / steps)
 
     def emergency_stop(self, mask: np.ndarray | None = None) -> None:
         mask = self._mask(mask) & (self.mode != GROUND)
@@ -184,3 +189,24 @@ class PointMassTransport(Transport):
         self.position[touched_down, 2] = 0.0  # on the floor, not the plan's last 1e-14 m above it
         self.velocity[touched_down] = 0.0
         self.t += dt
+
+
+class SampledAgentTransport(PointMassTransport):
+    """Agents whose own sampled controller tracks each streamed setpoint until the next (the unicycles, the AUVs).
+
+    Each agent's streaming period is noted, so its controller follows the flocking filter's own
+    segment q - (T - age) p between setpoints instead of holding q.
+    """
+
+    def __init__(self, config: SimConfig, starts: np.ndarray, anchors: AnchorLayout | None, realtime: bool):
+        super().__init__(config=config, starts=starts, anchors=anchors, realtime=realtime)
+        self.stream_period = np.zeros(self.n_agents)  # (N,) s between the last two streamed setpoints
+
+    def send(self, references: References, mask: np.ndarray | None = None) -> None:
+        """Take streamed references as the point masses do, and note each agent's streaming period."""
+        previous, streaming = self.last_setpoint.copy(), self.mode == SETPOINT
+        super().send(references, mask)
+        renewed = self.last_setpoint != previous
+        self.stream_period[renewed] = np.where(
+            streaming[renewed], np.minimum(self.last_setpoint[renewed] - previous[renewed], LEVEL_OUT_S), 0.0
+        )

@@ -14,22 +14,19 @@ run in one compiled call (sim.unicycle_kernel), the design library's numpy loop 
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from cfswarm.lpv.controller_cache import load_controller
 from cfswarm.lpv.parameters import load_unicycle_design
 from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.sim_config import SimConfig
-from cfswarm.swarm_state import References
 from firmware_params import AnchorLayout
 from sim.kernel_records import FixedKernel
-from sim.point_mass import LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, PointMassTransport
+from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
 from sim.unicycle_kernel import PlannedSegments, UnicycleAgents, UnicycleLoopConstants, UnicycleLoopState, unicycle_samples
 
 
-class UnicycleTransport(PointMassTransport):
+class UnicycleTransport(SampledAgentTransport):
     """N LPV dynamic unicycles; positions and velocities reported are those of the handle points."""
 
     def __init__(self, config: SimConfig, starts: np.ndarray, anchors: AnchorLayout | None, realtime: bool):
@@ -39,7 +36,6 @@ class UnicycleTransport(PointMassTransport):
         states = UnicycleTrackingLoop.states_with_handle_at(self.position[:, :2], headings, design.constants)
         self.control_dt = design.controller_sample_time_s
         self.tracking = UnicycleTrackingLoop(load_controller(), design.constants, states, self.control_dt)
-        self.stream_period = np.zeros(self.n_agents)  # (N,) s between the last two streamed setpoints
         self._records = self._kernel_records()
         self._samples = FixedKernel(unicycle_samples)
 
@@ -58,30 +54,14 @@ class UnicycleTransport(PointMassTransport):
         )
         return agents, plan, loop, constants
 
-    def send(self, references: References, mask: np.ndarray | None = None) -> None:
-        """Take streamed references as the point masses do, and note each agent's streaming period."""
-        previous, streaming = self.last_setpoint.copy(), self.mode == SETPOINT
-        super().send(references, mask)
-        renewed = self.last_setpoint != previous
-        self.stream_period[renewed] = np.where(
-            streaming[renewed], np.minimum(self.last_setpoint[renewed] - previous[renewed], LEVEL_OUT_S), 0.0
-        )
-
-    def advance(self, dt: float) -> float:
-        """Let dt pass in steps of the controller's sample time (the controller is discretised at it).
+    def _run(self, dt: float) -> None:
+        """dt in steps of the controller's sample time (the controller is discretised at it).
 
         With no drone to lose, all the samples of dt run in one compiled call; else one a call, so a
         drone lost between two samples is lost at the first sample at or after its time.
         """
-        if self._wall_start is None:
-            self._wall_start = time.monotonic() - self.t
         steps = max(1, int(round(dt / self.control_dt)))
         batch = 1 if self.config.faults.drone_lost else steps
         for _ in range(steps // batch):
             self._apply_faults()
             self.t = self._samples(self.t, batch, *self._records)
-        if self.realtime:
-            delay = self._wall_start + self.t - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-        return self.t

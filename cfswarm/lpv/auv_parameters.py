@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cfswarm.lpv.parameters import FirstOrderWeight
+from cfswarm.lpv.parameters import FirstOrderWeight, design_number
 from firmware_params import ConfigError, DATA_DIR, is_finite, read_yaml
 
 DEFAULT_AUV_FILE = DATA_DIR / "lpv" / "auv.yaml"
@@ -110,15 +110,6 @@ class AuvDesign:
     source: str
 
 
-def _number(table: object, key: str, source: Path, where: str, positive: bool = False) -> float:
-    value = table.get(key) if isinstance(table, dict) else None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not is_finite(value):
-        raise ConfigError(source, f"{where}.{key}", f"must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise ConfigError(source, f"{where}.{key}", f"must be positive, got {value!r}")
-    return float(value)
-
-
 def _triple(table: dict, key: str, source: Path, negative: bool) -> np.ndarray:
     value = table.get(key)
     ok = isinstance(value, list) and len(value) == 3 and all(
@@ -143,9 +134,9 @@ def _table(data: object, key: str, source: Path) -> dict:
 
 def _weight(loop: dict, key: str, source: Path, where: str) -> FirstOrderWeight:
     table = _table(loop, key, source)
-    gain = _number(table, "gain", source, f"{where}.{key}", positive=True)
-    zero = _number(table, "zero", source, f"{where}.{key}", positive=True)
-    pole = _number(table, "pole", source, f"{where}.{key}", positive=True)
+    gain = design_number(table, "gain", source, f"{where}.{key}", positive=True)
+    zero = design_number(table, "zero", source, f"{where}.{key}", positive=True)
+    pole = design_number(table, "pole", source, f"{where}.{key}", positive=True)
     return FirstOrderWeight((gain, gain * zero), (1.0, pole), discrete=False)
 
 
@@ -160,7 +151,7 @@ def _grid(loop: dict, names: tuple[str, ...], source: Path, where: str) -> Param
         if entry is None:
             raise ConfigError(source, f"{where}.scheduling.{name}", "missing parameter")
         key = f"{where}.scheduling.{name}"
-        low, high = _number(entry, "low", source, key), _number(entry, "high", source, key)
+        low, high = design_number(entry, "low", source, key), design_number(entry, "high", source, key)
         if high <= low:
             raise ConfigError(source, f"{key}.high", f"must exceed low ({low})")
         points = entry.get("points")
@@ -176,9 +167,9 @@ def _loop(data: dict, where: str, names: tuple[str, ...], source: Path) -> LoopD
         grid=_grid(loop, names, source, where),
         w_s=_weight(loop, "w_s", source, where),
         w_ks=_weight(loop, "w_ks", source, where),
-        thesis_gamma=_number(loop, "thesis_gamma", source, where, positive=True),
-        thesis_bandwidth_rad_s=_number(loop, "thesis_bandwidth_rad_s", source, where, positive=True),
-        pole_cap_rad_s=_number(loop, "solver_pole_cap_rad_s", source, where, positive=True),
+        thesis_gamma=design_number(loop, "thesis_gamma", source, where, positive=True),
+        thesis_bandwidth_rad_s=design_number(loop, "thesis_bandwidth_rad_s", source, where, positive=True),
+        pole_cap_rad_s=design_number(loop, "solver_pole_cap_rad_s", source, where, positive=True),
     )
 
 
@@ -190,19 +181,19 @@ def load_auv_design(path: str | Path | None = None) -> AuvDesign:
         raise ConfigError(path, None, "expected tables vehicle, inner, outer")
     vehicle = _table(data, "vehicle", path)
     constants = AuvConstants(
-        mass_kg=_number(vehicle, "mass_kg", path, "vehicle", positive=True),
+        mass_kg=design_number(vehicle, "mass_kg", path, "vehicle", positive=True),
         inertia_kg_m2=_triple(vehicle, "inertia_kg_m2", path, negative=False),
         added_mass_kg=_triple(vehicle, "added_mass_kg", path, negative=True),
         added_inertia_kg_m2=_triple(vehicle, "added_inertia_kg_m2", path, negative=True),
         damping_kg_per_m=_triple(vehicle, "damping_kg_per_m", path, negative=True),
         angular_damping_kg_m2=_triple(vehicle, "angular_damping_kg_m2", path, negative=True),
-        buoyancy_offset_m=_number(vehicle, "buoyancy_offset_m", path, "vehicle", positive=True),
-        gravity_m_s2=_number(vehicle, "gravity_m_s2", path, "vehicle", positive=True),
+        buoyancy_offset_m=design_number(vehicle, "buoyancy_offset_m", path, "vehicle", positive=True),
+        gravity_m_s2=design_number(vehicle, "gravity_m_s2", path, "vehicle", positive=True),
     )
     return AuvDesign(
         constants=constants,
-        max_surge_speed_m_s=_number(vehicle, "max_surge_speed_m_s", path, "vehicle", positive=True),
-        controller_sample_time_s=_number(vehicle, "controller_sample_time_s", path, "vehicle", positive=True),
+        max_surge_speed_m_s=design_number(vehicle, "max_surge_speed_m_s", path, "vehicle", positive=True),
+        controller_sample_time_s=design_number(vehicle, "controller_sample_time_s", path, "vehicle", positive=True),
         inner=_loop(data, "inner", INNER_PARAMETERS, path),
         outer=_loop(data, "outer", OUTER_PARAMETERS, path),
         source=str(path),

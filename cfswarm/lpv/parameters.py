@@ -53,7 +53,8 @@ class UnicycleDesign:
     source: str
 
 
-def _number(table: dict, key: str, source: Path, where: str, positive: bool = False) -> float:
+def design_number(table: object, key: str, source: Path, where: str, positive: bool = False) -> float:
+    """table[key] of a design file as a float: finite (and > 0 if `positive`), else a ConfigError naming where.key."""
     value = table.get(key) if isinstance(table, dict) else None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not is_finite(value):
         raise ConfigError(source, f"{where}.{key}", f"must be a finite number, got {value!r}")
@@ -73,12 +74,12 @@ def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
             raise ConfigError(path, table, "missing table")
     uni, sched, ct, dt = data["unicycle"], data["scheduling"], data["continuous_time"], data["discrete_time"]
     constants = UnicycleConstants(
-        mass_kg=_number(uni, "mass_kg", path, "unicycle", positive=True),
-        yaw_inertia_kg_m2=_number(uni, "yaw_inertia_kg_m2", path, "unicycle", positive=True),
-        handle_distance_m=_number(uni, "handle_distance_m", path, "unicycle", positive=True),
+        mass_kg=design_number(uni, "mass_kg", path, "unicycle", positive=True),
+        yaw_inertia_kg_m2=design_number(uni, "yaw_inertia_kg_m2", path, "unicycle", positive=True),
+        handle_distance_m=design_number(uni, "handle_distance_m", path, "unicycle", positive=True),
     )
-    rho_min = _number(sched, "rho_min", path, "scheduling")
-    rho_max = _number(sched, "rho_max", path, "scheduling")
+    rho_min = design_number(sched, "rho_min", path, "scheduling")
+    rho_max = design_number(sched, "rho_max", path, "scheduling")
     if rho_max <= rho_min:
         raise ConfigError(path, "scheduling.rho_max", f"must exceed rho_min ({rho_min})")
     grid_points = sched.get("grid_points")
@@ -90,21 +91,21 @@ def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
         if isinstance(degree, bool) or not isinstance(degree, int) or degree < 0:
             raise ConfigError(path, f"scheduling.{key}", f"must be an integer >= 0, got {degree!r}")
         degrees[key] = degree
-    backoff = _number(sched, "gamma_backoff", path, "scheduling")
+    backoff = design_number(sched, "gamma_backoff", path, "scheduling")
     if backoff < 1.0:
         raise ConfigError(path, "scheduling.gamma_backoff", f"must be >= 1, got {backoff}")
 
     def ct_weight(key: str) -> FirstOrderWeight:
         table = ct.get(key)
         where = f"continuous_time.{key}"
-        a, b = _number(table, "a", path, where), _number(table, "b", path, where)
-        c = _number(table, "c", path, where, positive=True)
+        a, b = design_number(table, "a", path, where), design_number(table, "b", path, where)
+        c = design_number(table, "c", path, where, positive=True)
         return FirstOrderWeight((a, b), (1.0, c), discrete=False)
 
     def dt_weight(key: str) -> FirstOrderWeight:
         table = dt.get(key)
         where = f"discrete_time.{key}"
-        b0, b1, a1 = (_number(table, k, path, where) for k in ("b0", "b1", "a1"))
+        b0, b1, a1 = (design_number(table, k, path, where) for k in ("b0", "b1", "a1"))
         if abs(a1) >= 1.0:
             raise ConfigError(path, f"{where}.a1", f"the filter pole -a1 must lie inside the unit circle, got {a1}")
         return FirstOrderWeight((b0, b1), (1.0, a1), discrete=True)
@@ -113,21 +114,21 @@ def load_unicycle_design(path: str | Path | None = None) -> UnicycleDesign:
         constants=constants,
         rho_min=rho_min,
         rho_max=rho_max,
-        rate_bound=_number(sched, "rate_bound", path, "scheduling", positive=True),
+        rate_bound=design_number(sched, "rate_bound", path, "scheduling", positive=True),
         grid_points=grid_points,
         x_basis_degree=degrees["x_basis_degree"],
         y_basis_degree=degrees["y_basis_degree"],
         gamma_backoff=backoff,
-        ct_thesis_gamma=_number(ct, "thesis_gamma", path, "continuous_time", positive=True),
+        ct_thesis_gamma=design_number(ct, "thesis_gamma", path, "continuous_time", positive=True),
         w_s=ct_weight("w_s"),
         w_ks=ct_weight("w_ks"),
-        controller_sample_time_s=_number(uni, "controller_sample_time_s", path, "unicycle", positive=True),
-        dt_thesis_gamma=_number(dt, "thesis_gamma", path, "discrete_time", positive=True),
+        controller_sample_time_s=design_number(uni, "controller_sample_time_s", path, "unicycle", positive=True),
+        dt_thesis_gamma=design_number(dt, "thesis_gamma", path, "discrete_time", positive=True),
         dt_constants=UnicycleConstants(
             constants.mass_kg, constants.yaw_inertia_kg_m2,
-            _number(dt, "handle_distance_m", path, "discrete_time", positive=True),
+            design_number(dt, "handle_distance_m", path, "discrete_time", positive=True),
         ),
-        sample_time_s=_number(dt, "sample_time_s", path, "discrete_time", positive=True),
+        sample_time_s=design_number(dt, "sample_time_s", path, "discrete_time", positive=True),
         w_t=dt_weight("w_t"),
         w_ut=dt_weight("w_ut"),
         source=str(path),
