@@ -135,6 +135,15 @@ def record_verdict(cols: dict[str, np.ndarray], mission, events: list[str]) -> V
                  mission.psi_ref, mission.takeoff_height_m, completed)
 
 
+def report_check(what: str, difference: str | None) -> int:
+    """Print a --check's outcome (what was compared, or where it first differs); 1 when it failed, else 0."""
+    if difference is None:
+        print(f"check: {what} identical bit for bit")
+        return 0
+    print(f"check FAILED at {difference}", file=sys.stderr)
+    return 1
+
+
 def replay_command(path: str, check: bool = False, viz: str | None = None) -> int:
     """`cfswarm replay PATH [--check] [--viz ...]`; exit 0, 1 on a difference (--check) or a record that is not
     whole or not what was written (its summary still printed without --check), 2 on an unreadable record or output."""
@@ -160,11 +169,7 @@ def replay_command(path: str, check: bool = False, viz: str | None = None) -> in
         status = 1 if integrity.failed else 0
         if check:
             ticks, difference = check_record(table, path)
-            if difference is None:
-                print(f"check: {ticks} flock ticks recomputed, every reference identical bit for bit")
-            else:
-                print(f"check FAILED at {difference}", file=sys.stderr)
-                status = 1
+            status |= report_check(f"{ticks} flock ticks recomputed, every reference", difference)
         if viz:
             from cfswarm.viz.flight_view import render_record
 

@@ -18,6 +18,7 @@ from cfswarm.formation.record import FLOAT_COLUMNS, FORMATION_SCHEMA, sample_arr
 from cfswarm.formation.verdict import judge, summary_lines
 from cfswarm.mission import MissionError
 from cfswarm.record import RecordError, metadata, read_checked
+from cfswarm.replay import report_check
 
 
 def recorded_formation(meta: dict, source: str) -> FormationMission:
@@ -64,11 +65,8 @@ def formation_replay_command(path: str, check: bool, viz: str | None) -> int:
         status = 1 if integrity.failed else 0
         if check:
             samples, difference = check_formation(cols, mission)
-            if difference is None:
-                print(f"check: {samples} samples flown again from the recorded mission and seed, every column identical bit for bit")
-            else:
-                print(f"check FAILED at {difference}", file=sys.stderr)
-                status = 1
+            status |= report_check(f"{samples} samples flown again from the recorded mission and seed, every column",
+                                   difference)
         if viz:
             from cfswarm.formation.cli import open_viz
 
