@@ -213,14 +213,18 @@ def load_mission(name_or_path: str | Path) -> Mission:
         raise MissionError(
             name_or_path, None, f"no such mission file or built-in mission (built-in: {', '.join(builtin_missions())})"
         )
+    return parse_mission(read_mission_toml(path), str(path), path.stem, path.parent)
+
+
+def read_mission_toml(path: Path) -> dict:
+    """A mission file's TOML table, read within the size and nesting limits; a syntax error names its line."""
     text = read_text_file(path, "mission file", error=MissionError)
     check_toml_text(text, path, error=MissionError)
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         hint = " (a key or table given twice?)" if "overwrite" in str(exc) else ""
         raise MissionError(path, _toml_error_line(exc, text), f"not valid TOML: {exc}{hint}; fix the syntax on that line") from None
-    return parse_mission(raw, str(path), path.stem, path.parent)
 
 
 def _toml_error_line(exc: tomllib.TOMLDecodeError, text: str) -> str:

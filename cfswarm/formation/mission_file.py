@@ -18,9 +18,7 @@ from cfswarm.formation.leader_path import LeaderPath
 from cfswarm.formation.network import DESIGNS
 from cfswarm.formation.obstacles import Obstacles
 from cfswarm.lpv.formation_graph import FormationGraph, ModalDecomposition
-from cfswarm.mission import BUILTIN_DIR, MissionError
-from cfswarm.toml_limits import check_toml_text
-from firmware_params.errors import read_text_file
+from cfswarm.mission import BUILTIN_DIR, MissionError, read_mission_toml
 
 FORMATION_KIND = "formation_leader_follower"
 FORMATION_PREFIX = "formation-"  # built-in formation missions: cfswarm/missions/formation-*.toml
@@ -122,13 +120,7 @@ def load_formation_mission(name_or_path: str | Path) -> FormationMission:
     if path is None:
         raise MissionError(name_or_path, None, f"no such mission file (built-in formation missions: "
                                                f"{', '.join(builtin_formation_missions())})")
-    text = read_text_file(path, "mission file", error=MissionError)
-    check_toml_text(text, path, error=MissionError)
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise MissionError(path, None, f"not valid TOML: {exc}") from None
-    return parse_formation_mission(raw, str(path), path.stem)
+    return parse_formation_mission(read_mission_toml(path), str(path), path.stem)
 
 
 class _Table:
