@@ -6,6 +6,7 @@ runs as a child process that is killed, interrupted, or loses a drone mid-flight
 
 from __future__ import annotations
 
+import math
 import signal
 import subprocess
 import sys
@@ -120,10 +121,21 @@ def wait_on_ground(server, flight_s: float = 6.0) -> np.ndarray:
 def fly_to_the_end(path: Path, record: Path, settle_s: float) -> tuple[subprocess.Popen, str, str, np.ndarray, TruthWatch]:
     """Serve the mission's drones, fly it through `cfswarm fly --uris` to its end; the child, its output,
     the drones' true positions once on the ground or settle_s of their flight later, and the watch over their
-    whole flight."""
+    whole flight.
+
+    LPS outages are timed from the flock's start, as the drone-lost test times its loss: the emulator's clock
+    starts when it is served, so on a busy machine an outage at the mission's t could fall in the takeoff.
+    """
     mission = load_mission(path)
-    with (served(mission.n_agents, mission.starts, mission.sim, mission.anchors) as server, TruthWatch(server) as watch,
+    windows = np.array(mission.sim.faults.lps_outages, dtype=float).reshape(-1, 2)
+    armed_later = replace(mission.sim, faults=replace(mission.sim.faults,
+                                                      lps_outages=tuple((math.inf, math.inf) for _ in windows)))
+    with (served(mission.n_agents, mission.starts, armed_later, mission.anchors) as server, TruthWatch(server) as watch,
           start_flight(server, path, record) as flight):
+        if windows.size:
+            wait_for_line(flight, "phase flock", 60.0)
+            with server.lock:  # the lockstep reads the injector's windows array in place
+                server.swarm.faults.lps_outage_windows[:] = windows - windows[0, 0] + float(server.swarm.t) + LOSS_INTO_FLOCK_S
         out, err = flight.communicate(timeout=FLIGHT_TIMEOUT_S)
         final = wait_on_ground(server, settle_s)
     return flight, out, err, final, watch
