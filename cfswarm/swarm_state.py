@@ -14,7 +14,9 @@ class SwarmState:
     positions, velocities: (N, 3) onboard estimates; valid: (N,) False where a drone's
     state is missing, stale or non-finite; psi: (N,) field value measured at each drone
     (filled by the ground station's field sensor, NaN until then); true_positions:
-    (N, 3) ground truth, only in simulation.
+    (N, 3) ground truth, only in simulation; true_attitudes: (N, 4) the true attitudes as unit
+    quaternions (x, y, z, w), body (x forward, z up) to world, only in simulation, NaN rows
+    where a model has none (the point mass).
     """
 
     t: float
@@ -24,6 +26,7 @@ class SwarmState:
     psi: np.ndarray | None = None
     true_positions: np.ndarray | None = None
     age: np.ndarray | None = None
+    true_attitudes: np.ndarray | None = None
 
     @property
     def n_agents(self) -> int:

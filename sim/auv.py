@@ -14,10 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 from cfswarm.lpv.auv_cache import load_cascade
+from cfswarm.lpv.auv_model import ATTITUDE
 from cfswarm.lpv.auv_parameters import load_auv_design
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
+from sim.attitude import world_quaternions_from_ned_euler
 from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, SampledAgentTransport
 
 
@@ -31,6 +33,10 @@ class AuvTransport(SampledAgentTransport):
         inner, outer = load_cascade()
         self.control_dt = design.controller_sample_time_s
         self.tracking = AuvTrackingLoop(inner, outer, design, AuvTrackingLoop.states_at(self.position, headings), self.control_dt)
+
+    def true_attitudes(self) -> np.ndarray:
+        """(N, 4) each AUV's attitude, its tracking state's NED Euler angles turned into the world frame."""
+        return world_quaternions_from_ned_euler(self.tracking.states[:, ATTITUDE])
 
     def _run(self, dt: float) -> None:
         """dt in steps of the controller's sample time (the controllers are discretised at it)."""

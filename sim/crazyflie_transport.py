@@ -135,7 +135,7 @@ class CrazyflieTransport(Transport):
                 self.swarm.emergency_stop(int(i))
 
     def states(self) -> SwarmState:
-        """The latest telemetry: onboard estimate (positions, velocities), truth as true_positions, age per drone.
+        """The latest telemetry: onboard estimate (positions, velocities), truth (true_positions, true_attitudes), age per drone.
 
         A drone's row is the newest estimate that came through the radio (telemetry loss, latency);
         valid is False where the link is down or that estimate is older than STALE_S. Without
@@ -156,7 +156,7 @@ class CrazyflieTransport(Transport):
                 self._last_state = (block[KEPT_POSITION], block[KEPT_VELOCITY])
                 self._last_received.fill(t)
                 return SwarmState(t, block[POSITION], block[VELOCITY], live, true_positions=block[TRUTH],
-                                  age=np.zeros(self.n_agents))
+                                  age=np.zeros(self.n_agents), true_attitudes=np.array(self.swarm.truth_quaternion))
             live = self.swarm.link_up
             position[live] = block[POSITION][live]
             velocity[live] = block[VELOCITY][live]
@@ -170,6 +170,7 @@ class CrazyflieTransport(Transport):
             valid=valid,
             true_positions=np.array(self.swarm.truth_position),
             age=age,
+            true_attitudes=np.array(self.swarm.truth_quaternion),
         )
 
     def send(self, references: References, mask: np.ndarray | None = None) -> None:

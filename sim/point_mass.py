@@ -107,7 +107,11 @@ class PointMassTransport(Transport):
         positions = np.where(valid[:, None], heard_position, np.nan)
         velocities = np.where(valid[:, None], heard_velocity, np.nan)
         return SwarmState(self.t, positions, velocities, valid, true_positions=self.position.copy(),
-                          age=np.where(valid, self.t - heard_t, np.inf))
+                          age=np.where(valid, self.t - heard_t, np.inf), true_attitudes=self.true_attitudes())
+
+    def true_attitudes(self) -> np.ndarray:
+        """(N, 4) NaN: a point mass has no attitude (the models with one say theirs)."""
+        return np.full((self.n_agents, 4), np.nan)
 
     def send(self, references: References, mask: np.ndarray | None = None) -> None:
         mask = self._mask(mask) & self.link_up & self.powered & (self.mode != GROUND) & (self.mode != FALLING)

@@ -21,6 +21,7 @@ from cfswarm.lpv.parameters import load_unicycle_design
 from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
+from sim.attitude import heading_quaternions
 from sim.kernel_records import FixedKernel
 from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
 from sim.unicycle_kernel import PlannedSegments, UnicycleAgents, UnicycleLoopConstants, UnicycleLoopState, unicycle_samples
@@ -53,6 +54,10 @@ class UnicycleTransport(SampledAgentTransport):
             tracking.scheduling_range.filter_gain(self.control_dt), self.control_dt, LEVEL_OUT_S, SHUTDOWN_S,
         )
         return agents, plan, loop, constants
+
+    def true_attitudes(self) -> np.ndarray:
+        """(N, 4) each unicycle's heading (its tracking state psi) as a level body's quaternion."""
+        return heading_quaternions(self.tracking.states[:, 2])
 
     def _run(self, dt: float) -> None:
         """dt in steps of the controller's sample time (the controller is discretised at it).
