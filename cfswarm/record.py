@@ -31,7 +31,11 @@ VECTOR_COLUMNS = {
     "grad_": ("grad_x", "grad_y", "grad_z"),
     "true_grad_": ("true_grad_x", "true_grad_y", "true_grad_z"),
     "true_": ("true_x", "true_y", "true_z"),
+    "true_q": ("true_qx", "true_qy", "true_qz", "true_qw"),  # the true attitude's unit quaternion, body to world
 }
+ATTITUDE_COLUMNS = VECTOR_COLUMNS["true_q"]
+# Columns a record written before they were added lacks: read back as NaN, so it still replays.
+ADDED_COLUMNS = ATTITUDE_COLUMNS
 FLOAT_COLUMNS = [name for names in VECTOR_COLUMNS.values() for name in names] + [
     "psi", "age", "vbat", "latency_s", "loss", "lambda2", "min_separation"]
 SCHEMA = pa.schema(
@@ -212,6 +216,7 @@ def ticks_columns(ticks: list[Tick]) -> dict[str, np.ndarray]:
     n = ticks[0].state.n_agents
     nan_rows = np.full(n, np.nan)
     nan3 = np.full((n, 3), np.nan)
+    nan4 = np.full((n, 4), np.nan)
 
     def stacked(values: list[np.ndarray | None], missing: np.ndarray) -> np.ndarray:
         return np.concatenate([missing if value is None else value for value in values])
@@ -228,6 +233,7 @@ def ticks_columns(ticks: list[Tick]) -> dict[str, np.ndarray]:
         "grad_": stacked([tick.gradient for tick in ticks], nan3),
         "true_grad_": stacked([tick.true_gradient for tick in ticks], nan3),
         "true_": stacked([state.true_positions for state in states], nan3),
+        "true_q": stacked([state.true_attitudes for state in states], nan4),
     }
     columns: dict[str, np.ndarray] = {
         "t": np.repeat([tick.t for tick in ticks], n),
@@ -283,14 +289,14 @@ class _Stream:
 
 def read(path: str | Path) -> pa.Table:
     """Every complete batch of a flight record (a record cut short by a killed process reads up to its last batch)."""
-    return _table(_scan(Path(path)))
+    return _table(_scan(Path(path)), SCHEMA)
 
 
 def read_checked(path: str | Path, schema: pa.Schema = SCHEMA) -> tuple[pa.Table, Integrity]:
     """The record as `read` gives it and whether it is whole and unaltered (see `Integrity`); `schema` the columns
     a record of another kind has (cfswarm.formation's)."""
     stream = _scan(Path(path), schema)
-    return _table(stream), _integrity(stream)
+    return _table(stream, schema), _integrity(stream)
 
 
 def _scan(path: Path, expected: pa.Schema = SCHEMA) -> _Stream:
@@ -325,12 +331,16 @@ def _scan(path: Path, expected: pa.Schema = SCHEMA) -> _Stream:
 
 
 def _check_schema(schema: pa.Schema, path: Path, expected: pa.Schema = SCHEMA) -> None:
-    """Every column of the record's contract is there once, with its type, and no other."""
+    """Every column of the record's contract is there once, with its type, and no other; the added columns may
+    all be absent (a record written before them), never some of them."""
     unknown = [name for name in schema.names if expected.get_field_index(name) < 0]
     if unknown:
         raise RecordError(f"{path}: column {unknown[0][:40]}: not a column of a cfswarm flight record")
+    older = not any(name in schema.names for name in ADDED_COLUMNS)
     for field in expected:
         found = schema.get_all_field_indices(field.name)
+        if not found and older and field.name in ADDED_COLUMNS:
+            continue
         if not found:
             raise RecordError(f"{path}: column {field.name}: missing (not a whole cfswarm flight record)")
         if len(found) > 1:
@@ -340,9 +350,13 @@ def _check_schema(schema: pa.Schema, path: Path, expected: pa.Schema = SCHEMA) -
             raise RecordError(f"{path}: column {field.name}: is {kind}, expected {field.type}")
 
 
-def _table(stream: _Stream) -> pa.Table:
+def _table(stream: _Stream, expected: pa.Schema) -> pa.Table:
+    """The stream's batches as one table with its closing metadata; an added column it lacks filled with NaN."""
     closing = {k: v for custom in stream.customs for k, v in custom.items() if k not in BATCH_KEYS}
     table = pa.Table.from_batches(stream.batches, schema=stream.schema)
+    for name in ADDED_COLUMNS:
+        if expected.get_field_index(name) >= 0 and name not in table.column_names:
+            table = table.append_column(pa.field(name, pa.float64()), pa.array(np.full(table.num_rows, np.nan)))
     return table.replace_schema_metadata({**(stream.schema.metadata or {}), **closing}) if closing else table
 
 

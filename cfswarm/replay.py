@@ -17,7 +17,7 @@ import pyarrow.compute as pc
 from cfswarm.control_loop import ControlLoop
 from cfswarm.mission import MissionError
 from cfswarm.navigation import SOURCE_SEEKING
-from cfswarm.record import RecordError, metadata, read_checked, recorded_mission
+from cfswarm.record import ATTITUDE_COLUMNS, RecordError, metadata, read_checked, recorded_mission
 from cfswarm.swarm_state import LinkHealth, SwarmState
 from cfswarm.verdict import Verdict, judge, trace_from_columns
 from cfswarm.viz.flight_view import VizError
@@ -74,6 +74,7 @@ def check_record(table: pa.Table, source: str) -> tuple[int, Difference | None]:
             cols["psi"][k].astype(float),
             np.column_stack([cols["true_x"][k], cols["true_y"][k], cols["true_z"][k]]),
             cols["age"][k].astype(float),
+            np.column_stack([cols[name][k] for name in ATTITUDE_COLUMNS]).astype(float),
         )
         health = LinkHealth(cols["vbat"][k].astype(float), cols["link_ok"][k].astype(bool),
                             cols["latency_s"][k].astype(float), cols["loss"][k].astype(float))

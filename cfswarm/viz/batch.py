@@ -2,7 +2,7 @@
 
 Logging one Rerun row per entity per tick costs far more than the flocking step itself, so the
 visualization copies each tick into preallocated arrays and, every `capacity` ticks, derives
-everything it shows (speeds, errors, body frames, trails, links) for the whole batch at once and
+everything it shows (speeds, errors, bodies and their frames, trails, links) for the whole batch at once and
 sends one column chunk per entity with `rerun.send_columns`.
 """
 
@@ -16,8 +16,8 @@ import rerun as rr
 
 from cfswarm.viz import paths
 from cfswarm.tick_record import Event, Tick
+from cfswarm.viz.attitude import BodyShape, axes_of_quaternions, known_attitudes, quaternions_of_axes
 
-BODY_AXIS_M = 0.1  # drawn length of each body-frame axis (a Crazyflie 2.1 is 92 mm motor to motor)
 LINK_RADIUS_M = 0.012  # drawn radius of a neighbour link with a_ij = 1
 TRAIL_EVERY_TICKS = 5  # one trail sample every this many ticks
 TRAIL_SAMPLES = 50  # points per trail (with 50 Hz ticks: 5 s of history at 10 Hz)
@@ -34,8 +34,9 @@ class SceneScales:
     gradient_length_m: float
     psi_ref: float | None
     sources: np.ndarray | None  # (K, 2) horizontal or (K, 3) spatial source positions
-    gravity_mps2: float  # tilts the drawn body frames (firmware_params/crazyflie_2_1.yaml)
+    gravity_mps2: float  # tilts the commanded body frames (firmware_params/crazyflie_2_1.yaml)
     floor_z: float  # height of the drones' shadows: just above the floor's heat map
+    body: BodyShape  # the agents' drawn bodies (cfswarm.viz.attitude.BODY_SHAPES)
 
 
 class TickBatch:
@@ -51,6 +52,7 @@ class TickBatch:
         self.positions = np.empty((k, n, 3))
         self.velocities = np.empty((k, n, 3))
         self.true_positions = np.empty((k, n, 3))
+        self.true_attitudes = np.empty((k, n, 4))  # quaternions xyzw, NaN where unknown
         self.ref_position = np.empty((k, n, 3))
         self.ref_acceleration = np.empty((k, n, 3))
         self.gradient = np.empty((k, n, 3))
@@ -84,6 +86,7 @@ class TickBatch:
         self.has_truth[row] = state.true_positions is not None
         if state.true_positions is not None:
             self.true_positions[row] = state.true_positions
+        self.true_attitudes[row] = np.nan if state.true_attitudes is None else state.true_attitudes
         self.ref_position[row] = refs.position
         self.ref_acceleration[row] = refs.acceleration
         self.gradient[row] = tick.gradient
@@ -139,11 +142,7 @@ class TickBatch:
             paths.DRONE_VELOCITY,
             rr.Arrows3D.columns(origins=flat, vectors=self.velocities[:k].reshape(-1, 3)).partition(per_tick),
         )
-        axes = body_axes(self.ref_acceleration[:k], self.scales.gravity_mps2) * BODY_AXIS_M  # (K, N, 3 axes, 3)
-        send(
-            paths.DRONE_BODY_FRAME,
-            rr.Arrows3D.columns(origins=np.repeat(flat, 3, axis=0), vectors=axes.reshape(-1, 3)).partition(3 * per_tick),
-        )
+        self._send_bodies(send)
         for entity, gradient in ((paths.GRADIENT_ESTIMATED, self.gradient[:k]), (paths.GRADIENT_TRUE, self.true_gradient[:k])):
             send(entity, rr.Arrows3D.columns(origins=flat, vectors=self._gradient_arrows(gradient).reshape(-1, 3)).partition(per_tick))
         self._send_trails(send)
@@ -152,6 +151,23 @@ class TickBatch:
         self._send_events(recording)
         self.links.clear()
         self.size = 0
+
+    def _send_bodies(self, send: Sender) -> None:
+        """Each agent's body box and body-frame arrows: at its true pose where the simulator reports one, else
+        at its estimate with the attitude its reference acceleration commands (a real Crazyflie)."""
+        k = self.size
+        attitudes = self.true_attitudes[:k]
+        known = known_attitudes(attitudes)  # (K, N)
+        commanded = body_axes(self.ref_acceleration[:k], self.scales.gravity_mps2)  # (K, N, 3 axes, 3)
+        axes = np.where(known[..., None, None], axes_of_quaternions(attitudes), commanded)
+        at_truth = known & self.has_truth[:k, None]
+        centres = np.where(at_truth[..., None], self.true_positions[:k], self.positions[:k]).reshape(-1, 3)
+        per_tick = np.full(k, self.n_agents)
+        send(paths.DRONE_BODY,
+             rr.Boxes3D.columns(centers=centres, quaternions=quaternions_of_axes(axes).reshape(-1, 4)).partition(per_tick))
+        vectors = (axes * self.scales.body.axis_length_m).reshape(-1, 3)
+        send(paths.DRONE_BODY_FRAME,
+             rr.Arrows3D.columns(origins=np.repeat(centres, 3, axis=0), vectors=vectors).partition(3 * per_tick))
 
     def _gradient_arrows(self, gradient: np.ndarray) -> np.ndarray:
         """Gradient vectors (K, N, 3) as drawn arrows: one fixed scale per recording, or unit directions."""

@@ -18,6 +18,7 @@ import rerun.blueprint as rrb
 from cfswarm.viz import paths
 from cfswarm.sim_config import FaultPlan
 from cfswarm.tick_record import Event, Tick
+from cfswarm.viz.attitude import BODY_SHAPES
 from cfswarm.viz.batch import SceneScales, TickBatch
 from cfswarm.viz.blueprint import swarm_blueprint
 from cfswarm.viz.from_record import record_scene, record_ticks
@@ -69,18 +70,20 @@ class RerunViz:
         sources: np.ndarray | None,
         mission_name: str,
         simulated: bool,
-        ticks_per_batch: int | None = None,
+        agent_model: str = "crazyflie",
         faults: FaultPlan | None = None,
     ) -> None:
         """Open the sink and log the static scene.
 
         arena_min, arena_max: (3,) corners of the arena; field: an object with value(q (M, 3)) -> (M,)
         and gradient(q) -> (M, 3), or None; sources: (K, 2) or (K, 3) source positions, or None;
-        ticks_per_batch: ticks gathered per send (default: short for the viewer, longer for a file);
+        agent_model: the mission's [sim] agent_model, which says how a body is drawn (a real drone is a crazyflie);
         faults: the simulation's injected faults, announced in the event log at their flight times.
         """
         if n_agents < 1:
             raise VizError(f"cannot visualize {n_agents} drones; the mission needs at least one agent")
+        if agent_model not in BODY_SHAPES:
+            raise VizError(f"cannot draw agent_model {agent_model!r}; it is one of {', '.join(BODY_SHAPES)}")
         self.n_agents = n_agents
         self.arena_min = np.asarray(arena_min, dtype=float).reshape(3)
         self.arena_max = np.asarray(arena_max, dtype=float).reshape(3)
@@ -99,10 +102,9 @@ class RerunViz:
             sources=self.sources,
             gravity_mps2=load_crazyflie_constants().gravity_mps2,
             floor_z=float(self.arena_min[2]) + 3 * FLOOR_OFFSET_M,
+            body=BODY_SHAPES[agent_model],
         )
-        if ticks_per_batch is None:
-            ticks_per_batch = LIVE_TICKS_PER_BATCH if target == "live" else FILE_TICKS_PER_BATCH
-        self.batch = TickBatch(n_agents, ticks_per_batch, scales)
+        self.batch = TickBatch(n_agents, LIVE_TICKS_PER_BATCH if target == "live" else FILE_TICKS_PER_BATCH, scales)
         self.closed = False
 
         plots = [paths.PLOT_SPEED, paths.PLOT_TRACKING_ERROR]
@@ -225,6 +227,9 @@ class RerunViz:
             rec.log(paths.DRONE_TRUE, rr.Points3D.from_fields(colors=darker, radii=TRUE_RADIUS_M), static=True)
         rec.log(paths.DRONE_VELOCITY, rr.Arrows3D.from_fields(colors=colours, radii=0.008), static=True)
         rec.log(paths.DRONE_TRAILS, rr.LineStrips3D.from_fields(colors=colours, radii=0.006), static=True)
+        half_sizes = np.tile(self.batch.scales.body.half_sizes, (self.n_agents, 1))
+        rec.log(paths.DRONE_BODY, rr.Boxes3D.from_fields(half_sizes=half_sizes, colors=colours, fill_mode=rr.components.FillMode.Solid),
+                static=True)
         rec.log(paths.DRONE_BODY_FRAME, rr.Arrows3D.from_fields(colors=np.tile(BODY_AXES_RGB, (self.n_agents, 1)), radii=0.006), static=True)
         rec.log(paths.NEIGHBOUR_LINKS, rr.LineStrips3D.from_fields(colors=[LINK_RGBA]), static=True)
         rec.log(paths.GRADIENT_ESTIMATED, rr.Arrows3D.from_fields(colors=[GRADIENT_ESTIMATED_RGB], radii=0.01), static=True)

@@ -16,7 +16,7 @@ import pyarrow.compute as pc
 
 from cfswarm.graph import neighbour_pairs
 from cfswarm.mission import Mission
-from cfswarm.record import recorded_mission
+from cfswarm.record import ATTITUDE_COLUMNS, recorded_mission
 from cfswarm.swarm_state import LinkHealth, References, SwarmState
 from cfswarm.tick_record import Event, Tick
 
@@ -44,6 +44,7 @@ def scene_arguments(mission: Mission, simulated: bool) -> dict:
         sources=mission.field.sources(),
         mission_name=mission.name,
         simulated=simulated,
+        agent_model=mission.sim.agent_model if simulated else "crazyflie",
         faults=mission.sim.faults if simulated else None,
     )
 
@@ -82,6 +83,7 @@ def record_ticks(table: pa.Table, mission: dict) -> Iterator[Tick]:
     lambda2 = block("lambda2")[:, 0]
     min_separation = block("min_separation")[:, 0]
     truth = block("true_x", "true_y", "true_z") if "true_x" in table.column_names else np.full((ticks, n, 3), np.nan)
+    attitudes = block(*ATTITUDE_COLUMNS) if set(ATTITUDE_COLUMNS) <= set(table.column_names) else np.full((ticks, n, 4), np.nan)
     valid = _column(table, "valid", np.isfinite(positions).all(axis=-1).ravel()).astype(bool).reshape(ticks, n)
     battery = block("vbat") if "vbat" in table.column_names else np.full((ticks, n), np.nan)
     latency = block("latency_s") if "latency_s" in table.column_names else np.full((ticks, n), np.nan)
@@ -95,6 +97,7 @@ def record_ticks(table: pa.Table, mission: dict) -> Iterator[Tick]:
         state = SwarmState(
             t=float(t[k]), positions=positions[k], velocities=velocities[k], valid=valid[k], psi=psi[k],
             true_positions=truth[k] if has_truth else None,
+            true_attitudes=None if np.isnan(attitudes[k]).all() else attitudes[k],
         )
         health = None
         if not np.isnan(battery[k]).all():

@@ -18,6 +18,7 @@ DRONE_ESTIMATE = "world/drones/estimate"
 DRONE_REFERENCE = "world/drones/reference"
 DRONE_TRUE = "world/drones/true"
 DRONE_SHADOW = "world/drones/shadow"
+DRONE_BODY = "world/drones/body"  # a box along the body axes: the true attitude where known, else the commanded one
 DRONE_BODY_FRAME = "world/drones/body_frame"
 DRONE_VELOCITY = "world/drones/velocity"
 DRONE_TRAILS = "world/drones/trails"
