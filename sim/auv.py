@@ -6,7 +6,9 @@ references (q, p, p_dot) (5.27) in 3-D through the cascaded LPV controller of Fi
 streamed q is followed along the filter's own segment q - (T - age) p between setpoints. Launch
 and recovery (the runner's takeoff and landing) move the vehicle kinematically along the
 commander's plan, level and at rest, as the unicycle's z does, so the point-mass model's modes,
-watchdog and faults hold unchanged; an AUV cannot rise straight up under its own thrust.
+watchdog and faults hold unchanged; an AUV cannot rise straight up under its own thrust. The
+controller samples of a tick run in one compiled call (sim.auv_kernel), the design library's numpy
+loop (cfswarm.lpv.auv_tracking) to round-off.
 """
 
 from __future__ import annotations
@@ -14,13 +16,14 @@ from __future__ import annotations
 import numpy as np
 
 from cfswarm.lpv.auv_cache import load_cascade
-from cfswarm.lpv.auv_model import ATTITUDE
 from cfswarm.lpv.auv_parameters import load_auv_design
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
-from sim.attitude import world_quaternions_from_ned_euler
-from sim.point_mass import FALLING, GROUND, HIGH_LEVEL, LANDING, LEVEL_OUT_S, SETPOINT, SHUTDOWN_S, SampledAgentTransport
+from sim.auv_kernel import AuvLoopConstants, AuvLoopState, auv_samples, scheduled_matrices
+from sim.kernel_records import FixedKernel
+from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
+from sim.unicycle_kernel import PlannedSegments, UnicycleAgents
 
 
 class AuvTransport(SampledAgentTransport):
@@ -33,39 +36,32 @@ class AuvTransport(SampledAgentTransport):
         inner, outer = load_cascade()
         self.control_dt = design.controller_sample_time_s
         self.tracking = AuvTrackingLoop(inner, outer, design, AuvTrackingLoop.states_at(self.position, headings), self.control_dt)
+        self._records = self._kernel_records()
+        self._samples = FixedKernel(auv_samples)
 
-    def true_attitudes(self) -> np.ndarray:
-        """(N, 4) each AUV's attitude, its tracking state's NED Euler angles turned into the world frame."""
-        return world_quaternions_from_ned_euler(self.tracking.states[:, ATTITUDE])
+    def _kernel_records(self) -> tuple[UnicycleAgents, PlannedSegments, AuvLoopState, AuvLoopConstants]:
+        """The kernel's records over this swarm's arrays (the tracking loop's among them), which every step updates in place."""
+        tracking = self.tracking
+        agents = UnicycleAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
+                                self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
+        plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
+        loop = AuvLoopState(tracking.states, tracking.inner_states, tracking.outer_states, tracking.inputs, tracking.path_heading)
+        c = tracking.constants
+        constants = AuvLoopConstants(
+            scheduled_matrices(tracking.inner), scheduled_matrices(tracking.outer), c.translational_mass,
+            c.rotational_inertia, c.damping_kg_per_m, c.angular_damping_kg_m2, c.restoring_moment, tracking.pitch_limit,
+            float(tracking.inner.grid.high[0]), self.control_dt, LEVEL_OUT_S, SHUTDOWN_S,
+        )
+        return agents, plan, loop, constants
 
     def _run(self, dt: float) -> None:
-        """dt in steps of the controller's sample time (the controllers are discretised at it)."""
-        for _ in range(max(1, int(round(dt / self.control_dt)))):
-            self._physics_step(self.control_dt)
+        """dt in steps of the controller's sample time (the controllers are discretised at it).
 
-    def _physics_step(self, dt: float) -> None:
-        """One controller sample: streamed agents run the LPV cascade, planned ones follow the plan, the rest rest."""
-        self._apply_faults()
-        age = self.t - self.last_setpoint
-        self.mode[(self.mode == SETPOINT) & (age > SHUTDOWN_S)] = FALLING
-        planned, planned_vel, _, finished = self.segments.evaluate(self.t)
-        planner = (self.mode == HIGH_LEVEL) | (self.mode == LANDING)
-        streaming = self.mode == SETPOINT
-        level_out = streaming & (age > LEVEL_OUT_S)
-        position = self.tracking.positions()
-        target = self.reference.position + self.reference.velocity * (age - self.stream_period)[:, None]
-        target = np.where(level_out[:, None], position, target)
-        target_vel = np.where(level_out[:, None], 0.0, self.reference.velocity)
-        target_acc = np.where(level_out[:, None], 0.0, self.reference.acceleration)
-        self.tracking.step(target, streaming, target_vel, target_acc)
-        carried = planner | (self.mode == GROUND) | (self.mode == FALLING)
-        held = np.where(planner[:, None], planned[:, :3], self.position)
-        self.tracking.states[carried] = AuvTrackingLoop.states_at(held[carried], self.tracking.states[carried, 5])
-        touched_down = (self.mode == LANDING) & finished | (self.mode == FALLING)
-        self.position = self.tracking.positions()
-        self.position[touched_down, 2] = 0.0
-        self.tracking.states[touched_down] = AuvTrackingLoop.states_at(self.position[touched_down], self.tracking.states[touched_down, 5])
-        self.velocity = np.where(planner[:, None], planned_vel[:, :3], self.tracking.velocities())
-        self.mode[touched_down] = GROUND
-        self.velocity[self.mode == GROUND] = 0.0
-        self.t += dt
+        With no drone to lose, all the samples of dt run in one compiled call; else one a call, so a
+        drone lost between two samples is lost at the first sample at or after its time.
+        """
+        steps = max(1, int(round(dt / self.control_dt)))
+        batch = 1 if self.config.faults.drone_lost else steps
+        for _ in range(steps // batch):
+            self._apply_faults()
+            self.t = self._samples(self.t, batch, *self._records)
