@@ -12,6 +12,7 @@ import numpy as np
 
 from cfswarm.fields import ScalarField
 from cfswarm.flocking_filter import FilterOutput, FlockingFilter
+from cfswarm.lattice_switch import SwitchWatch
 from cfswarm.mission import Mission
 from cfswarm.safety import SafetySupervisor, SafetyVerdict
 from cfswarm.swarm_state import LinkHealth, SwarmState
@@ -19,10 +20,12 @@ from cfswarm.swarm_state import LinkHealth, SwarmState
 
 @dataclass(frozen=True)
 class ControlStep:
-    """The outcome of one tick: the filter's output and the safety verdict (whose references are sent)."""
+    """The outcome of one tick: the filter's output, the safety verdict (whose references are sent), and whether
+    the mission's lattice switch (cfswarm.lattice_switch) happened at this tick."""
 
     output: FilterOutput
     verdict: SafetyVerdict
+    switched: bool = False
 
 
 class ControlLoop:
@@ -33,6 +36,8 @@ class ControlLoop:
         self.dt = 1.0 / mission.rate_hz
         self.filter = FlockingFilter(mission.flocking, mission.law, mission.field, mission.takeoff_height_m)
         self.safety = SafetySupervisor(mission.safety, mission.arena_min, mission.arena_max, mission.min_agents)
+        switch = mission.lattice_switch
+        self.switch = SwitchWatch(switch, mission.psi_ref) if switch is not None else None
 
     def start(self, state: SwarmState) -> None:
         """Begin flocking from the drones' measured state."""
@@ -58,9 +63,12 @@ class ControlLoop:
         active = self.safety.active_mask(state, health)
         usable = self.safety.usable
         masked = SwarmState(state.t, state.positions, state.velocities, usable, state.psi, state.true_positions, state.age)
+        switched = self.switch is not None and self.switch.due(state.t, state.psi, usable)
+        if switched:  # on the host, between ticks: the compiled tick only ever sees one lattice
+            self.filter.use_potential(self.switch.switch.potential)
         output = self.filter.step(self.dt, masked)
         verdict = self.safety.check(state.t, output.references, state, health, active)
-        return ControlStep(output, verdict)
+        return ControlStep(output, verdict, switched)
 
 
 def sense_field(field: ScalarField, state: SwarmState, rng: np.random.Generator) -> np.ndarray:

@@ -17,7 +17,7 @@ Navigation modes:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -176,8 +176,20 @@ class FlockingFilter:
         self.prior = EstimatePrior.zeros(state.n_agents, m)
         self.radio = PeerRadio(params.peer_radio, state.n_agents, m, state.t) if estimate and params.peer_radio else None
         self.state = FilterState(self.q, self.p, self.memory.positions, self.memory.psi)
-        resident = (self.state, self.prior, self.gamma, self.gains, params.potential.lattice, self.law_gains)
-        self._resident = tuple(tuple(record) for record in resident)  # _tick's records after dt and the tick
+        self._bind()
+
+    def use_potential(self, potential: PairPotential) -> None:
+        """Fly on from the next step with another pair potential (Mission II's switch, cfswarm.lattice_switch):
+        the virtual layer (q, p), the agents' memories and estimates carry on."""
+        self.params = replace(self.params, potential=potential)
+        self.gains = self.gains._replace(r=potential.r)
+        if self.state is not None:
+            self._bind()
+
+    def _bind(self) -> None:
+        """The records that live all flight, as _tick takes them after dt and the tick."""
+        resident = (self.state, self.prior, self.gamma, self.gains, self.params.potential.lattice, self.law_gains)
+        self._resident = tuple(tuple(record) for record in resident)
 
     def step(self, dt: float, state: SwarmState) -> FilterOutput:
         """One tick of (5.27) from the measured state (psi filled in); returns the references for every agent."""

@@ -17,9 +17,10 @@ import numpy as np
 from cfswarm.estimation import minimum_neighbours
 from cfswarm.fields import GaussianField, QuadraticField, ScalarField, SumField
 from cfswarm.flocking import PairPotential
+from cfswarm.lattice_switch import LatticeSwitch
 from cfswarm.flocking_filter import (ALIGNMENT_MODES, GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, OWN_SAMPLES,
                                      FlockingParams)
-from cfswarm.navigation import LEVEL_MONITORING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
+from cfswarm.navigation import LEVEL_MONITORING, LEVEL_TRACKING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
 from cfswarm.sim_config import DEFAULT_LATENCY_S, DEFAULT_LOSS, DEFAULT_RATE_HZ, PeerRadioConfig
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from cfswarm.toml_limits import check_toml_text
@@ -68,6 +69,10 @@ PHYSICAL_RANGES: dict[str, tuple[float, float, str]] = {
     "flocking.c2": (0.0, 100.0, "1/s"), "flocking.beta": (0.0, 100.0, "1/s"), "flocking.mu": (1e-9, 1e9, ""),
     "flocking.memory_s": (0.0, 60.0, "s"),
     "flocking.prior_weight": (0.0, 100.0, ""),  # the previous estimate's weight relative to the readings
+    # Mission II's switch to another lattice: its spacings as d and r; the level band in the field's units, the
+    # time the flock must stay in it within the flight's hour.
+    "flocking.switch.d": (0.1, 100.0, "m"), "flocking.switch.r": (0.1, 200.0, "m"),
+    "flocking.switch.level_error": (0.0, 1e9, "field units"), "flocking.switch.hold_s": (0.0, 3600.0, "s"),
     # Safety: separations from a propeller's span (0.1 m) to 10 m; speeds and accelerations a Crazyflie
     # can fly (3 m/s, 10 m/s^2 at 40 deg tilt); a state older than the firmware's 2 s commander watchdog
     # means the drone has already cut its motors; battery voltages of a 1S LiPo.
@@ -144,6 +149,7 @@ class Mission:
     success: SuccessCriteria
     base_dir: Path | None = None
     raw: dict = field(repr=False, default_factory=dict)
+    lattice_switch: LatticeSwitch | None = None  # [flocking.switch]: Mission II's switch to another lattice
 
     @property
     def n_agents(self) -> int:
@@ -168,7 +174,7 @@ class Mission:
                 "d": pot.d, "r": pot.r, "epsilon": pot.epsilon, "h": pot.h, "a": pot.a, "b": pot.b, "c": f.c,
                 "c1": f.c1, "c2": f.c2, "mu": self.law.mu, "beta": self.law.beta, "max_speed": f.max_speed,
                 "memory_s": f.memory_s, "prior_weight": f.prior_weight, "alignment": f.alignment,
-                **_peer_radio_in_force(self.sim.peer_radio)}
+                **_peer_radio_in_force(self.sim.peer_radio), **_switch_in_force(self.lattice_switch)}
 
     def with_overrides(self, *, seed: int | None = None, duration_s: float | None = None,
                        agent_model: str | None = None) -> "Mission":
@@ -189,6 +195,14 @@ def _peer_radio_in_force(radio: PeerRadioConfig | None) -> dict[str, float | str
         return {"neighbour_data": "ground_station"}
     return {"neighbour_data": "peer_radio", "peer_radio_rate_hz": float(radio.rate_hz),
             "peer_radio_latency_s": float(radio.latency_s), "peer_radio_loss": float(radio.loss)}
+
+
+def _switch_in_force(switch: LatticeSwitch | None) -> dict[str, float]:
+    """Mission II's lattice switch: the spacings it switches to and its condition (none without [flocking.switch])."""
+    if switch is None:
+        return {}
+    return {"switch_d": switch.potential.d, "switch_r": switch.potential.r, "switch_level_error": switch.level_error,
+            "switch_hold_s": switch.hold_s}
 
 
 def _deep_copy(value: Any) -> Any:
@@ -469,7 +483,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     field_ = _parse_field(source, raw, arena_min, arena_max, height)
 
     fsec = _sub(source, raw, "flocking", {"d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range",
-                                          "memory_s", "prior_weight", "alignment"})
+                                          "memory_s", "prior_weight", "alignment", "switch"})
     d = fsec.number("d", positive=True)
     r = fsec.number("r", 1.5 * d, positive=True)
     if r < d:
@@ -523,6 +537,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
         heights = np.array([height]) if dimension == 2 else np.linspace(arena_min[2], arena_max[2], 25)
         _check_level_curve(msec, kind, field_, psi_ref, arena_min, arena_max, safety.geofence_margin_m, heights)
     flocking = FlockingParams(**{**flocking.__dict__, "max_speed": safety.max_speed_mps})
+    lattice_switch = _parse_switch(source, fsec, kind, flocking.potential, (safety.min_separation_m, duration))
 
     sim = _parse_sim(source, raw, rate)
 
@@ -604,7 +619,34 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     success = _parse_success(source, msec.table.get("success", {}), defaults, duration, n)
     return Mission(title, source, kind, duration, rate, height, takeoff_duration, hold, land_duration, dimension,
                    field_, law, flocking, arena_min, arena_max, safety, sim, starts_arr, tuple(uris),
-                   params_file, anchors_file, params, anchors, success, base_dir, raw)
+                   params_file, anchors_file, params, anchors, success, base_dir, raw, lattice_switch)
+
+
+def _parse_switch(source: str, flocking: _Section, kind: str, potential: PairPotential,
+                  limits: tuple[float, float]) -> LatticeSwitch | None:
+    """[flocking.switch] (its presence turns it on): the d and r flown once every agent has been within level_error
+    of Psi_ref for hold_s (cfswarm.lattice_switch); r defaults to d, the purely repulsive field of Mission II.
+    limits: safety.min_separation_m, which d must exceed, and mission.duration_s, which hold_s must be under."""
+    if "switch" not in flocking.table:
+        return None
+    sec = _Section(source, "flocking.switch", flocking.table["switch"], {"d", "r", "level_error", "hold_s"})
+    if kind != LEVEL_TRACKING:
+        raise MissionError(source, "flocking.switch", f"only a {LEVEL_TRACKING} mission switches its lattice (once the "
+                                                      f"flock is on the level surface), not a {kind} one; remove it")
+    d = sec.number("d", positive=True)
+    r = sec.number("r", d, positive=True)
+    if r < d:
+        raise sec.error("r", f"the interaction range r ({r}) must be >= the spacing d ({d})")
+    min_separation, duration = limits
+    if min_separation >= d:
+        raise sec.error("d", f"must be above safety.min_separation_m ({min_separation} m), got {d}")
+    level_error = sec.number("level_error", positive=True)
+    hold_s = sec.number("hold_s", 1.0, low=0.0)
+    if hold_s >= duration:
+        raise sec.error("hold_s", f"{hold_s} s is not under the flocking phase (mission.duration_s = {duration} s): "
+                                  "the lattice could never switch; shorten it or fly longer")
+    return LatticeSwitch(PairPotential(d, r, potential.epsilon, potential.h, potential.a, potential.b), level_error,
+                         hold_s)
 
 
 def _parse_success(source: str, table: Any, defaults: SuccessCriteria, duration: float, n: int) -> SuccessCriteria:

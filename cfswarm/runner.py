@@ -243,6 +243,9 @@ class MissionRunner:
         for _ in range(steps):
             health = self.transport.health()
             step = self.loop.step(state, health)
+            if step.switched:
+                self._event("info", self.loop.switch.switch.describe())
+                self._say(f"[{state.t:7.2f} s] {self.loop.switch.switch.describe()}")
             verdict = step.verdict
             for event in verdict.events:
                 self._event(event.level, event.text, event.agent)
