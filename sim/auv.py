@@ -16,10 +16,12 @@ from __future__ import annotations
 import numpy as np
 
 from cfswarm.lpv.auv_cache import load_cascade
+from cfswarm.lpv.auv_model import ATTITUDE
 from cfswarm.lpv.auv_parameters import load_auv_design
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
+from sim.attitude import world_quaternions_from_ned_euler
 from sim.auv_kernel import AuvLoopConstants, AuvLoopState, auv_samples, scheduled_matrices
 from sim.kernel_records import FixedKernel
 from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
@@ -38,6 +40,10 @@ class AuvTransport(SampledAgentTransport):
         self.tracking = AuvTrackingLoop(inner, outer, design, AuvTrackingLoop.states_at(self.position, headings), self.control_dt)
         self._records = self._kernel_records()
         self._samples = FixedKernel(auv_samples)
+
+    def true_attitudes(self) -> np.ndarray:
+        """(N, 4) each AUV's attitude, its tracking state's NED Euler angles turned into the world frame."""
+        return world_quaternions_from_ned_euler(self.tracking.states[:, ATTITUDE])
 
     def _kernel_records(self) -> tuple[UnicycleAgents, PlannedSegments, AuvLoopState, AuvLoopConstants]:
         """The kernel's records over this swarm's arrays (the tracking loop's among them), which every step updates in place."""
