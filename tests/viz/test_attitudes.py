@@ -15,6 +15,7 @@ from cfswarm.viz import paths
 from cfswarm.viz.attitude import BODY_SHAPES, axes_of_quaternions, quaternions_of_axes
 from cfswarm.viz.flight_view import RerunViz, VizError, render_record
 from rrd_contents import read_recording
+from sil_flight import fly, short_mission
 from synthetic_flight import log_flight, synthetic_ticks, viz_arguments
 
 N_AGENTS = 3  # the source-seeking mission's swarm, so its record replays
@@ -127,6 +128,19 @@ def test_a_replayed_record_shows_the_recorded_attitudes(tmp_path, flight, attitu
     recorded = np.column_stack([table.column(name).to_numpy() for name in ATTITUDE_COLUMNS]).reshape(N_TICKS, N_AGENTS, 4)
     assert all(same_rotations(row, q) for row, q in zip(rows, recorded))
     assert same_rotations(recorded, np.array([attitudes[k % len(attitudes)] for k in range(N_TICKS)]))
+
+
+def test_a_simulated_flight_shows_the_attitudes_it_recorded_live_and_replayed(tmp_path):
+    mission = short_mission(flock_s=1.0, agent_model="unicycle")
+    fly(mission, tmp_path / "flight.arrows", str(tmp_path / "live.rrd"))
+    table = read(tmp_path / "flight.arrows")
+    recorded = np.column_stack([table.column(name).to_numpy() for name in ATTITUDE_COLUMNS]).reshape(-1, N_AGENTS, 4)
+    assert np.isfinite(recorded).all()
+    render_record(table, str(tmp_path / "replay.rrd"), metadata(table)["mission"])
+    for rrd in ("live.rrd", "replay.rrd"):
+        rows = read_recording(tmp_path / rrd)[paths.DRONE_BODY].values("Boxes3D:quaternions")
+        assert len(rows) == len(recorded), rrd
+        assert all(same_rotations(row, q) for row, q in zip(rows, recorded)), rrd
 
 
 def test_quaternions_and_axes_convert_both_ways_at_every_attitude_half_turns_included():
