@@ -2,8 +2,8 @@
 
 Logging one Rerun row per entity per tick costs far more than the flocking step itself, so the
 visualization copies each tick into preallocated arrays and, every `capacity` ticks, derives
-everything it shows (speeds, errors, bodies and their frames, trails, links) for the whole batch at once and
-sends one column chunk per entity with `rerun.send_columns`.
+everything it shows (speeds, errors, bodies and their frames, trails, links) for the whole batch
+at once and sends one column chunk per entity with `rerun.send_columns`.
 """
 
 from __future__ import annotations
