@@ -14,7 +14,9 @@ flocking also runs on its simulator and the ratio of the two is printed. Last, M
 unicycles (sim.unicycle) fly the mission through the runner: the simulator's share of the
 flight's wall time (target under 10 %), the cost relative to point masses on the same mission,
 and one controller sample of the compiled step against the design library's numpy tracking loop
-(cfswarm.lpv.unicycle_tracking) on the same swarm.
+(cfswarm.lpv.unicycle_tracking) on the same swarm. Then twenty LPV AUVs (sim.auv) flock in 3-D as
+the drones do: their real-time factor, the simulator's share, and one controller sample of the
+compiled cascade against the library's numpy one (cfswarm.lpv.auv_tracking) on the same swarm.
 
 The 3-drone experiment broadcasts every measurement to everyone (communication range inf).
 Swarms larger than BROADCAST_LIMIT estimate the field from neighbours within
@@ -39,12 +41,14 @@ from pathlib import Path
 import numpy as np
 
 from cfswarm.control_loop import sense_field
+from cfswarm.lpv.auv_cache import load_cascade
+from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.lpv.controller_cache import load_controller
 from cfswarm.lpv.unicycle_tracking import UnicycleTrackingLoop
 from cfswarm.flocking_filter import FlockingFilter
 from cfswarm.mission import load_mission
 from cfswarm.sim_config import SimConfig
-from cfswarm.swarm_state import SwarmState
+from cfswarm.swarm_state import References, SwarmState
 from firmware_params import load_anchors, load_param_file
 from sim.swarm import SPLIT_MIN_DRONES
 
@@ -59,6 +63,8 @@ UNICYCLE_MISSION = "mission-iv-gaussian"
 UNICYCLE_SIMULATOR_SHARE_TARGET = 0.10
 UNICYCLE_WARM_UP_S = 12.0  # a first, untimed flight: longer than the mission's 10 s success window
 UNICYCLE_SAMPLES = 2000  # controller samples timed for the compiled step and for the numpy loop
+AUV_AGENTS = 20  # the thesis's Missions I-III
+AUV_TICKS = 20  # streamed control ticks timed for each: 0.4 s, less than the watchdog's 0.5 s level-out
 
 STARTUP_SNIPPET = """
 import time
@@ -289,6 +295,40 @@ def report_unicycles(duration_s: float) -> None:
           f"{numpy_loop * 1e6:.1f} us ({numpy_loop / compiled:.1f}x)")
 
 
+def auv_sample_seconds() -> tuple[float, float]:
+    """Seconds per controller sample of AUV_AGENTS AUVs streamed to where they are after takeoff: the transport's
+    compiled cascade (a tick's samples a call, as in flight), and the design library's numpy one from the same
+    states towards the same references."""
+    transport = taken_off("auv", scenario(AUV_AGENTS), grid_starts(AUV_AGENTS))
+    try:
+        tracking = transport.tracking
+        twin = AuvTrackingLoop(*load_cascade(), tracking.design, tracking.states, tracking.sample_time)
+        targets, active = twin.positions(), np.ones(AUV_AGENTS, dtype=bool)
+        transport.send(References.hold(targets))
+        samples = AUV_TICKS * int(round(1.0 / (RATE_HZ * tracking.sample_time)))
+        start = time.perf_counter()
+        for _ in range(AUV_TICKS):
+            transport.advance(1.0 / RATE_HZ)
+        compiled = (time.perf_counter() - start) / samples
+        start = time.perf_counter()
+        for _ in range(samples):
+            twin.step(targets, active)
+        return compiled, (time.perf_counter() - start) / samples
+    finally:
+        transport.close()
+
+
+def report_auvs(duration_s: float) -> None:
+    """AUV_AGENTS AUVs flocking: the real-time factor, the simulator's share, one sample compiled and in numpy."""
+    wall, parts = fly("auv", AUV_AGENTS, duration_s)
+    print(f"{AUV_AGENTS} LPV AUVs (source-seeking flocking, {RATE_HZ:g} Hz), {duration_s:g} s simulated: "
+          f"{wall:.2f} s wall, real-time factor {duration_s / wall:.2f}x")
+    print(f"    the simulator: {parts['advance() (the simulator)'] / wall:.1%} of wall time")
+    compiled, numpy_loop = auv_sample_seconds()
+    print(f"    one controller sample: compiled cascade {compiled * 1e6:.1f} us, the library's numpy cascade "
+          f"{numpy_loop * 1e6:.1f} us ({numpy_loop / compiled:.1f}x)")
+
+
 def _lap(parts: dict[str, float], label: str, since: float) -> float:
     """Add the time since `since` to parts[label]; returns now."""
     now = time.perf_counter()
@@ -330,6 +370,7 @@ def main() -> None:
     args = parser.parse_args()
     fly("crazyflie", SPLIT_MIN_DRONES, 0.1)  # loads the compiled loop, split in two threads, before anything is timed
     fly("unicycle", 3, 0.1)  # and the unicycles' step
+    fly("auv", 3, 0.1)  # and the AUVs'
     floor = numba_floor_seconds()
     walls = {}
     for n in args.agents:
@@ -352,6 +393,7 @@ def main() -> None:
         print(f"    start-up (fresh process): {startup:.2f} s{startup_verdict}; numba's own start-up on this machine "
               f"is {floor:.2f} s of it, the project's {startup - floor:.2f} s")
     report_unicycles(args.duration)
+    report_auvs(args.duration)
     crazyflow_wall = crazyflow_seconds(3, args.duration)
     if crazyflow_wall is None:
         print("crazyflow: not installed (pip install crazyflow; it brings JAX and MuJoCo), so no comparison run")
