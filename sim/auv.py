@@ -16,13 +16,14 @@ from __future__ import annotations
 import numpy as np
 
 from cfswarm.lpv.auv_cache import load_cascade
+from cfswarm.lpv.auv_controller import SampledScheduledController
 from cfswarm.lpv.auv_model import ATTITUDE
 from cfswarm.lpv.auv_parameters import load_auv_design
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
 from sim.attitude import world_quaternions_from_ned_euler
-from sim.auv_kernel import AuvLoopConstants, AuvLoopState, auv_samples, scheduled_matrices
+from sim.auv_kernel import MAX_AXES, AuvLoopConstants, AuvLoopState, ScheduledMatrices, auv_samples
 from sim.kernel_records import FixedKernel
 from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
 from sim.unicycle_kernel import PlannedSegments, UnicycleAgents
@@ -71,3 +72,19 @@ class AuvTransport(SampledAgentTransport):
         for _ in range(steps // batch):
             self._apply_faults()
             self.t = self._samples(self.t, batch, *self._records)
+
+
+def scheduled_matrices(controller: SampledScheduledController) -> ScheduledMatrices:
+    """The kernel's record of a sampled scheduled controller: its grid, and A (G, n, n), B (G, n, n_e), C (G, n_u, n) in a row."""
+    axes = controller.grid.axes
+    if len(axes) > MAX_AXES:
+        names = ", ".join(controller.grid.names)
+        raise ValueError(f"the AUV's kernel schedules on at most {MAX_AXES} parameters, not {len(axes)} ({names})")
+    sizes = np.array([axis.size for axis in axes], dtype=np.int64)
+    padded = np.array([np.pad(axis, (0, sizes.max() - axis.size), mode="edge") for axis in axes])
+    strides = np.array([int(np.prod(sizes[j + 1:])) for j in range(sizes.size)], dtype=np.int64)
+    count = controller.A.shape[0]
+    matrices = np.ascontiguousarray(np.concatenate(
+        [controller.A.reshape(count, -1), controller.B.reshape(count, -1), controller.C.reshape(count, -1)], axis=1))
+    return ScheduledMatrices(padded, sizes, strides, matrices, controller.A.shape[1], controller.B.shape[2],
+                             controller.C.shape[1])

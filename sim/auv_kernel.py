@@ -37,21 +37,6 @@ class ScheduledMatrices(NamedTuple):
     n_controls: int
 
 
-def scheduled_matrices(controller) -> ScheduledMatrices:
-    """The kernel's record of a SampledScheduledController (grid, A (G, n, n), B (G, n, n_e), C (G, n_u, n))."""
-    axes = controller.grid.axes
-    if len(axes) > MAX_AXES:
-        raise ValueError(f"the AUV's kernel schedules on at most {MAX_AXES} parameters, not {len(axes)} ({', '.join(controller.grid.names)})")
-    sizes = np.array([axis.size for axis in axes], dtype=np.int64)
-    padded = np.array([np.pad(axis, (0, sizes.max() - axis.size), mode="edge") for axis in axes])
-    strides = np.array([int(np.prod(sizes[j + 1:])) for j in range(sizes.size)], dtype=np.int64)
-    count = controller.A.shape[0]
-    matrices = np.ascontiguousarray(np.concatenate(
-        [controller.A.reshape(count, -1), controller.B.reshape(count, -1), controller.C.reshape(count, -1)], axis=1))
-    return ScheduledMatrices(padded, sizes, strides, matrices, controller.A.shape[1], controller.B.shape[2],
-                             controller.C.shape[1])
-
-
 class AuvLoopState(NamedTuple):
     """The cascade's arrays (those of AuvTrackingLoop, stepped in place): plant states (N, 12) NED, inner and outer
     controller states (N, n_in), (N, n_out), last inputs (N, 4) [f, tau_phi, tau_theta, tau_psi], path heading chi (N,)."""
@@ -101,6 +86,7 @@ def _rotation(phi, theta, psi, out):
 
 @inlined_kernel
 def _clip(value, low, high):
+    """value held in [low, high], as np.clip."""
     return min(max(value, low), high)
 
 
@@ -249,9 +235,10 @@ def _path_frame(loop, k, i, velocity, frame):
 class Workspace(NamedTuple):
     """One call's working memory, a row per agent where a phase of the sample hands it to the next: path frames
     (N, 3, 3); vectors (N, 7, 5): NED reference, its velocity, its acceleration, errors, schedule, controls, a
-    projection; reference speed and commanded pitch (N, 2); who streams (N,); both loops' cells' points and weights
-    (N, 2^k) and a cell's scratch; their interpolated controllers (N, row); a sample's scratch: attitude and relative rotations
-    (2, 3, 3), RK4's stages (5, 12), the next controller state, the plan's powers (8,), a motion (3, 3)."""
+    projection; reference speed and commanded pitch (N, 2); who streams (N,); the cells' points and weights
+    (N, 2^k) and a cell's scratch; both interpolated controllers (N, row); and a sample's scratch: attitude and
+    relative rotations (2, 3, 3), RK4's stages (5, 12), the next controller state, the plan's powers (8,), a
+    motion (3, 3)."""
 
     frames: np.ndarray
     vectors: np.ndarray
