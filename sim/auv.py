@@ -23,7 +23,7 @@ from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
 from sim.attitude import world_quaternions_from_ned_euler
-from sim.auv_kernel import MAX_AXES, AuvLoopConstants, AuvLoopState, ScheduledMatrices, auv_samples
+from sim.auv_kernel import MAX_AXES, MIN_AXES, AuvLoopConstants, AuvLoopState, ScheduledMatrices, auv_samples
 from sim.kernel_records import FixedKernel
 from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
 from sim.unicycle_kernel import PlannedSegments, UnicycleAgents
@@ -77,9 +77,9 @@ class AuvTransport(SampledAgentTransport):
 def scheduled_matrices(controller: SampledScheduledController) -> ScheduledMatrices:
     """The kernel's record of a sampled scheduled controller: its grid, and A (G, n, n), B (G, n, n_e), C (G, n_u, n) in a row."""
     axes = controller.grid.axes
-    if len(axes) > MAX_AXES:
+    if not MIN_AXES <= len(axes) <= MAX_AXES:
         names = ", ".join(controller.grid.names)
-        raise ValueError(f"the AUV's kernel schedules on at most {MAX_AXES} parameters, not {len(axes)} ({names})")
+        raise ValueError(f"the AUV's kernel schedules on {MIN_AXES} to {MAX_AXES} parameters, not {len(axes)} ({names})")
     sizes = np.array([axis.size for axis in axes], dtype=np.int64)
     padded = np.array([np.pad(axis, (0, sizes.max() - axis.size), mode="edge") for axis in axes])
     strides = np.array([int(np.prod(sizes[j + 1:])) for j in range(sizes.size)], dtype=np.int64)
