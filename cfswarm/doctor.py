@@ -44,6 +44,9 @@ OUTLIER_RATE_MAX = 0.1
 MIN_TDOA_SAMPLES = 5
 SELECTOR_SETTLE_S = 0.05  # samples right after tdoaEngine.logId changes may still belong to the previous pair
 MEMORY_WAIT_S = 2.0
+ANCHOR_EXTRA_WAIT_S = 2.0  # per anchor, beyond its slice of --listen, while its first MIN_TDOA_SAMPLES are late
+# (a busy laptop or a crowded radio delays the selector's param write and the log packets): a verdict on too
+# few samples would fail a healthy anchor
 CLOSE_MARGIN_S = 5.0
 STATE_VARIABLES = ("pm.vbat", "stateEstimate.x", "stateEstimate.y", "stateEstimate.z", "tdoaEngine.tdoa")
 VARIANCE_VARIABLES = ("kalman.varX", "kalman.varY", "kalman.varZ")
@@ -250,6 +253,7 @@ class DroneProbe:
         self._selected_since = 0.0
         self._selected: int | None = None
         self._pair: tuple[int, int] | None = None
+        self._enough = threading.Event()  # the selected anchor has MIN_TDOA_SAMPLES
         cf = link.cf
         cf.console.receivedChar.add_callback(self.findings.console.append)
         cf.add_port_callback(CRTPPort.PLATFORM, self._on_platform)
@@ -287,6 +291,8 @@ class DroneProbe:
         first, other = (self.plan.anchors.position_of(a) for a in pair)
         expected = float(np.linalg.norm(position - other) - np.linalg.norm(position - first))
         residuals.append(tdoa - expected)
+        if len(residuals) >= MIN_TDOA_SAMPLES:
+            self._enough.set()
 
     def _on_variance(self, timestamp: int, data: dict, config) -> None:
         self.findings.variances.append(tuple(float(data[name]) for name in VARIANCE_VARIABLES))
@@ -335,7 +341,8 @@ class DroneProbe:
             config.stop()
 
     def _walk_anchor_pairs(self) -> None:
-        """Point the TDoA engine's log at each anchor paired with another heard one for a slice of --listen."""
+        """Point the TDoA engine's log at each anchor paired with another heard one for a slice of --listen, and
+        longer (up to ANCHOR_EXTRA_WAIT_S) until it has the samples the outlier check needs."""
         cf = self.link.cf
         ids = [int(a) for a in self.plan.anchors.ids]
         slice_s = self.plan.listen_s / len(ids)
@@ -354,7 +361,9 @@ class DroneProbe:
                 with self._lock:
                     self._selected, self._pair = anchor_id, (anchor_id, other)
                     self._selected_since = time.monotonic()
+                    self._enough.clear()
                 time.sleep(slice_s)
+                self._enough.wait(ANCHOR_EXTRA_WAIT_S)
         finally:
             with self._lock:
                 self._selected = self._pair = None
@@ -399,7 +408,8 @@ def examine(plan: DoctorPlan, cache_dir: Path | None = None) -> list[tuple[str, 
         for link in links:
             link.finished.wait(max(0.0, deadline - time.monotonic()))
         connected = [link for link in links if link.fully_connected.is_set()]
-        wait_s = plan.listen_s + PINGS * PING_INTERVAL_S + MEMORY_WAIT_S + CLOSE_MARGIN_S
+        wait_s = (plan.listen_s + plan.anchors.count * ANCHOR_EXTRA_WAIT_S + PINGS * PING_INTERVAL_S + MEMORY_WAIT_S
+                  + CLOSE_MARGIN_S)
         stuck = run_on_links(connected, lambda link: probes[link.index].probe(), wait_s, "doctor")
         rows = []
         for link in links:
