@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-import sim
 from cfswarm.lpv.auv_tracking import AuvTrackingLoop
 from cfswarm.sim_config import DroneLoss, FaultPlan, SimConfig
 from cfswarm.swarm_state import References
@@ -13,10 +12,11 @@ from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S
 
 STARTS = np.array([[1.0, 1.0, 0.0], [3.0, 1.0, 0.0], [2.0, 2.5, 0.0], [0.5, 2.0, 0.0], [3.5, 2.8, 0.0]])
 TICK_S = 0.02  # the ground station's 50 Hz
-# The two differ by round-off (numpy's BLAS sums the interpolation in another order, with FMA), which the
-# closed loop's transients amplify. Measured over the flight below (seed 5): reported positions and velocities
-# 7.0e-12 m, m/s; plant and controller states 1.6e-10 (a yaw rate, rad/s), inputs 5.0e-10 N, N m. A wrong term
-# of the cascade moves them by millimetres.
+# The two differ by round-off (numpy interpolates over the whole grid through BLAS, the kernel over the cell's
+# corners), which the closed loop's transients amplify. Measured over the flight below (seed 5): reported positions
+# and velocities 7.0e-12 m, m/s; plant and controller states 1.6e-10 (a yaw rate, rad/s), inputs 5.0e-10 N, N m.
+# The pitch's buoyancy couple 1 % too large moves the positions by 2.4 cm. (Over longer flights an AUV turning
+# below its surge grid can amplify round-off to centimetres for a second: the numpy loop does so to a 1e-12 nudge.)
 REPORTED_ROUND_OFF = 5e-11
 LOOP_ROUND_OFF = 2e-9
 POWER_LOSS = DroneLoss(agent=4, t=9.0, kind="power")
