@@ -365,7 +365,7 @@ def _auv_sample(t, agents, plan, loop, constants, work):
     gravity follows q - (T - age) p (sim.auv); past the watchdog's level-out it holds where it is,
     past its shutdown it falls, which puts it on the floor at once. Under the high-level commander
     it is carried along the plan, level and at rest; on the ground it rests. The cascade runs in
-    phases over all agents, so each controller's interpolation reads the grid's matrices once.
+    phases over all agents, so each controller's interpolations follow one another (_interpolate).
     """
     agents, plan, loop = borrowed_record(agents), borrowed_record(plan), borrowed_record(loop)
     k, work = borrowed_record(constants), borrowed_record(work)
