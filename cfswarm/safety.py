@@ -21,6 +21,8 @@ from cfswarm.verdict import GEOFENCE_EVENT
 
 SEPARATION_PASSES = 4
 POSITION_FIX_TOLERANCE_M = 0.3  # an LPS fix near the arena's edge or on the floor is off by up to ~0.2 m
+PREFLIGHT_MARGIN_M = 0.05  # a drone cleared for takeoff stands this far inside the in-flight limit, so that its
+# estimate's jitter cannot abort the takeoff's first tick (a fix 0.2996 m under the floor passed, the next read 0.3005)
 
 
 class SafetyAbort(RuntimeError):
@@ -64,10 +66,13 @@ class SafetySupervisor:
         for i in np.flatnonzero(~converged & state.valid):
             problems.append(f"drone {i}: position estimate has not converged (check the LPS anchors)")
         pos = np.where(state.valid[:, None], state.positions, 0.0)
-        slack = POSITION_FIX_TOLERANCE_M
-        outside = state.valid & np.any((pos[:, :2] < self.arena_min[:2] - slack) | (pos[:, :2] > self.arena_max[:2] + slack), axis=1)
+        slack = POSITION_FIX_TOLERANCE_M - PREFLIGHT_MARGIN_M
+        outside = state.valid & np.any((pos < self.arena_min - slack) | (pos > self.arena_max + slack), axis=1)
         for i in np.flatnonzero(outside):
-            problems.append(f"drone {i}: estimated at {np.round(pos[i], 2).tolist()}, more than {slack} m outside the arena")
+            where = (f"{self.arena_min[2] - pos[i, 2]:.2f} m below the floor" if pos[i, 2] < self.arena_min[2] - slack
+                     else f"more than {slack:g} m outside the arena")
+            problems.append(f"drone {i}: estimated at {np.round(pos[i], 2).tolist()}, {where}: the LPS fix is poor where "
+                            "it stands (check the anchor positions, or start it further from walls and corners)")
         for i in np.flatnonzero(health.battery_v < self.limits.preflight_battery_v):
             problems.append(f"drone {i}: battery {health.battery_v[i]:.2f} V below {self.limits.preflight_battery_v} V")
         valid_pos = pos[state.valid]
