@@ -630,18 +630,18 @@ def _parse_switch(source: str, flocking: _Section, kind: str, potential: PairPot
     if "switch" not in flocking.table:
         return None
     sec = _Section(source, "flocking.switch", flocking.table["switch"], {"d", "r", "level_error", "hold_s"})
-    if kind != LEVEL_TRACKING:
-        raise MissionError(source, "flocking.switch", f"only a {LEVEL_TRACKING} mission switches its lattice (once the "
-                                                      f"flock is on the level surface), not a {kind} one; remove it")
     d = sec.number("d", positive=True)
     r = sec.number("r", d, positive=True)
+    level_error = sec.number("level_error", positive=True)
+    hold_s = sec.number("hold_s", 1.0, low=0.0)
+    if kind != LEVEL_TRACKING:  # after its values, so that a value out of its range is named by its own key
+        raise MissionError(source, "flocking.switch", f"only a {LEVEL_TRACKING} mission switches its lattice (once the "
+                                                      f"flock is on the level surface), not a {kind} one; remove it")
     if r < d:
         raise sec.error("r", f"the interaction range r ({r}) must be >= the spacing d ({d})")
     min_separation, duration = limits
     if min_separation >= d:
         raise sec.error("d", f"must be above safety.min_separation_m ({min_separation} m), got {d}")
-    level_error = sec.number("level_error", positive=True)
-    hold_s = sec.number("hold_s", 1.0, low=0.0)
     if hold_s >= duration:
         raise sec.error("hold_s", f"{hold_s} s is not under the flocking phase (mission.duration_s = {duration} s): "
                                   "the lattice could never switch; shorten it or fly longer")

@@ -68,6 +68,9 @@ def _beyond(low: float, high: float, integer: bool) -> float:
     return int(value) if integer else float(value)
 
 
+REQUIRED_SIBLINGS = {"flocking.switch": {"d": 1.0, "level_error": 0.1}}  # a table's keys that have no default
+
+
 @pytest.mark.parametrize("key", [key for key in PHYSICAL_RANGES if not key.startswith(VECTOR_OR_LISTED)])
 def test_every_mission_number_is_refused_above_its_physical_range_naming_its_key(key, source_seeking_raw):
     raw = copy.deepcopy(source_seeking_raw)
@@ -75,6 +78,7 @@ def test_every_mission_number_is_refused_above_its_physical_range_naming_its_key
     table = raw
     for part in tables:
         table = table.setdefault(part, {})
+    table.update(REQUIRED_SIBLINGS.get(".".join(tables), {}))
     low, high, _ = PHYSICAL_RANGES[key]
     table[name] = _beyond(low, high, key in INTEGER_KEYS)
     with pytest.raises(MissionError) as refused:
