@@ -25,8 +25,9 @@ from firmware_params import AnchorLayout
 from sim.attitude import world_quaternions_from_ned_euler
 from sim.auv_kernel import MAX_AXES, MIN_AXES, AuvLoopConstants, AuvLoopState, ScheduledMatrices, auv_samples
 from sim.kernel_records import FixedKernel
+from sim.planned_segments import PlannedSegments
 from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
-from sim.unicycle_kernel import PlannedSegments, UnicycleAgents
+from sim.sampled_agents import SampledAgents
 
 
 class AuvTransport(SampledAgentTransport):
@@ -46,11 +47,11 @@ class AuvTransport(SampledAgentTransport):
         """(N, 4) each AUV's attitude, its tracking state's NED Euler angles turned into the world frame."""
         return world_quaternions_from_ned_euler(self.tracking.states[:, ATTITUDE])
 
-    def _kernel_records(self) -> tuple[UnicycleAgents, PlannedSegments, AuvLoopState, AuvLoopConstants]:
+    def _kernel_records(self) -> tuple[SampledAgents, PlannedSegments, AuvLoopState, AuvLoopConstants]:
         """The kernel's records over this swarm's arrays (the tracking loop's among them), which every step updates in place."""
         tracking = self.tracking
-        agents = UnicycleAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
-                                self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
+        agents = SampledAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
+                               self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
         plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
         loop = AuvLoopState(tracking.states, tracking.inner_states, tracking.outer_states, tracking.inputs, tracking.path_heading)
         c = tracking.constants
@@ -60,18 +61,6 @@ class AuvTransport(SampledAgentTransport):
             float(tracking.inner.grid.high[0]), self.control_dt, LEVEL_OUT_S, SHUTDOWN_S,
         )
         return agents, plan, loop, constants
-
-    def _run(self, dt: float) -> None:
-        """dt in steps of the controller's sample time (the controllers are discretised at it).
-
-        With no drone to lose, all the samples of dt run in one compiled call; else one a call, so a
-        drone lost between two samples is lost at the first sample at or after its time.
-        """
-        steps = max(1, int(round(dt / self.control_dt)))
-        batch = 1 if self.config.faults.drone_lost else steps
-        for _ in range(steps // batch):
-            self._apply_faults()
-            self.t = self._samples(self.t, batch, *self._records)
 
 
 def scheduled_matrices(controller: SampledScheduledController) -> ScheduledMatrices:

@@ -17,7 +17,7 @@ import numpy as np
 from sim.agent_modes import FALLING, GROUND, HIGH_LEVEL, LANDING, SETPOINT
 from sim.jit import inlined_kernel, kernel
 from sim.kernel_records import borrowed_record
-from sim.unicycle_kernel import _segment_axis, _segment_powers
+from sim.planned_segments import segment_axis, segment_powers
 
 HEADING_SPEED_M_S = 0.05  # cfswarm.lpv.auv_tracking's: below it the path frame keeps its last heading
 MAX_AXES = 5  # scheduling parameters of the larger loop, rho_out of (3.14)
@@ -400,9 +400,9 @@ def _auv_sample(t, agents, plan, loop, constants, work):
         mode = agents.mode[i]
         planner = mode == HIGH_LEVEL or mode == LANDING
         if planner:
-            _segment_powers(plan, i, t, work.powers)
+            segment_powers(plan, i, t, work.powers)
             for axis in range(3):
-                motion[0, axis], motion[1, axis], _ = _segment_axis(plan, i, axis, t, work.powers)
+                motion[0, axis], motion[1, axis], _ = segment_axis(plan, i, axis, t, work.powers)
             _rest_at(state, motion[0, 0], motion[0, 1], motion[0, 2])
         elif mode == GROUND or mode == FALLING:
             _rest_at(state, agents.position[i, 0], agents.position[i, 1], agents.position[i, 2])

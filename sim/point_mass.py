@@ -199,7 +199,8 @@ class SampledAgentTransport(PointMassTransport):
     """Agents whose own sampled controller tracks each streamed setpoint until the next (the unicycles, the AUVs).
 
     Each agent's streaming period is noted, so its controller follows the flocking filter's own
-    segment q - (T - age) p between setpoints instead of holding q.
+    segment q - (T - age) p between setpoints instead of holding q. A subclass sets `control_dt` (s), its
+    compiled `_samples(t, count, *records) -> t` and the `_records` it advances in place.
     """
 
     def __init__(self, config: SimConfig, starts: np.ndarray, anchors: AnchorLayout | None, realtime: bool):
@@ -214,3 +215,15 @@ class SampledAgentTransport(PointMassTransport):
         self.stream_period[renewed] = np.where(
             streaming[renewed], np.minimum(self.last_setpoint[renewed] - previous[renewed], LEVEL_OUT_S), 0.0
         )
+
+    def _run(self, dt: float) -> None:
+        """dt in steps of the controller's sample time (the controllers are discretised at it).
+
+        With no drone to lose, all the samples of dt run in one compiled call; else one a call, so a
+        drone lost between two samples is lost at the first sample at or after its time.
+        """
+        steps = max(1, int(round(dt / self.control_dt)))
+        batch = 1 if self.config.faults.drone_lost else steps
+        for _ in range(steps // batch):
+            self._apply_faults()
+            self.t = self._samples(self.t, batch, *self._records)

@@ -23,8 +23,10 @@ from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
 from sim.attitude import heading_quaternions
 from sim.kernel_records import FixedKernel
+from sim.planned_segments import PlannedSegments
 from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S, SampledAgentTransport
-from sim.unicycle_kernel import PlannedSegments, UnicycleAgents, UnicycleLoopConstants, UnicycleLoopState, unicycle_samples
+from sim.sampled_agents import SampledAgents
+from sim.unicycle_kernel import UnicycleLoopConstants, UnicycleLoopState, unicycle_samples
 
 
 class UnicycleTransport(SampledAgentTransport):
@@ -40,11 +42,11 @@ class UnicycleTransport(SampledAgentTransport):
         self._records = self._kernel_records()
         self._samples = FixedKernel(unicycle_samples)
 
-    def _kernel_records(self) -> tuple[UnicycleAgents, PlannedSegments, UnicycleLoopState, UnicycleLoopConstants]:
+    def _kernel_records(self) -> tuple[SampledAgents, PlannedSegments, UnicycleLoopState, UnicycleLoopConstants]:
         """The kernel's records over this swarm's arrays, which every step updates in place."""
         tracking, sampled = self.tracking, self.tracking.sampled
-        agents = UnicycleAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
-                                self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
+        agents = SampledAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
+                               self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
         plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
         loop = UnicycleLoopState(tracking.states, tracking.controller_states, tracking.inputs, tracking.schedule)
         c = tracking.constants
@@ -58,15 +60,3 @@ class UnicycleTransport(SampledAgentTransport):
     def true_attitudes(self) -> np.ndarray:
         """(N, 4) each unicycle's heading (its tracking state psi) as a level body's quaternion."""
         return heading_quaternions(self.tracking.states[:, 2])
-
-    def _run(self, dt: float) -> None:
-        """dt in steps of the controller's sample time (the controller is discretised at it).
-
-        With no drone to lose, all the samples of dt run in one compiled call; else one a call, so a
-        drone lost between two samples is lost at the first sample at or after its time.
-        """
-        steps = max(1, int(round(dt / self.control_dt)))
-        batch = 1 if self.config.faults.drone_lost else steps
-        for _ in range(steps // batch):
-            self._apply_faults()
-            self.t = self._samples(self.t, batch, *self._records)

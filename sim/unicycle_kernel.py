@@ -17,29 +17,7 @@ import numpy as np
 from sim.agent_modes import FALLING, GROUND, HIGH_LEVEL, LANDING, SETPOINT
 from sim.jit import inlined_kernel, kernel
 from sim.kernel_records import borrowed_record
-
-
-class UnicycleAgents(NamedTuple):
-    """What the transport holds per agent: mode (N,) int, time of the last setpoint (N,) s, streaming period (N,) s,
-    the streamed references (N, 3) position, velocity, acceleration, and the reported handle point (N, 3) and its velocity."""
-
-    mode: np.ndarray
-    last_setpoint: np.ndarray
-    stream_period: np.ndarray
-    reference_position: np.ndarray
-    reference_velocity: np.ndarray
-    reference_acceleration: np.ndarray
-    position: np.ndarray
-    velocity: np.ndarray
-
-
-class PlannedSegments(NamedTuple):
-    """The high-level planner's current segment per agent (sim.control_stack.planner.Segments' arrays):
-    coefficients (N, 4, 8) in normalised time, start time t0 (N,) s, duration (N,) s."""
-
-    coefficients: np.ndarray
-    t0: np.ndarray
-    duration: np.ndarray
+from sim.planned_segments import segment_axis, segment_powers
 
 
 class UnicycleLoopState(NamedTuple):
@@ -71,31 +49,6 @@ class UnicycleLoopConstants(NamedTuple):
     sample_time: float
     level_out_s: float
     shutdown_s: float
-
-
-@inlined_kernel
-def _segment_powers(plan, i, t, powers):
-    """powers (8,) := s^k of agent i's normalised time s on its planned segment at time t (s held in [0, 1])."""
-    s = min(max((t - plan.t0[i]) / plan.duration[i], 0.0), 1.0)
-    for k in range(8):
-        powers[k] = s ** float(k)
-
-
-@inlined_kernel
-def _segment_axis(plan, i, axis, t, powers):
-    """(position, velocity, acceleration) of agent i's planned segment along one axis at time t, held at its end."""
-    duration = plan.duration[i]
-    position = velocity = acceleration = 0.0
-    for k in range(8):
-        c = plan.coefficients[i, axis, k]
-        position += c * powers[k]
-        if k >= 1:
-            velocity += c * (k * powers[k - 1])
-        if k >= 2:
-            acceleration += c * (k * (k - 1) * powers[k - 2])
-    if t >= plan.t0[i] + duration:
-        return position, 0.0, 0.0
-    return position, velocity / duration, acceleration / duration**2
 
 
 @inlined_kernel
@@ -238,9 +191,9 @@ def _unicycle_sample(t, agents, plan, loop, constants):
         planner = mode == HIGH_LEVEL or mode == LANDING
         state = loop.states[i]
         if planner:
-            _segment_powers(plan, i, t, powers)
+            segment_powers(plan, i, t, powers)
             for axis in range(2):
-                motion[0, axis], motion[1, axis], motion[2, axis] = _segment_axis(plan, i, axis, t, powers)
+                motion[0, axis], motion[1, axis], motion[2, axis] = segment_axis(plan, i, axis, t, powers)
         else:
             lead = age - agents.stream_period[i]
             for axis in range(2):
@@ -254,7 +207,7 @@ def _unicycle_sample(t, agents, plan, loop, constants):
         _track(loop, k, i, motion, planner or mode == SETPOINT, scratch)
         height, climb = agents.position[i, 2], 0.0
         if planner:
-            height, climb, _ = _segment_axis(plan, i, 2, t, powers)
+            height, climb, _ = segment_axis(plan, i, 2, t, powers)
         if mode == FALLING or mode == LANDING and t >= plan.t0[i] + plan.duration[i]:
             height = 0.0  # on the floor, not the plan's last 1e-14 m above it
             mode = GROUND
