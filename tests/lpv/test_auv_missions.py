@@ -104,6 +104,19 @@ def test_mission_ii_switches_to_the_repulsive_lattice_on_the_surface_and_spreads
     assert difference is None and ticks == t.size
 
 
+def test_mission_ii_puts_every_agent_on_the_sphere_and_apart_for_every_seed(tmp_path):
+    """With the switched spacing under the Tammes bound (5.3 m; twenty points on this sphere keep at most 5.63 m), no
+    agent is squeezed off it: at d = r = 6 m, the thesis's, one ended 2 m from the centre in seeds 2-5."""
+    for seed, (code, record, out) in fly_seeds(tmp_path, "mission-ii-level-surface", (2, 3, 4, 5)).items():
+        assert code == 0, f"seed {seed}: {out}"  # completed and its verdict met
+        t, columns = flock_columns(record, ("true_x", "true_y", "true_z"))
+        final = truth(columns)[-1]
+        radius = np.linalg.norm(final - [30.0, 40.0, 10.0], axis=-1)
+        assert np.all(np.abs(radius - 7.0) < 0.3), (seed, radius)
+        gaps = np.linalg.norm(final[:, None] - final[None], axis=-1) + np.eye(N) * 1e9
+        assert gaps.min() > 0.75 * 5.3, (seed, gaps.min())
+
+
 def test_mission_iii_auvs_circle_the_level_surface_at_alpha(tmp_path):
     mission = load_mission("mission-iii-level-monitoring")
     for seed, (code, record, out) in fly_seeds(tmp_path, "mission-iii-level-monitoring", (1, 2)).items():
