@@ -19,7 +19,7 @@ from cfswarm.lpv.auv_cache import load_cascade
 from cfswarm.lpv.auv_controller import SampledScheduledController
 from cfswarm.lpv.auv_model import ATTITUDE
 from cfswarm.lpv.auv_parameters import load_auv_design
-from cfswarm.lpv.auv_tracking import AuvTrackingLoop
+from cfswarm.lpv.auv_tracking import HOLD_FREQUENCY_RAD_S, HOLD_RADIUS_M, PURSUIT_DISTANCE_M, AuvTrackingLoop
 from cfswarm.sim_config import SimConfig
 from firmware_params import AnchorLayout
 from sim.attitude import world_quaternions_from_ned_euler
@@ -53,12 +53,14 @@ class AuvTransport(SampledAgentTransport):
         agents = SampledAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
                                self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
         plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
-        loop = AuvLoopState(tracking.states, tracking.inner_states, tracking.outer_states, tracking.inputs, tracking.path_heading)
+        loop = AuvLoopState(tracking.states, tracking.inner_states, tracking.outer_states, tracking.inputs, tracking.path_heading,
+                            tracking.hold_heading)
         c = tracking.constants
         constants = AuvLoopConstants(
             scheduled_matrices(tracking.inner), scheduled_matrices(tracking.outer), c.translational_mass,
             c.rotational_inertia, c.damping_kg_per_m, c.angular_damping_kg_m2, c.restoring_moment, tracking.pitch_limit,
-            float(tracking.inner.grid.high[0]), self.control_dt, LEVEL_OUT_S, SHUTDOWN_S,
+            float(tracking.inner.grid.high[0]), self.control_dt, LEVEL_OUT_S, SHUTDOWN_S, tracking.tracking_speed,
+            tracking.max_speed, tracking.max_thrust, HOLD_FREQUENCY_RAD_S, HOLD_RADIUS_M, PURSUIT_DISTANCE_M,
         )
         return agents, plan, loop, constants
 

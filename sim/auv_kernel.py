@@ -1,4 +1,5 @@
-"""Controller samples of N Hippocampus AUVs in one compiled call: target by mode, the LPV cascade (Figure 3.12), RK4 of (3.13).
+"""Controller samples of N Hippocampus AUVs in one compiled call: target by mode, the LPV cascade (Figure 3.12) blended
+with station keeping, RK4 of (3.13).
 
 The compiled twin of cfswarm.lpv.auv_tracking.AuvTrackingLoop.step (the design library's numpy
 reference, which may not use numba) plus the transport's choice of target by mode and its
@@ -40,19 +41,24 @@ class ScheduledMatrices(NamedTuple):
 
 class AuvLoopState(NamedTuple):
     """The cascade's arrays (those of AuvTrackingLoop, stepped in place): plant states (N, 12) NED, inner and outer
-    controller states (N, n_in), (N, n_out), last inputs (N, 4) [f, tau_phi, tau_theta, tau_psi], path heading chi (N,)."""
+    controller states (N, n_in), (N, n_out), last inputs (N, 4) [f, tau_phi, tau_theta, tau_psi], path heading chi (N,),
+    the station keeping's heading (N,)."""
 
     states: np.ndarray
     inner_states: np.ndarray
     outer_states: np.ndarray
     inputs: np.ndarray
     path_heading: np.ndarray
+    hold_heading: np.ndarray
 
 
 class AuvLoopConstants(NamedTuple):
     """The two sampled controllers; (3.13)'s diagonal masses (3,), inertias (3,), damping (3,) and angular damping (3,),
     its buoyancy couple z_g m g (N m); the climb limit of the path frame and the pitch limit of the attitude reference
-    (rad); the sample time (s); and the commander watchdog's level-out and shutdown times (s)."""
+    (rad); the sample time (s); the commander watchdog's level-out and shutdown times (s); the reference speed above
+    which the LPV loop acts alone (m/s), the hull's maximum speed (m/s) and its thrust (N); the station keeping's
+    natural frequency (rad/s) and the radius within which it keeps its heading (m); the distance from the reference
+    beyond which the LPV loop eases into the station keeping's pursuit (m)."""
 
     inner: ScheduledMatrices
     outer: ScheduledMatrices
@@ -66,6 +72,12 @@ class AuvLoopConstants(NamedTuple):
     sample_time: float
     level_out_s: float
     shutdown_s: float
+    tracking_speed: float
+    max_speed: float
+    max_thrust: float
+    hold_frequency: float
+    hold_radius: float
+    pursuit_distance: float
 
 
 @inlined_kernel
@@ -236,13 +248,12 @@ def _path_frame(loop, k, i, velocity, frame):
         loop.path_heading[i] = math.atan2(velocity[1], velocity[0])
     climb = math.atan2(-velocity[2], horizontal) if speed > HEADING_SPEED_M_S else 0.0
     _rotation(0.0, _clip(climb, -k.climb_limit, k.climb_limit), loop.path_heading[i], frame)
-    return speed
 
 
 class Workspace(NamedTuple):
     """One call's working memory, a row per agent where a phase of the sample hands it to the next: path frames
     (N, 3, 3); vectors (N, 7, 5): NED reference, its velocity, its acceleration, errors, schedule, controls, a
-    projection; reference speed and commanded pitch (N, 2); who streams (N,); the cells' points and weights
+    projection; reference speed, commanded pitch and the blend of the LPV loop with station keeping (N, 3); who streams (N,); the cells' points and weights
     (N, 2^k) and a cell's scratch; both interpolated controllers (N, row); and a sample's scratch: attitude and
     relative rotations (2, 3, 3), RK4's stages (5, 12), the next controller state, the plan's powers (8,), a
     motion (3, 3)."""
@@ -274,16 +285,28 @@ def _outer_errors(loop, k, i, work):
         reference[axis] = motion[0, axis] * sign
         velocity[axis] = motion[1, axis] * sign
         acceleration[axis] = motion[2, axis] * sign
-    work.scalars[i, 0] = _path_frame(loop, k, i, velocity, frame)
+    speed = math.sqrt(velocity[0] * velocity[0] + velocity[1] * velocity[1] + velocity[2] * velocity[2])
+    scale = k.max_speed / max(speed, k.max_speed)  # the hull's maximum speed caps the reference's
+    for axis in range(3):
+        velocity[axis] = velocity[axis] * scale
+    _path_frame(loop, k, i, velocity, frame)
+    speed = min(speed, k.max_speed)
+    work.scalars[i, 0] = speed
+    blend = _smoothstep((speed - HEADING_SPEED_M_S) / (k.tracking_speed - HEADING_SPEED_M_S))
+    ex, ey, ez = reference[0] - state[0], reference[1] - state[1], reference[2] - state[2]
+    distance = math.sqrt(ex * ex + ey * ey + ez * ez)
+    blend = blend * (1.0 - _smoothstep((distance - k.pursuit_distance) / k.pursuit_distance))
+    work.scalars[i, 2] = blend
     if not work.active[i]:
         loop.inner_states[i, :] = 0.0
         loop.outer_states[i, :] = 0.0
         loop.inputs[i, :] = 0.0
+        loop.hold_heading[i] = state[5]
         return
     errors, rho, projected = vectors[3], vectors[4], vectors[6]
     for axis in range(3):
-        errors[axis] = (frame[0, axis] * (reference[0] - state[0]) + frame[1, axis] * (reference[1] - state[1])
-                        + frame[2, axis] * (reference[2] - state[2]))
+        errors[axis] = blend * (frame[0, axis] * (reference[0] - state[0]) + frame[1, axis] * (reference[1] - state[1])
+                                + frame[2, axis] * (reference[2] - state[2]))
     attitude = work.rotations[0]
     _rotation(state[3], state[4], state[5], attitude)
     for row in range(3):
@@ -291,6 +314,35 @@ def _outer_errors(loop, k, i, work):
     rho[0] = -math.asin(_clip(projected[2], -1.0, 1.0))
     rho[1] = math.atan2(projected[1], projected[0])
     rho[2], rho[3], rho[4] = state[6], state[7], state[8]
+
+
+@inlined_kernel
+def _smoothstep(x):
+    """0 below 0, 1 above 1, 3 x^2 - 2 x^3 between, as cfswarm.lpv.auv_tracking.smoothstep."""
+    x = _clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+@inlined_kernel
+def _hold(loop, k, i, work):
+    """Agent i's station keeping (AuvTrackingLoop.hold_command, not the thesis's): thrust, pitch and yaw references
+    that turn the nearer end of the vehicle to its reference point and close it along its axis."""
+    state, vectors, axis = loop.states[i], work.vectors[i], work.rotations[0]
+    reference, velocity = vectors[0], vectors[1]
+    _rotation(state[3], state[4], state[5], axis)
+    ex, ey, ez = reference[0] - state[0], reference[1] - state[1], reference[2] - state[2]
+    heading = state[5]
+    ahead = ex * math.cos(heading) + ey * math.sin(heading)
+    nearer = 1.0 if ahead >= 0.0 else -1.0
+    if math.hypot(ex, ey) > k.hold_radius:
+        loop.hold_heading[i] = math.atan2(nearer * ey, nearer * ex)
+    along = ex * axis[0, 0] + ey * axis[1, 0] + ez * axis[2, 0]
+    end = 1.0 if along >= 0.0 else -1.0
+    climb = math.atan2(-end * ez, max(end * ahead, 0.0) + k.hold_radius)
+    near = min(math.sqrt(ex * ex + ey * ey + ez * ez) / k.hold_radius, 1.0)
+    closing = velocity[0] * axis[0, 0] + velocity[1] * axis[1, 0] + velocity[2] * axis[2, 0] - state[6]
+    omega = k.hold_frequency
+    return k.translational_mass[0] * (omega * omega * along + 2.0 * omega * closing), near**2 * climb, loop.hold_heading[i]
 
 
 @inlined_kernel
@@ -307,9 +359,18 @@ def _attitude_errors(loop, k, i, work):
     _rotation(0.0, controls[1], controls[2], relative)
     for row in range(3):
         projected[row] = frame[row, 0] * relative[0, 0] + frame[row, 1] * relative[1, 0] + frame[row, 2] * relative[2, 0]
-    pitch_reference = _clip(-math.asin(_clip(projected[2], -1.0, 1.0)), -k.pitch_limit, k.pitch_limit)
-    work.scalars[i, 1] = pitch_reference
+    pitch_reference = -math.asin(_clip(projected[2], -1.0, 1.0))
     yaw_reference = math.atan2(projected[1], projected[0])
+    hold_thrust, hold_pitch, hold_yaw = _hold(loop, k, i, work)
+    blend = work.scalars[i, 2]
+    v, w, q, r = state[7], state[8], state[10], state[11]  # AuvTrackingLoop.thrust_cap
+    coriolis = -(q * (w * k.translational_mass[2]) - r * (v * k.translational_mass[1]))
+    steady = k.max_thrust * max(1.0 - (v**2 + w**2) / k.max_speed**2, 0.0)
+    cap = max(steady - max(coriolis, 0.0), 0.0)
+    loop.inputs[i, 0] = _clip(hold_thrust + blend * (loop.inputs[i, 0] - hold_thrust), -cap, cap)
+    pitch_reference = _clip(hold_pitch + blend * (pitch_reference - hold_pitch), -k.pitch_limit, k.pitch_limit)
+    work.scalars[i, 1] = pitch_reference
+    yaw_reference = hold_yaw + blend * _wrap(yaw_reference - hold_yaw)
     errors[0] = _wrap(0.0 - state[3])
     errors[1] = _wrap(pitch_reference - state[4])
     errors[2] = _wrap(yaw_reference - state[5])
@@ -336,7 +397,7 @@ def auv_samples(t, samples, agents, plan, loop, constants):
     n, inner, outer = agents.mode.shape[0], constants.inner, constants.outer
     corners = 1 << max(inner.sizes.shape[0], outer.sizes.shape[0])
     work = Workspace(
-        np.empty((n, 3, 3)), np.empty((n, 7, MAX_AXES)), np.empty((n, 2)), np.empty(n, dtype=np.bool_),
+        np.empty((n, 3, 3)), np.empty((n, 7, MAX_AXES)), np.empty((n, 3)), np.empty(n, dtype=np.bool_),
         (np.empty((n, corners), dtype=np.int64), np.empty((n, corners)), (np.empty(MAX_AXES, dtype=np.int64), np.empty(MAX_AXES))),
         np.empty((n, outer.matrices.shape[1])),
         np.empty((n, inner.matrices.shape[1])), np.empty((2, 3, 3)), np.empty((5, 12)),

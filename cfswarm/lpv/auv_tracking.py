@@ -9,15 +9,30 @@ import numpy as np
 
 from cfswarm.lpv.auv_controller import ScheduledController
 from cfswarm.lpv.auv_model import ANGULAR, ATTITUDE, LINEAR, POSITION, WORLD_FROM_NED, auv_derivative, cross, rotation
-from cfswarm.lpv.auv_parameters import AuvDesign
+from cfswarm.lpv.auv_parameters import OUTER_PARAMETERS, AuvDesign
 
-# Below this reference speed (m/s) the path frame keeps its last heading: a resting reference has none.
+# Below this reference speed (m/s) the path frame keeps its last heading: a resting reference has none;
+# below it too the station keeping of `hold_command` acts alone.
 HEADING_SPEED_M_S = 0.05
+# Station keeping (not the thesis's): the surge loop's natural frequency (rad/s, critically damped), about
+# the outer loop's bandwidth of section 3.2.2 (1.02 rad/s), and the distance (m) within which it eases its
+# attitude targets to the vehicle's own heading and level, where the direction to the point is noise.
+HOLD_FREQUENCY_RAD_S = 0.8
+HOLD_RADIUS_M = 0.1
+# Nor the thesis's: farther than this from its reference (m) an AUV eases from the LPV loop, a linear design
+# about its path, to the station keeping's pursuit (turn to the point, thrust), which it flies alone at twice it.
+PURSUIT_DISTANCE_M = 0.5
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
     """Angles wrapped to [-pi, pi)."""
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def smoothstep(x: np.ndarray) -> np.ndarray:
+    """(N,) 0 below 0, 1 above 1, 3 x^2 - 2 x^3 between: a blend with no kink at its ends."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
 def euler_pitch_yaw(rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -38,6 +53,13 @@ class AuvTrackingLoop:
     the commanded pitch and the cancellation of the Coriolis and Munk moments (3.15) omits (without
     it the vehicle pitched in a +-1.1 rad limit cycle at 1.2 m/s). Both run discretised exactly (zero-order hold) at `sample_time`; the
     nonlinear model (3.13) is integrated by RK4 with the inputs held.
+
+    Added to the thesis's cascade, which it designs for a moving vehicle (its outer grid starts at a
+    surge of 0.25 m/s: at rest (3.14) cannot move the vehicle sideways or up): station keeping
+    (`hold_command`) for a resting or slow reference or a distant one, blended into the LPV commands
+    as the reference speed rises from HEADING_SPEED_M_S to the grid's lowest surge and its distance
+    falls to PURSUIT_DISTANCE_M, and the hull's maximum speed of section 3.2 (v_xB max = 1.5 m/s) as a
+    cap on the reference speed and on the thrust.
     """
 
     def __init__(self, inner: ScheduledController, outer: ScheduledController, design: AuvDesign,
@@ -53,7 +75,11 @@ class AuvTrackingLoop:
         self.outer_states = np.zeros((n, self.outer.n_states))
         self.inputs = np.zeros((n, 4))  # (N, 4) last [f, tau_phi, tau_theta, tau_psi]
         self.path_heading = self.states[:, 5].copy()  # (N,) chi, kept while the reference rests
+        self.hold_heading = self.states[:, 5].copy()  # (N,) the station keeping's heading, kept near its point
         self.pitch_limit = min(abs(inner.grid.low[0]), inner.grid.high[0]) - max(abs(outer.grid.low[0]), outer.grid.high[0])
+        self.tracking_speed = float(outer.grid.low[OUTER_PARAMETERS.index("surge_m_s")])  # m/s: the LPV acts alone above it
+        self.max_speed = design.max_surge_speed_m_s
+        self.max_thrust = -self.constants.damping_kg_per_m[0] * self.max_speed**2  # N: its steady surge is the maximum speed
 
     @staticmethod
     def states_at(positions: np.ndarray, headings: np.ndarray) -> np.ndarray:
@@ -81,22 +107,75 @@ class AuvTrackingLoop:
         climb = np.clip(climb, -self.pitch_limit, self.pitch_limit)
         return rotation(np.column_stack([np.zeros_like(heading), climb, heading]))
 
+    def hold_command(self, references: np.ndarray, velocities: np.ndarray) -> tuple:
+        """Station keeping (not the thesis's): thrust (N,), pitch and yaw references (N,) that turn the vehicle on the
+        spot, nose or tail to a reference point (N, 3) NED, and close it by surge thrust along its axis.
+
+        The yaw turns the nearer end to the point's bearing (never more than a quarter turn) and keeps
+        that heading within HOLD_RADIUS_M, where the bearing is noise. The pitch points the end the point
+        lies ahead of (the sign of the along error, which changes only where the thrust is zero) at it, so
+        a vertical error is closed in climbing legs, each ending at the foot of the perpendicular; within
+        HOLD_RADIUS_M it eases to level (quadratically, so it rests near level). The thrust is a critically
+        damped spring along the body axis on the error and the reference's velocities (N, 3).
+        """
+        errors = references - self.states[:, POSITION]
+        attitude = self.states[:, ATTITUDE]
+        axis = rotation(attitude)[:, :, 0]  # (N, 3) body x in NED
+        heading = attitude[:, 2]
+        ahead = errors[:, 0] * np.cos(heading) + errors[:, 1] * np.sin(heading)  # (N,) horizontal, along the heading
+        nearer = np.where(ahead >= 0.0, 1.0, -1.0)
+        horizontal = np.hypot(errors[:, 0], errors[:, 1])
+        bearing = np.arctan2(nearer * errors[:, 1], nearer * errors[:, 0])
+        self.hold_heading = np.where(horizontal > HOLD_RADIUS_M, bearing, self.hold_heading)
+        along = np.einsum("ki,ki->k", errors, axis)
+        end = np.where(along >= 0.0, 1.0, -1.0)
+        climb = np.arctan2(-end * errors[:, 2], np.maximum(end * ahead, 0.0) + HOLD_RADIUS_M)
+        pitch = np.minimum(np.linalg.norm(errors, axis=1) / HOLD_RADIUS_M, 1.0) ** 2 * climb
+        omega, mass = HOLD_FREQUENCY_RAD_S, self.constants.translational_mass[0]
+        closing = np.einsum("ki,ki->k", velocities, axis) - self.states[:, 6]
+        return mass * (omega * omega * along + 2.0 * omega * closing), pitch, self.hold_heading
+
     def outer_command(self, references: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray) -> tuple:
-        """Thrust (N,) and attitude references (N, 3) from the outer loop for NED references, velocities, accelerations (N, 3)."""
+        """Thrust (N,) and attitude references (N, 3) for NED references, velocities, accelerations (N, 3).
+
+        The outer LPV loop (3.14) with feed-forward, blended with `hold_command` by the reference's
+        speed (capped at the hull's) and the distance to it (PURSUIT_DISTANCE_M): the LPV's errors are
+        weighted by the blend too, so a long hold does not wind up its integral action. The thrust is
+        capped by `thrust_cap`.
+        """
+        speed = np.linalg.norm(velocities, axis=1)
+        velocities = velocities * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
+        speed = np.minimum(speed, self.max_speed)
+        blend = smoothstep((speed - HEADING_SPEED_M_S) / (self.tracking_speed - HEADING_SPEED_M_S))
+        distance = np.linalg.norm(references - self.states[:, POSITION], axis=1)
+        blend = blend * (1.0 - smoothstep((distance - PURSUIT_DISTANCE_M) / PURSUIT_DISTANCE_M))
         frame = self.path_frame(velocities)  # (N, 3, 3) path -> NED
         attitude, linear = self.states[:, ATTITUDE], self.states[:, LINEAR]
         errors = np.einsum("kji,kj->ki", frame, references - self.states[:, POSITION])
         relative_pitch, relative_yaw = euler_pitch_yaw(np.einsum("kji,kjl->kil", frame, rotation(attitude)))
         schedule = np.column_stack([relative_pitch, relative_yaw, linear])
-        command, self.outer_states = self.outer.step(self.outer_states, errors, schedule)
-        speed = np.linalg.norm(velocities, axis=1)
+        command, self.outer_states = self.outer.step(self.outer_states, blend[:, None] * errors, schedule)
         along = np.einsum("ki,ki->k", velocities, accelerations) / np.maximum(speed, HEADING_SPEED_M_S)
         c = self.constants
         thrust = command[:, 0] + c.translational_mass[0] * along - c.damping_kg_per_m[0] * speed * speed
         relative = np.column_stack([np.zeros_like(thrust), command[:, 1], command[:, 2]])
         pitch, yaw = euler_pitch_yaw(np.einsum("kij,kjl->kil", frame, rotation(relative)))
+        hold_thrust, hold_pitch, hold_yaw = self.hold_command(references, velocities)
+        cap = self.thrust_cap()
+        thrust = np.clip(hold_thrust + blend * (thrust - hold_thrust), -cap, cap)
+        pitch = hold_pitch + blend * (pitch - hold_pitch)
+        yaw = hold_yaw + blend * wrap(yaw - hold_yaw)
         limit = self.inner.grid.high[0]
         return thrust, np.column_stack([np.zeros_like(pitch), np.clip(pitch, -limit, limit), yaw])
+
+    def thrust_cap(self) -> np.ndarray:
+        """(N,) the largest thrust (N) whose steady surge, with the vehicle's sway and heave, is the hull's maximum speed,
+        less the surge force the Coriolis terms of (3.13) add in a turn (capped at 10.3 N alone, an AUV reached 1.54 m/s)."""
+        linear, angular = self.states[:, LINEAR], self.states[:, ANGULAR]
+        momentum = linear * self.constants.translational_mass
+        coriolis = -(angular[:, 1] * momentum[:, 2] - angular[:, 2] * momentum[:, 1])
+        steady = self.max_thrust * np.maximum(1.0 - (linear[:, 1] ** 2 + linear[:, 2] ** 2) / self.max_speed**2, 0.0)
+        return np.maximum(steady - np.maximum(coriolis, 0.0), 0.0)
 
     def coriolis_moments(self) -> np.ndarray:
         """(N, 3) the moments omega x (J omega) + v x (M v) of (3.13) that (3.15) leaves out, for the inner loop to cancel.
@@ -129,6 +208,7 @@ class AuvTrackingLoop:
         inputs[~active] = 0.0
         self.inner_states[~active] = 0.0
         self.outer_states[~active] = 0.0
+        self.hold_heading[~active] = self.states[~active, 5]
         self.inputs = inputs
         h = self.sample_time
         k1 = auv_derivative(self.states, inputs, self.constants)

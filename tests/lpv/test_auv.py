@@ -26,6 +26,14 @@ SETTLE_SECONDS = 12.0
 # A loop of bandwidth omega following a ramp of speed V without feed-forward lags it by V / omega;
 # the cascade, with its feed-forward, must stay under 60 % of that at the thesis's outer bandwidth.
 BOUNDS_M = 0.6 * SPIRAL_SPEEDS / 1.02
+# The spiral's RMS error (m) the cascade flew before station keeping was added to it (measured): above the
+# blend's 0.25 m/s the LPV loop acts alone, so it must not get worse by more than round-off.
+SPIRAL_RMS_BEFORE_HOLD_M = np.array([0.304, 0.123, 0.056])
+# Station keeping: a resting reference is held within this distance (m) once reached. Measured from 30 s to
+# 150 s: at most 0.153 m over the five offsets below (seed 3), 0.125 m over eight offsets of up to 5 m in the
+# numpy loop; within HOLD_RADIUS_M = 0.1 m of its point an AUV keeps its heading and eases its pitch to level
+# (the bearing to the point is noise there), so it wanders slowly about it without circling.
+HOLD_BOUND_M = 0.2
 
 
 @pytest.fixture(scope="module")
@@ -129,6 +137,7 @@ def test_the_closed_loop_flies_the_spiral_of_figure_3_16_at_three_speeds(design,
     print(f"spiral tracking error at {SPIRAL_SPEEDS} m/s: RMS {np.round(rms, 3)} m, max {np.round(worst, 3)} m, "
           f"max |pitch| {np.round(np.abs(pitch).max(axis=0), 2)} rad")
     assert np.all(worst < BOUNDS_M)
+    assert np.all(rms <= 1.01 * SPIRAL_RMS_BEFORE_HOLD_M)
     assert np.all(np.abs(pitch) < design.inner.grid.high[0])  # no pitch limit cycle: the attitude stays on the inner grid
 
 
@@ -189,3 +198,68 @@ def test_the_auv_example_names_the_bad_key_of_its_design_file_and_exits_two(tmp_
     path.write_text(DEFAULT_AUV_FILE.read_text().replace("mass_kg: 1.43", "mass_kg: .nan"))
     assert synthesize_cli(["--design", str(path)]) == 2
     assert "vehicle.mass_kg: must be a finite number" in capsys.readouterr().err
+
+
+def hold(seed, offsets, seconds, step_at=None, step=None):
+    """AUVs launched 1 m up, then streamed a resting reference at offsets (N, 3) from where they are (moved by step
+    at step_at s if given) at 10 Hz; returns times (K,), distances to the references (K, N) and speeds (K, N)."""
+    starts = np.array([[1.0 + 3.0 * k, 1.0, 0.0] for k in range(len(offsets))])
+    transport = sim.open_sim_transport(SimConfig(agent_model="auv", seed=seed), starts, None, realtime=False)
+    with transport:
+        transport.connect()
+        transport.takeoff(1.0, 1.0)
+        for _ in range(12):
+            transport.advance(0.1)
+        goal = transport.states().true_positions + offsets
+        times, distances, speeds = [], [], []
+        for k in range(int(round(seconds / 0.1))):
+            if step_at is not None and np.isclose(k * 0.1, step_at):
+                goal = goal + step
+            transport.send(References(goal, np.zeros_like(goal), np.zeros_like(goal)))
+            transport.advance(0.1)
+            state = transport.states()
+            times.append((k + 1) * 0.1)
+            distances.append(np.linalg.norm(state.true_positions - goal, axis=1))
+            speeds.append(np.linalg.norm(state.velocities, axis=1))
+        return np.array(times), np.array(distances), np.array(speeds)
+
+
+HOLD_OFFSETS = np.array([[0.0, 0.5, 0.0], [0.0, 0.0, 0.5], [-1.0, 0.0, 0.0], [2.0, -2.0, 1.0], [0.1, 0.1, -0.1]])
+
+
+def test_an_auv_holds_a_resting_reference_for_two_minutes_from_an_offset():
+    """Beside, above, behind, far off diagonally and close: each reaches its point and stays on it, never running away."""
+    t, distances, speeds = hold(seed=3, offsets=HOLD_OFFSETS, seconds=150.0)
+    held = distances[t >= 30.0]
+    print(f"holding from {len(HOLD_OFFSETS)} offsets: worst distance after 30 s {np.round(held.max(axis=0), 3)} m, "
+          f"worst speed after 30 s {np.round(speeds[t >= 30.0].max(axis=0), 3)} m/s")
+    assert np.all(held < HOLD_BOUND_M)
+    assert np.all(speeds[t >= 30.0] < 0.2)  # at rest on the point, not circling it
+
+
+def test_a_step_in_a_resting_reference_is_closed_and_held():
+    step = np.array([0.6, -0.4, 0.5])
+    t, distances, _ = hold(seed=4, offsets=np.zeros((2, 3)), seconds=90.0, step_at=30.0, step=step)
+    assert np.all(distances[(t > 1.0) & (t < 30.0)] < HOLD_BOUND_M)  # held where it was
+    assert np.all(distances[np.isclose(t, 30.1)] > 0.8)  # the step
+    assert np.all(distances[t >= 60.0] < HOLD_BOUND_M)  # closed within 30 s and held
+
+
+def test_an_auv_never_exceeds_the_hulls_maximum_speed():
+    """A point 12 m away and a reference moving at 3 m/s: the thrust and the commanded speed stop at v_xB max = 1.5 m/s."""
+    design = load_auv_design()
+    starts = np.array([[1.0, 1.0, 0.0], [1.0, 5.0, 0.0]])
+    transport = sim.open_sim_transport(SimConfig(agent_model="auv", seed=6), starts, None, realtime=False)
+    fastest = 0.0
+    with transport:
+        transport.connect()
+        transport.takeoff(1.0, 1.0)
+        transport.advance(1.2)
+        velocity = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
+        for k in range(300):
+            goal = np.array([[13.0, 1.0, 1.0], [1.0 + 3.0 * k * 0.1, 5.0, 1.0]])
+            transport.send(References(goal, velocity, np.zeros_like(goal)))
+            transport.advance(0.1)
+            fastest = max(fastest, np.linalg.norm(transport.states().velocities, axis=1).max())
+    print(f"fastest AUV: {fastest:.3f} m/s")
+    assert 1.3 < fastest <= design.max_surge_speed_m_s

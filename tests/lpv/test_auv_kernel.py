@@ -13,8 +13,9 @@ from sim.point_mass import LEVEL_OUT_S, SHUTDOWN_S
 STARTS = np.array([[1.0, 1.0, 0.0], [3.0, 1.0, 0.0], [2.0, 2.5, 0.0], [0.5, 2.0, 0.0], [3.5, 2.8, 0.0]])
 TICK_S = 0.02  # the ground station's 50 Hz
 # The two differ by round-off (numpy interpolates over the whole grid through BLAS, the kernel over the cell's
-# corners), which the closed loop's transients amplify. Measured over the flight below (seed 5): reported positions
-# and velocities 7.0e-12 m, m/s; plant and controller states 1.6e-10 (a yaw rate, rad/s), inputs 5.0e-10 N, N m.
+# corners), which the closed loop's transients amplify. Measured over the flight below (seed 5), the station keeping
+# and the thrust cap included: reported positions and velocities 1.6e-13 m, m/s; plant and controller states
+# 2.8e-11, the station keeping's heading 3.6e-13 rad, inputs 3.7e-11 N, N m.
 # The pitch's buoyancy couple 1 % too large moves the positions by 2.4 cm. (Over longer flights an AUV turning
 # below its surge grid can amplify round-off to centimetres for a second: the numpy loop does so to a 1e-12 nudge.)
 REPORTED_ROUND_OFF = 5e-11
@@ -89,13 +90,15 @@ def fly(transport, observe) -> None:
 
 
 def flight_record(transport) -> dict[str, list[np.ndarray]]:
-    """Every tick's plant states, controller states, inputs, path headings, reported positions, velocities and modes."""
-    record = {name: [] for name in ("states", "inner", "outer", "inputs", "heading", "position", "velocity", "mode")}
+    """Every tick's plant states, controller states, inputs, path and station-keeping headings, reported positions,
+    velocities and modes."""
+    record = {name: [] for name in ("states", "inner", "outer", "inputs", "heading", "hold", "position", "velocity", "mode")}
 
     def observe(swarm, _what):
         tracking = swarm.tracking
         for name, array in (("states", tracking.states), ("inner", tracking.inner_states), ("outer", tracking.outer_states),
-                            ("inputs", tracking.inputs), ("heading", tracking.path_heading), ("position", swarm.position),
+                            ("inputs", tracking.inputs), ("heading", tracking.path_heading), ("hold", tracking.hold_heading),
+                            ("position", swarm.position),
                             ("velocity", swarm.velocity), ("mode", swarm.mode)):
             record[name].append(array.copy())
 
@@ -128,7 +131,7 @@ def test_the_compiled_step_flies_every_mode_as_the_numpy_cascade_does(flights):
     compiled, reference = flights
     for name in ("position", "velocity"):
         np.testing.assert_allclose(compiled[name], reference[name], rtol=0, atol=REPORTED_ROUND_OFF, err_msg=name)
-    for name in ("states", "inner", "outer", "inputs", "heading"):
+    for name in ("states", "inner", "outer", "inputs", "heading", "hold"):
         np.testing.assert_allclose(compiled[name], reference[name], rtol=0, atol=LOOP_ROUND_OFF, err_msg=name)
     assert np.array_equal(compiled["mode"], reference["mode"])
 
