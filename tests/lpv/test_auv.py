@@ -1,6 +1,7 @@
 """Specification of the Hippocampus AUV (3.13), its cascaded LPV controller (Figure 3.12) and the spiral of Figure 3.16."""
 
 import argparse
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -155,16 +156,23 @@ def test_a_changed_design_file_no_longer_matches_the_cache(tmp_path):
     assert cached_digest(DEFAULT_AUV_CONTROLLER_FILE) != design_digest(path)  # load_cascade would rebuild it
 
 
-def stream_line(seed, seconds):
-    """Three AUVs take off, then follow references rising along x at 0.3 m/s; returns (positions, references) at the end."""
-    starts = np.array([[1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [1.0, 3.0, 0.0]])
+@contextmanager
+def launched_auvs(seed, starts):
+    """AUVs resting at starts (N, 3) behind the transport, launched 1 m up by the commander (1.2 s)."""
     transport = sim.open_sim_transport(SimConfig(agent_model="auv", seed=seed), starts, None, realtime=False)
-    velocity = np.tile([0.3, 0.0, 0.05], (3, 1))
     with transport:
         transport.connect()
         transport.takeoff(1.0, 1.0)
         for _ in range(12):
             transport.advance(0.1)
+        yield transport
+
+
+def stream_line(seed, seconds):
+    """Three AUVs take off, then follow references rising along x at 0.3 m/s; returns (positions, references) at the end."""
+    starts = np.array([[1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [1.0, 3.0, 0.0]])
+    velocity = np.tile([0.3, 0.0, 0.05], (3, 1))
+    with launched_auvs(seed, starts) as transport:
         for k in range(int(round(seconds / 0.1))):
             goal = starts + [0.0, 0.0, 1.0] + velocity * k * 0.1
             transport.send(References(goal, velocity, np.zeros_like(goal)))
@@ -204,12 +212,7 @@ def hold(seed, offsets, seconds, step_at=None, step=None):
     """AUVs launched 1 m up, then streamed a resting reference at offsets (N, 3) from where they are (moved by step
     at step_at s if given) at 10 Hz; returns times (K,), distances to the references (K, N) and speeds (K, N)."""
     starts = np.array([[1.0 + 3.0 * k, 1.0, 0.0] for k in range(len(offsets))])
-    transport = sim.open_sim_transport(SimConfig(agent_model="auv", seed=seed), starts, None, realtime=False)
-    with transport:
-        transport.connect()
-        transport.takeoff(1.0, 1.0)
-        for _ in range(12):
-            transport.advance(0.1)
+    with launched_auvs(seed, starts) as transport:
         goal = transport.states().true_positions + offsets
         times, distances, speeds = [], [], []
         for k in range(int(round(seconds / 0.1))):
@@ -248,13 +251,8 @@ def test_a_step_in_a_resting_reference_is_closed_and_held():
 def test_an_auv_never_exceeds_the_hulls_maximum_speed():
     """A point 12 m away and a reference moving at 3 m/s: the thrust and the commanded speed stop at v_xB max = 1.5 m/s."""
     design = load_auv_design()
-    starts = np.array([[1.0, 1.0, 0.0], [1.0, 5.0, 0.0]])
-    transport = sim.open_sim_transport(SimConfig(agent_model="auv", seed=6), starts, None, realtime=False)
     fastest = 0.0
-    with transport:
-        transport.connect()
-        transport.takeoff(1.0, 1.0)
-        transport.advance(1.2)
+    with launched_auvs(6, np.array([[1.0, 1.0, 0.0], [1.0, 5.0, 0.0]])) as transport:
         velocity = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
         for k in range(300):
             goal = np.array([[13.0, 1.0, 1.0], [1.0 + 3.0 * k * 0.1, 5.0, 1.0]])
