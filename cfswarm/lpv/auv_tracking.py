@@ -116,7 +116,8 @@ class AuvTrackingLoop:
         lies ahead of (the sign of the along error, which changes only where the thrust is zero) at it, so
         a vertical error is closed in climbing legs, each ending at the foot of the perpendicular; within
         HOLD_RADIUS_M it eases to level (quadratically, so it rests near level). The thrust is a critically
-        damped spring along the body axis on the error and the reference's velocities (N, 3).
+        damped spring along the body axis on the error and the reference's velocities (N, 3); a point astern
+        takes reverse thrust, which assumes Hippocampus's propellers run both ways (the thesis does not say).
         """
         errors = references - self.states[:, POSITION]
         attitude = self.states[:, ATTITUDE]
