@@ -76,7 +76,14 @@ def margin(criteria: tuple[Criterion, ...]) -> float:
 
 def warm_up(task: FlightTask) -> None:
     """Fly a short version of `task` so this process has loaded (or compiled) every numba kernel before real flights."""
-    short = (("mission.duration_s", WARM_UP_DURATION_S), ("mission.success.window_s", WARM_UP_DURATION_S / 2))
-    row = run_flight(dataclasses.replace(task, flight=-1, values=task.values + short))
+    row = run_flight(warm_up_task(task))
     if row["error"] is not None:
         raise RuntimeError(f"the warm-up flight failed: {row['error']}")
+
+
+def warm_up_task(task: FlightTask) -> FlightTask:
+    """`task` flown for WARM_UP_DURATION_S of flocking, its success window and any lattice switch's hold within it."""
+    short = (("mission.duration_s", WARM_UP_DURATION_S), ("mission.success.window_s", WARM_UP_DURATION_S / 2))
+    if isinstance(task.raw.get("flocking", {}).get("switch"), dict):  # a switch that cannot happen is refused
+        short += (("flocking.switch.hold_s", WARM_UP_DURATION_S / 2),)
+    return dataclasses.replace(task, flight=-1, values=task.values + short)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cfswarm.campaign import mission_file
-from cfswarm.campaign.flight import margin
+from cfswarm.campaign.flight import margin, warm_up_task
 from cfswarm.campaign.spec import load_campaign
 from cfswarm.campaign.summary import wilson
 from cfswarm.campaign.sweep import combinations
@@ -69,3 +69,14 @@ def test_every_builtin_mission_survives_the_mission_writer(name, tmp_path):
     assert tomllib.loads(path.read_text()) == raw
     assert path.read_text().startswith(f"# {name}, written back\n")
     parse_mission(tomllib.loads(path.read_text()), str(path), name, BUILTIN_DIR)
+
+
+@pytest.mark.parametrize("name", builtin_missions())
+def test_every_builtin_mission_s_warm_up_flight_is_a_valid_mission(name, tmp_path):
+    """Each worker's warm-up flies the campaign's mission for 2 s: Mission II's lattice switch (hold 2 s) was refused
+    in so short a flight, and every worker of its campaign failed to start."""
+    path = tmp_path / "warm.toml"
+    path.write_text(f'[campaign]\nmission = "{name}"\nseeds = [1]\n')
+    spec = load_campaign(path)
+    short = warm_up_task(spec.tasks()[0]).mission()
+    assert short.duration_s == 2.0
