@@ -11,6 +11,7 @@ import signal
 from types import FrameType, TracebackType
 
 SIGTERM_REASON = "SIGTERM: the ground station was told to stop"
+CTRL_C_REASON = "Ctrl-C from the pilot"
 
 
 class Terminated(KeyboardInterrupt):
@@ -19,6 +20,12 @@ class Terminated(KeyboardInterrupt):
 
 def _raise_terminated(signum: int, frame: FrameType | None) -> None:
     raise Terminated(SIGTERM_REASON)
+
+
+def interrupt_reason(interrupt: KeyboardInterrupt) -> str:
+    """Why the flight stopped, from the interrupt's type alone: a signal caught inside a codec (numpy reading a cached
+    .npz decodes its names as cp437) comes out with the codec's words in its message."""
+    return SIGTERM_REASON if isinstance(interrupt, Terminated) else CTRL_C_REASON
 
 
 class LandingSignals:

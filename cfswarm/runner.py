@@ -16,6 +16,7 @@ import numpy as np
 
 from cfswarm.control_loop import ControlLoop, field_sensor_rng, sense_field
 from cfswarm.graph import adjacency_matrix, algebraic_connectivity, min_separation
+from cfswarm.landing_signals import interrupt_reason
 from cfswarm.mission import Mission
 from cfswarm.navigation import SOURCE_SEEKING
 from cfswarm.record import Recorder
@@ -110,7 +111,7 @@ class MissionRunner:
             self._flock()
             completed = True
         except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM raised as cfswarm.landing_signals.Terminated
-            abort = str(exc) or "Ctrl-C from the pilot"
+            abort = interrupt_reason(exc)
         except SafetyAbort as exc:
             abort = str(exc)
         except Exception as exc:  # any failure of a backend or of the code lands the swarm, then is reported

@@ -14,7 +14,7 @@ from cfswarm.formation.mission_file import FormationMission, load_formation_miss
 from cfswarm.formation.network import COUPLED, DESIGNS, SEPARATED
 from cfswarm.formation.record import FormationRecorder
 from cfswarm.formation.verdict import FormationOutcome, error_norm, judge, summary_lines
-from cfswarm.landing_signals import LandingSignals
+from cfswarm.landing_signals import LandingSignals, interrupt_reason
 from cfswarm.mission import MissionError
 
 if TYPE_CHECKING:
@@ -90,7 +90,7 @@ def command_fly_formation(args: argparse.Namespace, signals: LandingSignals) -> 
         outcome = judge(trace, mission.success, mission.offsets)
         ending = f"completed, {'met' if outcome.met else 'missed'}"
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM (Terminated): the record says so and ends whole
-        ending = f"aborted: {exc or 'Ctrl-C from the pilot'}"
+        ending = f"aborted: {interrupt_reason(exc)}"
         raise
     finally:
         signals.hold()

@@ -332,3 +332,27 @@ def test_sigterm_mid_flight_lands_every_drone_and_leaves_a_whole_record(tmp_path
     phases = table.column("phase").to_pylist()
     assert phases[-1] == "done" and "land" in phases
     assert np.all(table.column("true_z").to_numpy()[-3:] < 0.05)
+
+
+def test_the_abort_reason_of_a_signal_comes_from_its_type_even_when_a_codec_rewrote_its_message():
+    """A SIGTERM that lands while numpy reads a cached .npz is raised inside zipfile's cp437 decoding, which prefixes
+    its message ("decoding with 'cp437' codec failed (Terminated: ...)"): a formation record then said so."""
+    import codecs
+
+    from cfswarm.landing_signals import CTRL_C_REASON, SIGTERM_REASON, Terminated, interrupt_reason
+
+    def decode(data, errors="strict"):
+        raise Terminated(SIGTERM_REASON)
+
+    def search(name):
+        return codecs.CodecInfo(None, decode, name="cfswarm-interrupted") if name == "cfswarm_interrupted" else None
+
+    codecs.register(search)
+    try:
+        with pytest.raises(Terminated) as caught:
+            b"x".decode("cfswarm_interrupted")
+    finally:
+        codecs.unregister(search)
+    assert str(caught.value) != SIGTERM_REASON  # the codec's words are in it
+    assert interrupt_reason(caught.value) == SIGTERM_REASON
+    assert interrupt_reason(KeyboardInterrupt()) == CTRL_C_REASON
