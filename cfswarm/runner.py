@@ -16,6 +16,7 @@ import numpy as np
 
 from cfswarm.control_loop import ControlLoop, field_sensor_rng, sense_field
 from cfswarm.graph import adjacency_matrix, algebraic_connectivity, min_separation
+from cfswarm.landing_order import landing_spots, landing_waves
 from cfswarm.landing_signals import interrupt_reason
 from cfswarm.mission import Mission
 from cfswarm.navigation import SOURCE_SEEKING
@@ -283,14 +284,18 @@ class MissionRunner:
             return np.ones(n, dtype=bool)
         self._set_phase("land")
         try:
-            self.transport.land(self.mission.land_duration_s)
-            deadline = self.transport_time() + self.mission.land_duration_s + LAND_MARGIN_S
-            while self.transport_time() < deadline:
-                self.transport.advance(self.dt)
-                state = self._safe_state()
-                self._record_tick(state, self.hold, None)
-                if not self.transport.flying().any():
-                    break
+            positions, waves = self._landing_waves()
+            if len(waves) > 1:
+                order = "; then ".join(str(np.flatnonzero(wave).tolist()) for wave in waves)
+                self._event("info", f"landing in {len(waves)} waves, the lowest first (drones above others): {order}")
+            margin = self.mission.safety.geofence_margin_m
+            spots = landing_spots(positions, waves, self.mission.arena_min[:2] + margin,
+                                  self.mission.arena_max[:2] - margin)
+            hover = References.hold(np.nan_to_num(np.column_stack([spots, positions[:, 2]])))  # a later wave's: at its spot
+            for k, wave in enumerate(waves):
+                self.transport.land(self.mission.land_duration_s, None if len(waves) == 1 else wave)
+                waiting = np.logical_or.reduce(waves[k + 1:]) if k + 1 < len(waves) else np.zeros(n, dtype=bool)
+                self._await_touchdown(wave, hover, waiting)
             still = self.transport.flying()
             if still.any():
                 self._event("error", f"drones {np.flatnonzero(still).tolist()} did not land in time: emergency stop")
@@ -304,6 +309,29 @@ class MissionRunner:
             self._event("error", f"landing failed ({type(exc).__name__}: {exc}): emergency stop")
             self.transport.emergency_stop()
             return np.zeros(n, dtype=bool)
+
+    def _landing_waves(self) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The drones' estimated positions (N, 3) as the landing begins and the waves they land in
+        (cfswarm.landing_order); all in one wave when the states cannot be read. Read without the field
+        sensor, whose random draws belong to the ticks it measures."""
+        flying = self.transport.flying()
+        try:
+            positions = self.transport.states().positions
+        except Exception:  # the link may be gone at the very end: land what flies, at once
+            return np.full((flying.shape[0], 3), np.nan), [flying]
+        return positions, landing_waves(positions, flying)
+
+    def _await_touchdown(self, wave: np.ndarray, hover: References, waiting: np.ndarray) -> None:
+        """Fly the land phase until the drones of wave are down (or land_duration_s + LAND_MARGIN_S), the drones
+        waiting for a later wave hovering at their own height over the spot they will land on."""
+        deadline = self.transport_time() + self.mission.land_duration_s + LAND_MARGIN_S
+        while self.transport_time() < deadline:
+            if waiting.any():
+                self.transport.send(hover, waiting)
+            self.transport.advance(self.dt)
+            self._record_tick(self._safe_state(), self.hold, None)
+            if not (self.transport.flying() & wave).any():
+                break
 
     def _record_tick(self, state: SwarmState, refs: References, health: LinkHealth | None,
                      gradient: np.ndarray | None = None, pairs: np.ndarray | None = None,
