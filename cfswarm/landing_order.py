@@ -51,10 +51,10 @@ def landing_spots(positions: np.ndarray, waves: list[np.ndarray], low: np.ndarra
     offsets = (RINGS[:, None, None] * clearance_m * np.stack([np.cos(BEARINGS), np.sin(BEARINGS)], -1)[None]).reshape(-1, 2)
     for wave in waves:
         for i in np.flatnonzero(wave & np.all(np.isfinite(spots), axis=1)):  # once, at landing: not a control tick
-            if taken.shape[0] and np.hypot(*(taken - spots[i]).T).min() < clearance_m:
+            if taken.shape[0] and np.linalg.norm(taken - spots[i], axis=1).min() < clearance_m:
                 candidates = spots[i] + offsets
                 inside = np.all((candidates >= low) & (candidates <= high), axis=1)
-                gaps = np.hypot(*(candidates[:, None] - taken[None]).transpose(2, 0, 1)).min(axis=1)
+                gaps = np.linalg.norm(candidates[:, None] - taken[None], axis=-1).min(axis=1)
                 free = np.flatnonzero(inside & (gaps >= clearance_m))
                 if free.size:
                     spots[i] = candidates[free[0]]  # rings run outwards: the first free one is the nearest ring

@@ -141,13 +141,14 @@ class MissionRunner:
         if self.out is not None:
             print(text, file=self.out, flush=True)
 
-    def _event(self, level: str, text: str, agent: int | None = None) -> None:
+    def _event(self, level: str, text: str, agent: int | None = None, said: bool = False) -> None:
+        """Record (and show in the viewer) an event; warnings, errors, phases and `said` info are also printed."""
         event = Event(self.transport_time(), level, text, agent)
         self.events.append(event)
         self.pending_events.append(event)
         if self.viz is not None:
             self.viz.log_event(event)
-        if level != "info" or text.startswith("phase"):
+        if said or level != "info" or text.startswith("phase"):
             self._say(f"[{event.t:7.2f} s] {level}: {text}")
 
     def transport_time(self) -> float:
@@ -246,8 +247,7 @@ class MissionRunner:
             health = self.transport.health()
             step = self.loop.step(state, health)
             if step.switched:
-                self._event("info", self.loop.switch.switch.describe())
-                self._say(f"[{state.t:7.2f} s] {self.loop.switch.switch.describe()}")
+                self._event("info", self.loop.switch.switch.describe(), said=True)
             verdict = step.verdict
             for event in verdict.events:
                 self._event(event.level, event.text, event.agent)
@@ -287,14 +287,16 @@ class MissionRunner:
             positions, waves = self._landing_waves()
             if len(waves) > 1:
                 order = "; then ".join(str(np.flatnonzero(wave).tolist()) for wave in waves)
-                self._event("info", f"landing in {len(waves)} waves, the lowest first (drones above others): {order}")
+                self._event("info", f"landing in {len(waves)} waves, the lowest first (drones above others): {order}",
+                            said=True)
             margin = self.mission.safety.geofence_margin_m
             spots = landing_spots(positions, waves, self.mission.arena_min[:2] + margin,
                                   self.mission.arena_max[:2] - margin)
             hover = References.hold(np.nan_to_num(np.column_stack([spots, positions[:, 2]])))  # a later wave's: at its spot
-            for k, wave in enumerate(waves):
+            waiting = np.logical_or.reduce(waves)
+            for wave in waves:
                 self.transport.land(self.mission.land_duration_s, None if len(waves) == 1 else wave)
-                waiting = np.logical_or.reduce(waves[k + 1:]) if k + 1 < len(waves) else np.zeros(n, dtype=bool)
+                waiting &= ~wave
                 self._await_touchdown(wave, hover, waiting)
             still = self.transport.flying()
             if still.any():
