@@ -26,7 +26,8 @@ def add_certify_parser(subparsers: argparse._SubParsersAction) -> argparse.Argum
 
 def run_certify(args: argparse.Namespace) -> int:
     """Print the Theorem 5.1 certificate of a mission; exit 0 if it holds, 1 if not, 2 bad mission, 3 no certificate."""
-    from cfswarm.flocking_certificate import certify_mission
+    from cfswarm.flocking_certificate import certify
+    from cfswarm.mission import load_mission
     from cfswarm.lpv.certificate import IdentificationError
     from cfswarm.lpv.errors import LmiInfeasibleError, SolverFailedError
     from cfswarm.lpv.lmi import DEFAULT_SOLVER
@@ -39,7 +40,8 @@ def run_certify(args: argparse.Namespace) -> int:
         print(f"--seed must be a non-negative integer, got {args.seed}", file=sys.stderr)
         return 2
     try:
-        certificate = certify_mission(args.mission, gamma=args.gamma, seed=args.seed, solver=args.solver or DEFAULT_SOLVER)
+        mission = load_mission(args.mission)
+        certificate = certify(mission, gamma=args.gamma, seed=args.seed, solver=args.solver or DEFAULT_SOLVER)
     except ConfigError as exc:
         print(f"bad mission: {exc}", file=sys.stderr)
         return 2
@@ -47,4 +49,7 @@ def run_certify(args: argparse.Namespace) -> int:
         print(f"cannot certify: {exc}", file=sys.stderr)
         return 3
     print(certificate.summary())
+    if mission.flocking.coupling == "virtual":
+        print("flocking.coupling = 'virtual': the filter flocks on its own (q, p), so the tracking error does not feed "
+              "back into it; Theorem 5.1 bounds the measured coupling of (5.27), which this mission does not fly")
     return 0 if certificate.holds else 1

@@ -26,7 +26,7 @@ from cfswarm.lpv.certificate import (
 from cfswarm.lpv.l2_gain import lti_l2_gain
 from cfswarm.lpv.lmi import DEFAULT_SOLVER
 from cfswarm.lpv.state_space import StateSpace
-from cfswarm.mission import Mission, load_mission
+from cfswarm.mission import Mission
 from cfswarm.swarm_state import References
 from firmware_params import load_param_file
 
@@ -134,8 +134,3 @@ def certify(mission: Mission, gamma: float | None = None, seed: int = 1, solver:
         laplacian_norm=laplacian_norm_bound(mission.n_agents, dimension),
         gamma_source=source,
     )
-
-
-def certify_mission(name_or_path: str, gamma: float | None = None, seed: int = 1, solver: str = DEFAULT_SOLVER) -> FlockingCertificate:
-    """Load a mission (file or built-in name) and certify it."""
-    return certify(load_mission(name_or_path), gamma=gamma, seed=seed, solver=solver)

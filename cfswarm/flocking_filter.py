@@ -5,6 +5,15 @@ navigational term from the mission's gamma-agent law on the field gradient (true
 from neighbours, Algorithms 2/3). The filter's (q, p, p_dot) are the drones' position, velocity
 and acceleration references. Everything is arrays over agents.
 
+Coupling of the two layers:
+- "measured" (default): (5.27) as written, the lattice, damping and navigation act on the
+  agents' measured (x, v). An agent that lags its reference feeds the lag back into the flock.
+- "virtual": they act on the virtual layer's own (q, p), which is then the point-mass flock of
+  (5.3); the agents' positions and readings enter only the field estimate, carried from x to q
+  by the fit's own second-order Taylor model (Algorithm 2), Psi(q) and g(q) = g(x) + H (q - x),
+  and the radio reach. For agents that lag seconds behind their references (AUVs that must turn to move
+  sideways), whose lag fed back through (5.27) keeps the flock from coming to rest.
+
 Navigation modes:
 - "per_agent" (default): every agent applies the mission law to its own gradient estimate at its
   own measured position (Algorithm 2/3 step 3). This is what the flight experiment does and
@@ -34,6 +43,7 @@ from cfswarm.sim_config import PeerRadioConfig
 from cfswarm.swarm_state import References, SwarmState
 
 NAVIGATION_MODES = ("per_agent", "shared")
+COUPLING_MODES = ("measured", "virtual")  # what the virtual layer's terms act on: the agents' (x, v) or its own (q, p)
 ALIGNMENT_MODES = ("velocity", "reference")  # what (5.3) matches: velocities, or each one relative to its own p_ref
 OWN_SAMPLES = 4  # an agent's own readings kept for its fit, spaced memory_s / OWN_SAMPLES apart
 GRADIENT_MODES = ("estimated", "true")
@@ -60,6 +70,7 @@ class FlockingParams:
     prior_weight: float = 0.0  # weight of an agent's previous estimate in its fit (0: none, the thesis's fit)
     peer_radio: PeerRadioConfig | None = None  # None: the fit uses the neighbours' values as the ground station holds them
     alignment: str = "velocity"  # "reference": level monitoring matches velocities relative to each agent's own p_ref
+    coupling: str = "measured"  # "virtual": the layer's terms act on its own (q, p), see the module's docstring
 
 
 @dataclass(frozen=True)
@@ -84,6 +95,7 @@ class FilterGains(NamedTuple):
     hessian_mode: int
     per_agent: bool
     relative_alignment: bool  # per agent: (5.3) matches velocities relative to each agent's own p_ref
+    virtual: bool  # coupling "virtual": the estimate is carried from the measured x to the virtual q
     gradient_needed: int
     hessian_needed: int
     prior_weight: float
@@ -99,8 +111,9 @@ class FilterGains(NamedTuple):
 class TickArrays(NamedTuple):
     """One tick's arrays: what it starts from and the buffers it writes.
 
-    In: the K agents with a valid state (x, v (K, m), signed psi (K,), their agent numbers index
-    (K,)), the candidate alpha pairs (P, 2) among them, the points of their gradient fit
+    In: the K agents with a valid state (x, v (K, m) the layer acts on: measured, or the virtual
+    (q, p) with coupling "virtual"; where they measured (K, m); signed psi (K,), their agent numbers
+    index (K,)), the candidate alpha pairs (P, 2) among them, the points of their gradient fit
     (FitPoints' fields), and the signed field's gradient (K, m) and Hessian (K, m, m), true where
     the mission grants them, else buffers the tick fills. Out: the alpha pairs (P, 2) and their
     a_ij (P,) (the first `count` rows), the position, velocity and acceleration references and
@@ -109,6 +122,7 @@ class TickArrays(NamedTuple):
 
     x: np.ndarray
     v: np.ndarray
+    measured: np.ndarray
     signed_psi: np.ndarray
     index: np.ndarray
     candidates: np.ndarray
@@ -151,7 +165,7 @@ class FlockingFilter:
         pot = params.potential
         self.gains = FilterGains(
             params.gradient == "estimated", HESSIAN_MODES.index(params.hessian), params.navigation == "per_agent",
-            params.alignment == "reference", minimum_neighbours(params.dimension, False),
+            params.alignment == "reference", params.coupling == "virtual", minimum_neighbours(params.dimension, False),
             minimum_neighbours(params.dimension, True),
             params.prior_weight, pot.r, params.c, params.c1, params.c2, params.max_speed, height, field.sign,
         )
@@ -200,32 +214,48 @@ class FlockingFilter:
         everyone = np.count_nonzero(state.valid) == n
         rows = slice(None) if everyone else np.flatnonzero(state.valid)
         index = np.arange(n) if everyone else rows
-        x = np.array(state.positions[rows, :m], dtype=float)  # fresh, writable copies: the tick's argument
-        v = np.array(state.velocities[rows, :m], dtype=float)  # types stay the same all flight, so it never recompiles
+        measured = np.array(state.positions[rows, :m], dtype=float)  # fresh, writable copies: the tick's argument
         params = self.params
+        if self.gains.virtual:
+            x, v = self.q[rows].copy(), self.p[rows].copy()
+        else:  # types stay the same all flight, so it never recompiles
+            x, v = measured, np.array(state.velocities[rows, :m], dtype=float)
         pot = params.potential
         sign = self.field.sign
         signed_psi = np.ascontiguousarray(sign * state.psi[rows], dtype=float)
         estimate = self.gains.estimate
-        comm_pairs = neighbour_pairs(x, params.comm_range) if estimate else NO_PAIRS
-        # the alpha pairs are those within r; when r is inside the communication range they are among its pairs
-        candidates = comm_pairs if estimate and params.comm_range >= pot.r else neighbour_pairs(x, pot.r)
+        comm_pairs = neighbour_pairs(measured, params.comm_range) if estimate else NO_PAIRS
+        candidates = self._candidates(x, measured, comm_pairs)
         gradient, hessian = self._known_field(x)
-        fit_x, fit_psi, fit_pairs = x, signed_psi, comm_pairs
+        fit_x, fit_psi, fit_pairs = measured, signed_psi, comm_pairs
         if self.radio is not None:  # the neighbours' values as their last P2P packets, each agent's own points
-            self.radio.tick(state.t, x, signed_psi, index)
-            fit_x, fit_psi, fit_pairs = self.radio.extend(x, signed_psi, index, params.comm_range)
+            self.radio.tick(state.t, measured, signed_psi, index)
+            fit_x, fit_psi, fit_pairs = self.radio.extend(measured, signed_psi, index, params.comm_range)
         # position, velocity, acceleration references and gradient in one allocation: block
-        tick = TickArrays(x, v, signed_psi, index, candidates, fit_x, fit_psi, fit_pairs, gradient, hessian,
+        tick = TickArrays(x, v, measured, signed_psi, index, candidates, fit_x, fit_psi, fit_pairs, gradient, hessian,
                           np.empty(candidates.shape, dtype=np.intp), np.empty(candidates.shape[0]),
                           np.zeros((4, n, 3)), np.zeros(n, dtype=bool))
         count = _tick(dt, tuple(tick), *self._resident)
-        self.memory.remember(state.t, x, signed_psi, index)  # after the fit used the older samples
+        self.memory.remember(state.t, measured, signed_psi, index)  # after the fit used the older samples
         pairs = tick.pairs[:count]
         block = tick.block
         references = References(block[0], block[1], block[2])
         return FilterOutput(references, block[3], pairs if everyone else index[pairs], tick.weights[:count],
                             tick.gradient_ok)
+
+    def _candidates(self, x: np.ndarray, measured: np.ndarray, comm_pairs: np.ndarray) -> np.ndarray:
+        """The candidate alpha pairs (P, 2): within r of each other where the layer acts (x), and, when the agents
+        estimate, within radio reach where they are (measured); the tick keeps those within r."""
+        pot, params = self.params.potential, self.params
+        if not self.gains.estimate:
+            return neighbour_pairs(x, pot.r)
+        if not self.gains.virtual:  # r inside the communication range: the alpha pairs are among its pairs
+            return comm_pairs if params.comm_range >= pot.r else neighbour_pairs(x, pot.r)
+        pairs = neighbour_pairs(x, pot.r)
+        gaps = measured[pairs[:, 0]] - measured[pairs[:, 1]]
+        reached = pairs[np.einsum("ij,ij->i", gaps, gaps) <= params.comm_range**2]
+        reached.setflags(write=False)  # read-only like neighbour_pairs': one array type for the compiled tick
+        return reached
 
     def _known_field(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The signed field's true gradient (K, m) and Hessian (K, m, m) where the mission grants them, else buffers for the tick."""
@@ -412,6 +442,7 @@ def _step(dt, tick, state, prior, gamma, gains, lattice, law):
             count += 1
     gradient = tick.gradient
     hessian = tick.hessian
+    psi = tick.signed_psi  # the readings the law acts on: where the agents measured, or carried to q
     gradient_ok = np.ones(k, dtype=np.bool_)
     if gains.estimate:
         fit = FitPoints(tick.fit_positions, tick.fit_psi, tick.fit_pairs)
@@ -433,6 +464,8 @@ def _step(dt, tick, state, prior, gamma, gains, lattice, law):
         gradient_ok[:] = fitted.gradient_ok[:k]
         if options.hessian:  # a true Hessian is not overwritten
             hessian[:] = fitted.hessian[:k]
+        if gains.virtual:
+            psi = _carry_to_virtual(x, tick.measured, hessian, gradient, psi)
     if gains.hessian_mode == HESSIAN_IDENTITY or (gains.hessian_mode == HESSIAN_ESTIMATED and not gains.estimate):
         for i in range(k):
             for row in range(m):
@@ -442,12 +475,32 @@ def _step(dt, tick, state, prior, gamma, gains, lattice, law):
     matched = circulation_frame(law, gradient, v) if gains.per_agent and gains.relative_alignment else v  # (5.3)'s
     interaction_into(x, matched, pairs[:count], lattice, u, tick.weights[:count])
     if gains.per_agent:
-        add_accelerations(law, tick.signed_psi, gradient, hessian, v, u)
+        add_accelerations(law, psi, gradient, hessian, v, u)
     elif k > 0:  # the shared gamma-agent needs at least one measurement to move on
         following = GammaFollowing(gains.c1, gains.c2, gains.r, gains.max_speed, gains.hessian_mode != HESSIAN_IDENTITY)
-        follow_gamma_agent(dt, law, following, gamma, x, v, tick.signed_psi, gradient, hessian, u)
+        follow_gamma_agent(dt, law, following, gamma, x, v, psi, gradient, hessian, u)
     _integrate(dt, tick, gradient_ok, u, state, gains)
     return count
+
+
+@inlined_kernel
+def _carry_to_virtual(q, x, hessian, gradient, psi):
+    """The K agents' readings psi (K,) and fitted gradients (K, m) at their measured x (K, m) carried to their virtual
+    q (K, m) by the fit's own Taylor model (coupling "virtual"): returns psi + g.e + e.H e / 2 with e = q - x, and
+    turns the gradients into g + H e in place, with the Hessians (K, m, m) of the fit."""
+    k, m = q.shape
+    carried = np.empty(k)
+    for i in range(k):
+        value = psi[i]
+        for row in range(m):
+            offset = q[i, row] - x[i, row]
+            curvature = 0.0
+            for col in range(m):
+                curvature += hessian[i, row, col] * (q[i, col] - x[i, col])
+            value += offset * (gradient[i, row] + 0.5 * curvature)
+            gradient[i, row] += curvature
+        carried[i] = value
+    return carried
 
 
 @inlined_kernel

@@ -18,7 +18,7 @@ from cfswarm.estimation import minimum_neighbours
 from cfswarm.fields import GaussianField, QuadraticField, ScalarField, SumField
 from cfswarm.flocking import PairPotential
 from cfswarm.lattice_switch import LatticeSwitch
-from cfswarm.flocking_filter import (ALIGNMENT_MODES, GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, OWN_SAMPLES,
+from cfswarm.flocking_filter import (ALIGNMENT_MODES, COUPLING_MODES, GRADIENT_MODES, HESSIAN_MODES, NAVIGATION_MODES, OWN_SAMPLES,
                                      FlockingParams)
 from cfswarm.navigation import LEVEL_MONITORING, LEVEL_TRACKING, MISSION_KINDS, SOURCE_SEEKING, MissionLaw
 from cfswarm.sim_config import DEFAULT_LATENCY_S, DEFAULT_LOSS, DEFAULT_RATE_HZ, PeerRadioConfig
@@ -174,6 +174,7 @@ class Mission:
                 "d": pot.d, "r": pot.r, "epsilon": pot.epsilon, "h": pot.h, "a": pot.a, "b": pot.b, "c": f.c,
                 "c1": f.c1, "c2": f.c2, "mu": self.law.mu, "beta": self.law.beta, "max_speed": f.max_speed,
                 "memory_s": f.memory_s, "prior_weight": f.prior_weight, "alignment": f.alignment,
+                "coupling": f.coupling,
                 **_peer_radio_in_force(self.sim.peer_radio), **_switch_in_force(self.lattice_switch)}
 
     def with_overrides(self, *, seed: int | None = None, duration_s: float | None = None,
@@ -483,7 +484,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     field_ = _parse_field(source, raw, arena_min, arena_max, height)
 
     fsec = _sub(source, raw, "flocking", {"d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range",
-                                          "memory_s", "prior_weight", "alignment", "switch"})
+                                          "memory_s", "prior_weight", "alignment", "coupling", "switch"})
     d = fsec.number("d", positive=True)
     r = fsec.number("r", 1.5 * d, positive=True)
     if r < d:
@@ -516,6 +517,12 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
     if alignment == "reference" and (kind != LEVEL_MONITORING or navigation != "per_agent"):
         raise fsec.error("alignment", "'reference' matches velocities relative to each agent's own p_ref of (5.21): "
                                       "it needs mission.kind = 'level_monitoring' and navigation = 'per_agent'")
+    coupling = fsec.choice("coupling", COUPLING_MODES, "measured")
+    if coupling == "virtual" and (gradient_mode, hessian_mode) != ("estimated", "estimated"):
+        raise fsec.error("coupling", "'virtual' carries each agent's reading and estimate from where it measured to "
+                                     "its virtual position by its own fit's Taylor model (g + H (q - x)); it needs "
+                                     f"mission.gradient = mission.hessian = 'estimated', got {gradient_mode!r} and "
+                                     f"{hessian_mode!r}")
 
     ssec = _sub(source, raw, "safety", set(SafetyLimits.__dataclass_fields__))
     defaults = SafetyLimits()
@@ -588,7 +595,7 @@ def parse_mission(raw: dict, source: str, name: str, base_dir: Path | None) -> M
                                     "Algorithm 2): every agent would fly on the identity stand-in; use 'identity', add "
                                     "agents or set flocking.memory_s")
     flocking = FlockingParams(**{**flocking.__dict__, "memory_s": memory_s, "prior_weight": prior_weight,
-                                 "peer_radio": sim.peer_radio, "alignment": alignment})
+                                 "peer_radio": sim.peer_radio, "alignment": alignment, "coupling": coupling})
     if mu is None:
         mu = default_mu(kind, field_, starts_arr, height, flocking.c + beta, safety.max_speed_mps, psi_ref)
     law = MissionLaw(kind, mu, beta, field_.sign * (psi_ref or 0.0), speed)

@@ -463,7 +463,8 @@ def _json_table(text: str, key: str) -> dict:
 
 
 IN_FORCE_MISSION_KEYS = ("navigation", "gradient", "hessian")
-IN_FORCE_FLOCKING_KEYS = ("d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range", "memory_s")
+IN_FORCE_FLOCKING_KEYS = ("d", "r", "epsilon", "h", "a", "b", "c", "c1", "c2", "mu", "beta", "comm_range", "memory_s",
+                          "coupling")
 
 
 def recorded_mission(raw: dict, source: str, in_force: dict | None = None) -> Mission:
