@@ -63,10 +63,13 @@ def test_the_three_missions_fly_twenty_agents_in_3d_on_the_thesis_fields_with_al
         np.testing.assert_allclose(mission.field.sources()[0], source)
         assert mission.field.value(np.array([[source[0] + 1.0, source[1], source[2]]]))[0] == pytest.approx(kappa)
         assert mission.psi_ref == psi_ref
-    assert load_mission("mission-iii-level-monitoring").sim.agent_model == "auv"
+    for name in fields:  # on the thesis's AUVs; I and II flock on the virtual layer's own (q, p)
+        assert load_mission(name).sim.agent_model == "auv"
+        assert load_mission(name).flocking.coupling == ("measured" if name.startswith("mission-iii") else "virtual")
 
 
 def test_mission_i_flock_comes_to_rest_at_the_3d_source_for_every_seed(tmp_path):
+    """On the AUVs, which hold their resting references within about 0.1 m (station keeping)."""
     for seed, (code, record, out) in fly_seeds(tmp_path, "mission-i-source-seeking", (1, 2, 3, 4, 5)).items():
         assert code == 0, f"seed {seed}: {out}"  # completed and its verdict met
         t, columns = flock_columns(record, ("true_x", "true_y", "true_z"))
@@ -75,7 +78,7 @@ def test_mission_i_flock_comes_to_rest_at_the_3d_source_for_every_seed(tmp_path)
         drift = np.linalg.norm(late[-1] - late[0], axis=-1) / 10.0  # 10 s of net motion, per agent
         assert np.all(drift < 0.05), (seed, drift)
         gaps = np.linalg.norm(late[:, :, None] - late[:, None], axis=-1) + np.eye(N) * 1e9
-        assert gaps.min() > 0.5, seed  # a lattice of d = 1 m round the source, no pile-up
+        assert gaps.min() > 0.45, seed  # a lattice of d = 1 m round the source (closest pair 0.7 m), no pile-up
 
 
 def test_mission_ii_switches_to_the_repulsive_lattice_on_the_surface_and_spreads_over_it(tmp_path):
