@@ -32,6 +32,7 @@ PHASES = ("connect", "configure", "preflight", "takeoff", "flock", "land", "done
 CONVERGENCE_TIMEOUT_S = 15.0
 SLOW_WARM_UP_S = 3.0
 LAND_MARGIN_S = 4.0
+SPOT_TOLERANCE_M = 0.1  # a later wave lands once each of its drones is this close (horizontally) over its spot
 PROGRESS_EVERY_S = 5.0
 
 
@@ -295,6 +296,8 @@ class MissionRunner:
             hover = References.hold(np.nan_to_num(np.column_stack([spots, positions[:, 2]])))  # a later wave's: at its spot
             waiting = np.logical_or.reduce(waves)
             for wave in waves:
+                if len(waves) > 1:  # a planar flock lands at once, each drone under itself
+                    self._await_spots(wave, hover, waiting)
                 self.transport.land(self.mission.land_duration_s, None if len(waves) == 1 else wave)
                 waiting &= ~wave
                 self._await_touchdown(wave, hover, waiting)
@@ -322,6 +325,32 @@ class MissionRunner:
         except Exception:  # the link may be gone at the very end: land what flies, at once
             return np.full((flying.shape[0], 3), np.nan), [flying]
         return positions, landing_waves(positions, flying)
+
+    def _await_spots(self, wave: np.ndarray, hover: References, waiting: np.ndarray) -> None:
+        """Hover the waiting drones until those of `wave` are within SPOT_TOLERANCE_M of their spots (an AUV turns
+        before it moves sideways, so it may still be on its way), or for as long as the farthest needs at the speed
+        cap plus land_duration_s + LAND_MARGIN_S; then it lands where it is, with a warning."""
+        spots = hover.position[:, :2]
+        limit = self.mission.safety.max_speed_mps
+        deadline = None
+        while True:
+            try:
+                state = self.transport.states()  # without the field sensor, whose draws belong to the ticks it measures
+            except Exception:  # the link may be gone: land what flies
+                return
+            off = np.hypot(*(state.positions[:, :2] - spots).T)
+            late = wave & state.valid & (off > SPOT_TOLERANCE_M)
+            if not late.any():
+                return
+            if deadline is None:
+                deadline = self.transport_time() + off[late].max() / limit + self.mission.land_duration_s + LAND_MARGIN_S
+            elif self.transport_time() >= deadline:
+                self._event("warning", f"drones {np.flatnonzero(late).tolist()} are {off[late].max():.2f} m from their "
+                                       "landing spots: landing where they are")
+                return
+            self.transport.send(hover, waiting)
+            self.transport.advance(self.dt)
+            self._record_tick(self._safe_state(), self.hold, None)
 
     def _await_touchdown(self, wave: np.ndarray, hover: References, waiting: np.ndarray) -> None:
         """Fly the land phase until the drones of wave are down (or land_duration_s + LAND_MARGIN_S), the drones

@@ -38,6 +38,15 @@ def flock_columns(record: str, names: tuple[str, ...]) -> tuple[np.ndarray, dict
     return columns.pop("t")[:, 0].astype(float), columns
 
 
+def land_gap(record: str) -> float:
+    """The closest two agents came (truly) while landing: a later wave waits over its spots until it is there (an AUV
+    turns before it moves sideways; seed 4 landed two 0.25 m apart when a wave went down on its way to them)."""
+    table = read(record)
+    land = table.column("phase").to_numpy(zero_copy_only=False).reshape(-1, N)[:, 0] == "land"
+    positions = np.stack([table.column(c).to_numpy().reshape(-1, N)[land] for c in ("true_x", "true_y", "true_z")], -1)
+    return float((np.linalg.norm(positions[:, :, None] - positions[:, None], axis=-1) + np.eye(N) * 1e9).min())
+
+
 def truth(columns: dict[str, np.ndarray]) -> np.ndarray:
     return np.stack([columns["true_x"], columns["true_y"], columns["true_z"]], axis=-1).astype(float)
 
@@ -79,6 +88,7 @@ def test_mission_i_flock_comes_to_rest_at_the_3d_source_for_every_seed(tmp_path)
         assert np.all(drift < 0.05), (seed, drift)
         gaps = np.linalg.norm(late[:, :, None] - late[:, None], axis=-1) + np.eye(N) * 1e9
         assert gaps.min() > 0.45, seed  # a lattice of d = 1 m round the source (closest pair 0.7 m), no pile-up
+        assert land_gap(record) > load_mission("mission-i-source-seeking").safety.min_separation_m, seed
 
 
 def test_mission_ii_switches_to_the_repulsive_lattice_on_the_surface_and_spreads_over_it(tmp_path):
