@@ -72,3 +72,13 @@ def test_a_bad_coupling_is_refused_naming_its_key(change, message):
     with pytest.raises(MissionError, match=message) as refused:
         parse_mission(raw, "<test>", "test", None)
     assert refused.value.key == "flocking.coupling"
+
+
+def test_certify_says_theorem_5_1_is_not_the_virtual_couplings_condition(capsys):
+    from cfswarm.cli import main
+
+    assert main(["certify", "--mission", "mission-i-source-seeking", "--gamma", "0.94"]) == 1  # as computed: not met
+    out = capsys.readouterr().out
+    assert "Theorem 5.1: c = 3.0000" in out and "flocking.coupling = 'virtual'" in out
+    assert main(["certify", "--mission", "source-seeking", "--gamma", "0.94"]) == 1
+    assert "coupling" not in capsys.readouterr().out
