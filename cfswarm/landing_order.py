@@ -45,18 +45,58 @@ def landing_spots(positions: np.ndarray, waves: list[np.ndarray], low: np.ndarra
                   clearance_m: float = LANDING_CLEARANCE_M) -> np.ndarray:
     """(N, 2) where each drone touches down: under it, unless a drone of an earlier wave (or one before it in its own)
     lands within clearance_m, then the nearest free spot on rings round it inside [low, high] (x, y); under it
-    when none is free. Drones of unknown position keep their (NaN) spot."""
+    when none is free. Drones of unknown position keep their (NaN) spot.
+
+    A spot is free when it lies clearance_m from every spot taken and the straight move to it at the drone's
+    height passes clearance_m from every other drone within clearance_m of that height: from the moves already
+    planned and from where the others are. The drones move at once, so two whose moves crossed could meet
+    (Mission I, seed 1029: 0.05 m); when no spot keeps the paths apart, the one that keeps them farthest.
+    """
     spots = positions[:, :2].copy()
+    known = np.all(np.isfinite(positions), axis=1)
     taken = np.empty((0, 2))
     offsets = (RINGS[:, None, None] * clearance_m * np.stack([np.cos(BEARINGS), np.sin(BEARINGS)], -1)[None]).reshape(-1, 2)
     for wave in waves:
-        for i in np.flatnonzero(wave & np.all(np.isfinite(spots), axis=1)):  # once, at landing: not a control tick
+        for i in np.flatnonzero(wave & known):  # once, at landing: not a control tick
             if taken.shape[0] and np.linalg.norm(taken - spots[i], axis=1).min() < clearance_m:
                 candidates = spots[i] + offsets
                 inside = np.all((candidates >= low) & (candidates <= high), axis=1)
                 gaps = np.linalg.norm(candidates[:, None] - taken[None], axis=-1).min(axis=1)
-                free = np.flatnonzero(inside & (gaps >= clearance_m))
-                if free.size:
-                    spots[i] = candidates[free[0]]  # rings run outwards: the first free one is the nearest ring
+                usable = np.flatnonzero(inside & (gaps >= clearance_m))
+                if usable.size:
+                    paths = path_clearance(positions[i], candidates[usable], positions, spots, known, i, clearance_m)
+                    clear = np.flatnonzero(paths >= clearance_m)
+                    spots[i] = candidates[usable[clear[0]] if clear.size else usable[np.argmax(paths)]]
             taken = np.vstack([taken, spots[i]])
     return spots
+
+
+def path_clearance(start: np.ndarray, ends: np.ndarray, positions: np.ndarray, spots: np.ndarray, known: np.ndarray,
+                   mover: int, clearance_m: float) -> np.ndarray:
+    """(C,) how close the horizontal moves from start (3,) to each of ends (C, 2) come to the others' moves, from
+    positions (N, 3) to spots (N, 2) (a drone not moving: its point), of the known drones within clearance_m of
+    its height; inf when none is."""
+    near = known & (np.abs(positions[:, 2] - start[2]) < clearance_m)
+    near[mover] = False
+    if not near.any():
+        return np.full(ends.shape[0], np.inf)
+    a, b = positions[near, :2], spots[near]  # (M, 2) the others' moves
+    return segment_distances(np.broadcast_to(start[:2], ends.shape)[:, None], ends[:, None], a[None], b[None]).min(axis=1)
+
+
+def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Distances between planar segments p0-p1 and q0-q1 (broadcast (..., 2)): 0 where they cross, else the
+    nearest of each one's ends to the other."""
+    def to_segment(point, a, b):
+        ab = b - a
+        length = np.einsum("...k,...k->...", ab, ab)
+        t = np.clip(np.einsum("...k,...k->...", point - a, ab) / np.where(length > 0.0, length, 1.0), 0.0, 1.0)
+        return np.linalg.norm(point - (a + t[..., None] * ab), axis=-1)
+
+    def side(a, b, c):
+        return np.sign((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
+
+    crossing = (side(p0, p1, q0) * side(p0, p1, q1) < 0) & (side(q0, q1, p0) * side(q0, q1, p1) < 0)
+    ends = np.minimum(np.minimum(to_segment(p0, q0, q1), to_segment(p1, q0, q1)),
+                      np.minimum(to_segment(q0, p0, p1), to_segment(q1, p0, p1)))
+    return np.where(crossing, 0.0, ends)

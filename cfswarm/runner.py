@@ -32,7 +32,7 @@ PHASES = ("connect", "configure", "preflight", "takeoff", "flock", "land", "done
 CONVERGENCE_TIMEOUT_S = 15.0
 SLOW_WARM_UP_S = 3.0
 LAND_MARGIN_S = 4.0
-SPOT_TOLERANCE_M = 0.1  # a later wave lands once each of its drones is this close (horizontally) over its spot
+SPOT_TOLERANCE_M = 0.15  # a wave lands once each of its drones is this close over its spot (an AUV holds a point to 0.15 m)
 PROGRESS_EVERY_S = 5.0
 
 
