@@ -92,8 +92,8 @@ def test_mission_i_flock_comes_to_rest_at_the_3d_source_for_every_seed(tmp_path)
 
 
 def test_mission_ii_switches_to_the_repulsive_lattice_on_the_surface_and_spreads_over_it(tmp_path):
-    """Seed 1: the switch within 15 s, once, in the record's events; lambda_2 falls after it (links break, Figure
-    5.7); the agents then cover the sphere (no hemisphere empty, closest pair near d = 6 m) at rest on it; and
+    """Seed 1: the switch within 25 s (at the AUVs' 0.4 m/s cap), once, in the record's events; lambda_2 falls after it (links break, Figure
+    5.7); the agents then cover the sphere (no hemisphere empty, closest pair near the switched d = 5.3 m) at rest on it; and
     the record replays bit for bit through the switch."""
     code, record, out = fly_seeds(tmp_path, "mission-ii-level-surface", (1,))[1]
     assert code == 0, out
@@ -101,7 +101,7 @@ def test_mission_ii_switches_to_the_repulsive_lattice_on_the_surface_and_spreads
     switched = [k for k, events in enumerate(columns["event"]) if any(e and "lattice switched" in e for e in events)]
     assert len(switched) == 1
     at = t[switched[0]] - t[0]
-    assert 5.0 < at < 15.0, at
+    assert 5.0 < at < 25.0, at
     lambda2 = columns["lambda2"][:, 0].astype(float)
     late = t >= t[-1] - 30.0
     assert lambda2[late].max() < 0.5 * lambda2[: switched[0] + 1].max()
