@@ -11,8 +11,8 @@ Coupling of the two layers:
 - "virtual": they act on the virtual layer's own (q, p), which is then the point-mass flock of
   (5.3); the agents' positions and readings enter only the field estimate, carried from x to q
   by the fit's own second-order Taylor model (Algorithm 2), Psi(q) and g(q) = g(x) + H (q - x),
-  and the radio reach. For agents that lag seconds behind their references (AUVs that must turn to move
-  sideways), whose lag fed back through (5.27) keeps the flock from coming to rest.
+  and the radio reach. For agents that lag seconds behind their references (AUVs, which turn
+  to move sideways): fed back through (5.27), that lag keeps the flock from coming to rest.
 
 Navigation modes:
 - "per_agent" (default): every agent applies the mission law to its own gradient estimate at its
