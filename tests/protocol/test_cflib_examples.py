@@ -322,7 +322,7 @@ def test_autonomous_sequence_high_level_flies_an_uploaded_figure_eight(tmp_path)
         cf.supervisor.send_arming_request(True)
         cf.high_level_commander.takeoff(1.0, TAKEOFF_S)
         hover = ARENA_CENTRE + [0.0, 0.0, 1.0]
-        assert wait_until(lambda: position.near(hover), TAKEOFF_S + 2.0), f"takeoff reached {position.position}"
+        assert wait_flight(server, lambda: position.near(hover), TAKEOFF_S + 2.0), f"takeoff reached {position.position}"
         with server.lock:
             start = np.array(swarm.hl.current_goal(0, swarm.t)[0][:3])
         cf.high_level_commander.start_trajectory(1, 1.0, relative_position=True)
@@ -333,7 +333,7 @@ def test_autonomous_sequence_high_level_flies_an_uploaded_figure_eight(tmp_path)
             with server.lock:
                 return 0 in swarm.hl.uploaded and bool(swarm.hl.finished[0])
 
-        assert wait_until(flying, EIGHT_S + 3.0, poll_s=0.05)
+        assert wait_flight(server, flying, EIGHT_S + 3.0, poll_s=0.05)
         x, y = figure_eight()
         s = np.linspace(0.0, 1.0, 801)
         curve = start + np.stack([x(s), y(s), np.zeros_like(s)], axis=1)
@@ -345,7 +345,7 @@ def test_autonomous_sequence_high_level_flies_an_uploaded_figure_eight(tmp_path)
         for axis, half in ((0, EIGHT_X_M), (1, EIGHT_Y_M)):
             assert path[:, axis].max() - start[axis] > half - 0.15 and start[axis] - path[:, axis].min() > half - 0.15
         cf.high_level_commander.land(0.0, LAND_S)
-        assert wait_until(lambda: swarm.truth_position[0, 2] == 0.0, LAND_S + 2.0)
+        assert wait_flight(server, lambda: swarm.truth_position[0, 2] == 0.0, LAND_S + 2.0)
         cf.high_level_commander.stop()
 
 
@@ -373,13 +373,14 @@ def fly_shared_sequence(scf, server, drone: int, legs: int = 4) -> None:
         return planned and position.near(corner, CORNER_M)
 
     commander.takeoff(1.0, TAKEOFF_S)
-    assert wait_until(arrived, TAKEOFF_S + 2.0), f"drone {drone}: takeoff reached {position.position}"
+    assert wait_flight(server, arrived, TAKEOFF_S + 2.0), f"drone {drone}: takeoff reached {position.position}"
     for leg in ([BOX_M, 0, 0], [0, BOX_M, 0], [-BOX_M, 0, 0], [0, -BOX_M, 0])[:legs]:
         corner = corner + leg
         commander.go_to(*leg, 0.0, LEG_S, relative=True)
-        assert wait_until(arrived, LEG_S + 2.0), f"drone {drone}: corner {corner} not reached: {position.position}"
+        assert wait_flight(server, arrived, LEG_S + 2.0), f"drone {drone}: corner {corner} not reached: {position.position}"
     commander.land(0.0, LAND_S)
-    assert wait_until(lambda: server.swarm.truth_position[drone, 2] == 0.0, LAND_S + 2.0), f"drone {drone} never landed"
+    landed = wait_flight(server, lambda: server.swarm.truth_position[drone, 2] == 0.0, LAND_S + 2.0)
+    assert landed, f"drone {drone} never landed"
     commander.stop()
     position.config.stop()
 

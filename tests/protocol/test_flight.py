@@ -14,7 +14,7 @@ from cfswarm.cflib_backend.transport import CflibTransport
 from cfswarm.swarm_state import References
 from firmware_params import load_anchors, load_param_file
 
-from cflib_harness import fly_for, linked, wait_until
+from cflib_harness import fly_for, linked, wait_flight, wait_until
 from sim.crtp_services.crtp import PORT_SETPOINT_HL
 from sim.loopback import served
 
@@ -32,24 +32,25 @@ def z_of(telemetry) -> float:
     return float(telemetry.snapshot()[0][0, 2])
 
 
-def take_off(link, telemetry) -> None:
+def take_off(server, link, telemetry) -> None:
+    """A 1 s takeoff, judged within 6 s of the drone's own time (a busy machine slows the emulator, not the flight)."""
     link.cf.high_level_commander.takeoff(TAKEOFF_HEIGHT, 1.0)
-    assert wait_until(lambda: abs(z_of(telemetry) - TAKEOFF_HEIGHT) < 0.05, 6.0), z_of(telemetry)
+    assert wait_flight(server, lambda: abs(z_of(telemetry) - TAKEOFF_HEIGHT) < 0.05, 6.0), z_of(telemetry)
 
 
 def test_high_level_takeoff_reaches_the_height_and_landing_stops_the_motors(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
         telemetry = telemetry_of(link)
-        take_off(link, telemetry)
+        take_off(one_drone, link, telemetry)
         assert telemetry.flying()[0]
         link.cf.high_level_commander.land(0.0, 1.0)
-        assert wait_until(lambda: z_of(telemetry) < 0.05 and not telemetry.flying()[0], 8.0)
+        assert wait_flight(one_drone, lambda: z_of(telemetry) < 0.05 and not telemetry.flying()[0], 8.0)
 
 
 def test_position_setpoints_move_the_drone(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
         telemetry = telemetry_of(link)
-        take_off(link, telemetry)
+        take_off(one_drone, link, telemetry)
         start = telemetry.snapshot()[0][0].copy()
         target = start + np.array([0.4, -0.3, 0.2])
 
@@ -57,28 +58,28 @@ def test_position_setpoints_move_the_drone(one_drone, cache_dir):
             link.cf.commander.send_position_setpoint(*target, 0.0)
             return bool(np.linalg.norm(telemetry.snapshot()[0][0] - target) < 0.05)
 
-        assert wait_until(near_target, 8.0, poll_s=0.05)
+        assert wait_flight(one_drone, near_target, 8.0, poll_s=0.05)
 
 
 def test_drone_stops_its_motors_when_setpoints_stop_for_two_seconds(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
         telemetry = telemetry_of(link)
-        take_off(link, telemetry)
+        take_off(one_drone, link, telemetry)
         hover = telemetry.snapshot()[0][0].copy()
         for _ in range(10):
             link.cf.commander.send_position_setpoint(*hover, 0.0)
             time.sleep(0.05)
         # The ground station goes silent: level-out after 0.5 s, then motors off and locked after 2 s.
-        assert wait_until(lambda: (int(telemetry.supervisor_info[0]) >> LOCKED_BIT) & 1 == 1, 5.0)
-        assert wait_until(lambda: z_of(telemetry) < 0.05, 5.0)
+        assert wait_flight(one_drone, lambda: (int(telemetry.supervisor_info[0]) >> LOCKED_BIT) & 1 == 1, 5.0)
+        assert wait_flight(one_drone, lambda: z_of(telemetry) < 0.05, 5.0)
 
 
 def test_emergency_stop_cuts_the_motors_and_latches(one_drone, cache_dir):
     with linked(one_drone.uris, cache_dir) as [link]:
         telemetry = telemetry_of(link)
-        take_off(link, telemetry)
+        take_off(one_drone, link, telemetry)
         link.cf.supervisor.send_emergency_stop()
-        assert wait_until(lambda: not telemetry.flying()[0] and z_of(telemetry) < 0.05, 5.0)
+        assert wait_flight(one_drone, lambda: not telemetry.flying()[0] and z_of(telemetry) < 0.05, 5.0)
         handled = int(one_drone.firmware.router.handled[0, PORT_SETPOINT_HL])
         link.cf.high_level_commander.takeoff(TAKEOFF_HEIGHT, 1.0)
         assert wait_until(lambda: one_drone.firmware.router.handled[0, PORT_SETPOINT_HL] > handled, 5.0)
@@ -107,10 +108,12 @@ def test_three_drones_take_off_follow_full_state_setpoints_and_land_through_the_
         try:
             transport.connect()
             transport.configure(load_param_file(), load_anchors())
-            assert wait_until(lambda: transport.estimator_converged().all(), 10.0)
+            assert wait_flight(server, lambda: transport.estimator_converged().all(), 10.0)
             start = transport.states().positions.copy()
             transport.takeoff(TAKEOFF_HEIGHT, 1.5)
-            assert wait_until(lambda: np.all(np.abs(transport.states().positions[:, 2] - TAKEOFF_HEIGHT) < 0.05), 6.0)
+            heights = lambda: transport.states().positions[:, 2]  # noqa: E731
+            up = wait_flight(server, lambda: np.all(np.abs(heights() - TAKEOFF_HEIGHT) < 0.05), 6.0)
+            assert up, heights()
             target = start + np.array([0.3, 0.2, TAKEOFF_HEIGHT])
             references = References.hold(target)
             for _ in range(60):  # 3 s at 20 Hz
@@ -121,7 +124,7 @@ def test_three_drones_take_off_follow_full_state_setpoints_and_land_through_the_
             health = transport.health()
             assert health.link_ok.all() and np.all(health.packet_loss < 0.01) and np.all(health.battery_v > 3.5)
             transport.land(1.5)
-            assert wait_until(lambda: not transport.flying().any(), 8.0)
+            assert wait_flight(server, lambda: not transport.flying().any(), 8.0)
             with server.lock:
                 assert np.all(server.swarm.truth_position[:, 2] == 0.0)  # down on the floor
             assert np.all(np.abs(transport.states().positions[:, 2]) < 0.15)  # the estimate within the LPS's error
@@ -155,11 +158,12 @@ def test_a_second_ground_station_session_on_the_same_drones_takes_off_again(cach
             try:
                 transport.connect()
                 transport.configure(load_param_file(), load_anchors())
-                assert wait_until(lambda: transport.estimator_converged().all(), 10.0)
+                assert wait_flight(server, lambda: transport.estimator_converged().all(), 10.0)
                 transport.takeoff(TAKEOFF_HEIGHT, 1.5)
-                rose = wait_until(lambda: np.all(transport.states().positions[:, 2] > TAKEOFF_HEIGHT - 0.1), 6.0)
+                heights = lambda: transport.states().positions[:, 2]  # noqa: E731
+                rose = wait_flight(server, lambda: np.all(heights() > TAKEOFF_HEIGHT - 0.1), 6.0)
                 assert rose, f"session {session}: heights {transport.states().positions[:, 2]}"
                 transport.land(1.5)
-                assert wait_until(lambda: not transport.flying().any(), 8.0)
+                assert wait_flight(server, lambda: not transport.flying().any(), 8.0)
             finally:
                 transport.close()

@@ -10,7 +10,7 @@ import numpy as np
 from cfswarm.cflib_backend.configure import verify_anchors, write_anchors
 from firmware_params import load_anchors
 
-from cflib_harness import linked, read_back, wait_until
+from cflib_harness import linked, read_back, wait_flight, wait_until
 from sim.loopback import LOOPBACK, served
 
 DATAGRAMS = 50_000
@@ -149,7 +149,8 @@ def test_every_drone_still_connects_reads_params_and_flies_with_cflib_after_rand
                 link.cf.param.set_value("kalman.resetEstimation", "1")
             assert wait_until(lambda: all(read_back(link, "kalman.resetEstimation") == "0" for link in links), 5.0)
             telemetry.clear_variance()
-            assert wait_until(lambda: bool(telemetry.converged().all()), 10.0), "the estimators did not settle after the reset"
+            settled = wait_flight(server, lambda: bool(telemetry.converged().all()), 10.0)
+            assert settled, "the estimators did not settle after the reset"
             for link in links:
                 link.cf.supervisor.send_arming_request(True)
             assert wait_until(lambda: all(link.cf.supervisor.is_armed for link in links), 5.0)
@@ -158,7 +159,7 @@ def test_every_drone_still_connects_reads_params_and_flies_with_cflib_after_rand
                 link.cf.commander.send_notify_setpoint_stop()
                 link.cf.high_level_commander.stop()
                 link.cf.high_level_commander.takeoff(TAKEOFF_HEIGHT_M, 1.0)
-            assert wait_until(lambda: bool((truth_z(server) > ROSE_M).all()), 6.0), truth_z(server)
+            assert wait_flight(server, lambda: bool((truth_z(server) > ROSE_M).all()), 6.0), truth_z(server)
             for link in links:
                 link.cf.high_level_commander.land(0.0, 1.0)
-            assert wait_until(lambda: bool((truth_z(server) < LANDED_M).all()), 6.0), truth_z(server)
+            assert wait_flight(server, lambda: bool((truth_z(server) < LANDED_M).all()), 6.0), truth_z(server)

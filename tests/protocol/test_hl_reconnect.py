@@ -15,7 +15,7 @@ from cflib.crazyflie import Crazyflie
 from cflib.crazyflie.log import LogConfig
 from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
 
-from cflib_harness import wait_until
+from cflib_harness import fly_for, wait_flight, wait_until
 from sim.control_stack.commander import PRIORITY_CRTP
 from sim.control_stack.high_level_commander import FLYING, IDLE
 from sim.control_stack.supervisor import READY_TO_FLY
@@ -64,22 +64,26 @@ def reset_estimator(cf: Crazyflie) -> None:
 
 def test_every_takeoff_after_a_reconnect_reaches_its_height(one_drone, cache_dir):
     uri = one_drone.uris[0]
+    swarm = one_drone.swarm
     for cycle in range(CYCLES):
         with connect(uri, str(cache_dir)) as scf:
             reset_estimator(scf.cf)
             height = HeightLog(scf.cf)
             assert height.arrived.wait(5.0), f"cycle {cycle}: no log data"
-            assert wait_until(lambda: height.near(0.0), 5.0), f"cycle {cycle}: estimate not on the floor: {height.z}"
+            on_floor = wait_flight(one_drone, lambda: height.near(0.0), 5.0)  # in flight time: a busy machine lags
+            assert on_floor, f"cycle {cycle}: estimate off the floor: {height.z}"
             # Landed drones re-arm 2 s + landedTimeout (3 s) after touchdown, and a takeoff in that cycle's three
             # supervisor ticks is refused as on a Crazyflie: a quick reconnect waits for the drone to be ready.
-            assert wait_until(lambda: one_drone.swarm.supervisor.state[0] == READY_TO_FLY, 10.0), f"cycle {cycle}"
+            assert wait_flight(one_drone, lambda: swarm.supervisor.state[0] == READY_TO_FLY, 10.0), f"cycle {cycle}"
             scf.cf.commander.send_notify_setpoint_stop()
             scf.cf.high_level_commander.takeoff(HEIGHT_M, 1.0)
-            assert wait_until(lambda: height.near(HEIGHT_M), 6.0), f"cycle {cycle}: takeoff reached {height.z} m"
+            up = wait_flight(one_drone, lambda: height.near(HEIGHT_M), 6.0)
+            assert up, f"cycle {cycle}: took off to {height.z} m"
             scf.cf.high_level_commander.land(0.0, 1.5)
-            assert wait_until(lambda: one_drone.swarm.truth_position[0, 2] == 0.0, 6.0), f"cycle {cycle}: never landed"
+            down = wait_flight(one_drone, lambda: swarm.truth_position[0, 2] == 0.0, 6.0)
+            assert down, f"cycle {cycle}: never landed"
         with one_drone.lock:
-            assert one_drone.swarm.hl.state[0] == IDLE  # the closing zero setpoint stopped the planner
+            assert swarm.hl.state[0] == IDLE  # the closing zero setpoint stopped the planner
 
 
 def test_a_takeoff_after_a_reconnect_waits_for_the_handover(one_drone, cache_dir):
@@ -91,12 +95,11 @@ def test_a_takeoff_after_a_reconnect_waits_for_the_handover(one_drone, cache_dir
         scf.cf.high_level_commander.takeoff(HEIGHT_M, 1.0)
         assert wait_until(lambda: swarm.hl.state[0] == FLYING, 5.0), "the takeoff was refused"
         with one_drone.lock:
-            planned_at = swarm.t
             assert swarm.commander.priority[0] == PRIORITY_CRTP
-        assert wait_until(lambda: swarm.t > planned_at + 1.0, 5.0)
+        fly_for(one_drone, 1.0)
         with one_drone.lock:
             assert swarm.truth_position[0, 2] == 0.0 and not swarm.motor_cmd[0].any()  # the zero setpoint still rules
         scf.cf.commander.send_notify_setpoint_stop()
-        assert wait_until(lambda: abs(swarm.truth_position[0, 2] - HEIGHT_M) < 2 * TOLERANCE_M, 6.0)
+        assert wait_flight(one_drone, lambda: abs(swarm.truth_position[0, 2] - HEIGHT_M) < 2 * TOLERANCE_M, 6.0)
         scf.cf.high_level_commander.land(0.0, 1.5)
-        assert wait_until(lambda: swarm.truth_position[0, 2] == 0.0, 6.0)
+        assert wait_flight(one_drone, lambda: swarm.truth_position[0, 2] == 0.0, 6.0)

@@ -9,7 +9,7 @@ import pytest
 from cflib.crazyflie.mem import MemoryElement
 from cflib.crazyflie.mem.trajectory_memory import Poly4D
 
-from cflib_harness import wait_until
+from cflib_harness import wait_flight, wait_until
 from sim.crtp_services.mem import MEM_TYPE_DECK_MEM
 from sim.loopback import served
 from test_hl_reconnect import HeightLog, connect
@@ -99,7 +99,7 @@ def test_an_uploaded_trajectory_is_flown_by_the_planner(tmp_path):
         assert memory.write_data_sync()
         height = HeightLog(cf)
         cf.high_level_commander.takeoff(0.4, 1.0)
-        assert wait_until(lambda: abs(height.z - 0.4) < 0.05, 6.0)
+        assert wait_flight(server, lambda: abs(height.z - 0.4) < 0.05, 6.0)
         with server.lock:
             start = np.array(swarm.hl.current_goal(0, swarm.t)[0][:3])  # where the planner holds the drone
         cf.high_level_commander.define_trajectory(3, 0, 1)
@@ -113,6 +113,6 @@ def test_an_uploaded_trajectory_is_flown_by_the_planner(tmp_path):
         along = 0.5 * (35 * s**4 - 84 * s**5 + 70 * s**6 - 20 * s**7)
         assert goal[:3] == pytest.approx(start + [along, 0.0, 0.0], abs=0.03)  # the polynomial, from where the drone hovered
         target = start + [0.5, 0.0, 0.0]
-        assert wait_until(lambda: swarm.hl.finished[0], 6.0)
+        assert wait_flight(server, lambda: swarm.hl.finished[0], 6.0)
         assert swarm.hl.current_goal(0, swarm.t)[0][:3] == pytest.approx(target, abs=1e-6)
-        assert wait_until(lambda: np.linalg.norm(swarm.truth_position[0] - target) < 0.1, 3.0)
+        assert wait_flight(server, lambda: np.linalg.norm(swarm.truth_position[0] - target) < 0.1, 3.0)
