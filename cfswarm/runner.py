@@ -32,7 +32,7 @@ PHASES = ("connect", "configure", "preflight", "takeoff", "flock", "land", "done
 CONVERGENCE_TIMEOUT_S = 15.0
 SLOW_WARM_UP_S = 3.0
 LAND_MARGIN_S = 4.0
-SPOT_TOLERANCE_M = 0.15  # a wave lands once each of its drones is this close over its spot (an AUV holds a point to 0.15 m)
+SPOT_TOLERANCE_M = 0.1  # a wave lands once each of its drones is this close over its spot: two spots 0.5 m apart keep 0.3
 PROGRESS_EVERY_S = 5.0
 
 
@@ -286,7 +286,8 @@ class MissionRunner:
         self._set_phase("land")
         try:
             positions, waves = self._landing_waves()
-            if len(waves) > 1:
+            staged = len(waves) > 1  # a planar flock lands at once, each drone under itself
+            if staged:
                 order = "; then ".join(str(np.flatnonzero(wave).tolist()) for wave in waves)
                 self._event("info", f"landing in {len(waves)} waves, the lowest first (drones above others): {order}",
                             said=True)
@@ -296,9 +297,9 @@ class MissionRunner:
             hover = References.hold(np.nan_to_num(np.column_stack([spots, positions[:, 2]])))  # a later wave's: at its spot
             waiting = np.logical_or.reduce(waves)
             for wave in waves:
-                if len(waves) > 1:  # a planar flock lands at once, each drone under itself
+                if staged:
                     self._await_spots(wave, hover, waiting)
-                self.transport.land(self.mission.land_duration_s, None if len(waves) == 1 else wave)
+                self.transport.land(self.mission.land_duration_s, wave if staged else None)
                 waiting &= ~wave
                 self._await_touchdown(wave, hover, waiting)
             still = self.transport.flying()
@@ -333,11 +334,11 @@ class MissionRunner:
         spots = hover.position[:, :2]
         limit = self.mission.safety.max_speed_mps
         deadline = None
+        try:
+            state = self.transport.states()  # without the field sensor, whose draws belong to the ticks it measures
+        except Exception:  # the link may be gone: land what flies
+            return
         while True:
-            try:
-                state = self.transport.states()  # without the field sensor, whose draws belong to the ticks it measures
-            except Exception:  # the link may be gone: land what flies
-                return
             off = np.hypot(*(state.positions[:, :2] - spots).T)
             late = wave & state.valid & (off > SPOT_TOLERANCE_M)
             if not late.any():
@@ -350,7 +351,8 @@ class MissionRunner:
                 return
             self.transport.send(hover, waiting)
             self.transport.advance(self.dt)
-            self._record_tick(self._safe_state(), self.hold, None)
+            state = self._safe_state()  # invalid throughout if the link is gone: then it lands what flies
+            self._record_tick(state, self.hold, None)
 
     def _await_touchdown(self, wave: np.ndarray, hover: References, waiting: np.ndarray) -> None:
         """Fly the land phase until the drones of wave are down (or land_duration_s + LAND_MARGIN_S), the drones

@@ -50,9 +50,7 @@ class AuvTransport(SampledAgentTransport):
     def _kernel_records(self) -> tuple[SampledAgents, PlannedSegments, AuvLoopState, AuvLoopConstants]:
         """The kernel's records over this swarm's arrays (the tracking loop's among them), which every step updates in place."""
         tracking = self.tracking
-        agents = SampledAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
-                               self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
-        plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
+        agents, plan = self._agent_records()
         loop = AuvLoopState(tracking.states, tracking.inner_states, tracking.outer_states, tracking.inputs, tracking.path_heading,
                             tracking.hold_heading)
         c = tracking.constants

@@ -19,6 +19,8 @@ from firmware_params import AnchorLayout, load_crazyflie_constants
 from sim.agent_modes import FALLING, GROUND, HIGH_LEVEL, LANDING, SETPOINT
 from sim.control_stack.planner import Segments
 from sim.faults import FaultInjector
+from sim.planned_segments import PlannedSegments
+from sim.sampled_agents import SampledAgents
 
 PHYSICS_DT = 0.01
 KP = 16.0  # PD gains of the tracking law: about 0.6 s settling, well damped (zeta = 1)
@@ -215,6 +217,13 @@ class SampledAgentTransport(PointMassTransport):
         self.stream_period[renewed] = np.where(
             streaming[renewed], np.minimum(self.last_setpoint[renewed] - previous[renewed], LEVEL_OUT_S), 0.0
         )
+
+    def _agent_records(self) -> tuple[SampledAgents, PlannedSegments]:
+        """The records every sampled-agent kernel takes over this swarm's arrays (updated in place): the agents' modes,
+        setpoints and reported states, and the planner's current segments."""
+        agents = SampledAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
+                               self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
+        return agents, PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
 
     def _run(self, dt: float) -> None:
         """dt in steps of the controller's sample time (the controllers are discretised at it).

@@ -45,9 +45,7 @@ class UnicycleTransport(SampledAgentTransport):
     def _kernel_records(self) -> tuple[SampledAgents, PlannedSegments, UnicycleLoopState, UnicycleLoopConstants]:
         """The kernel's records over this swarm's arrays, which every step updates in place."""
         tracking, sampled = self.tracking, self.tracking.sampled
-        agents = SampledAgents(self.mode, self.last_setpoint, self.stream_period, self.reference.position,
-                               self.reference.velocity, self.reference.acceleration, self.position, self.velocity)
-        plan = PlannedSegments(self.segments.coefficients, self.segments.t0, self.segments.duration)
+        agents, plan = self._agent_records()
         loop = UnicycleLoopState(tracking.states, tracking.controller_states, tracking.inputs, tracking.schedule)
         c = tracking.constants
         constants = UnicycleLoopConstants(
